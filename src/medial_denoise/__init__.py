@@ -1,0 +1,60 @@
+"""Feature-preserving medial axis noise removal for 2D shapes.
+
+An implementation of R. Tam and W. Heidrich, *Feature-Preserving Medial Axis Noise Removal*,
+ECCV 2002: the medial axis of a shape is approximated by the circumcircles of the interior
+Delaunay triangles of its boundary samples (the *union of circles*), noise branches are pruned
+by subtree area, and sharp features are restored by an axial-gradient rule.
+
+>>> import numpy as np
+>>> import medial_denoise as md
+>>> mask = np.zeros((40, 60), dtype=bool)
+>>> mask[10:30, 5:55] = True
+>>> result = md.denoise(mask, threshold=0.005)
+>>> bool(result.mask[20, 30]), bool(result.mask[0, 0])
+(True, False)
+"""
+
+from .axis import Axis, build_axis
+from .boundary import Boundary, sample_boundary
+from .denoise import denoise
+from .errors import (
+    EmptyInputError,
+    GeometryError,
+    InputError,
+    InputTypeError,
+    MedialDenoiseError,
+    ReadError,
+    ThresholdError,
+)
+from .pruning import prune
+from .reconstruction import reconstruct_geometry, reconstruct_mask
+from .restoration import restore_features
+from .result import KEPT, PRUNED, RESTORED, STATUS_NAMES, DenoiseOptions, DenoiseResult
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "Axis",
+    "Boundary",
+    "DenoiseOptions",
+    "DenoiseResult",
+    "EmptyInputError",
+    "GeometryError",
+    "InputError",
+    "InputTypeError",
+    "KEPT",
+    "MedialDenoiseError",
+    "PRUNED",
+    "RESTORED",
+    "ReadError",
+    "STATUS_NAMES",
+    "ThresholdError",
+    "build_axis",
+    "denoise",
+    "prune",
+    "reconstruct_geometry",
+    "reconstruct_mask",
+    "restore_features",
+    "sample_boundary",
+    "__version__",
+]
