@@ -162,9 +162,23 @@ class DenoiseResult:
 
     def __post_init__(self):
         for name in (
-            "centers", "radii", "triangle_areas", "subtree_areas", "parents", "objects",
-            "status", "gradients", "protected", "triangles", "samples", "sample_objects",
-            "object_areas", "object_thresholds", "object_spacings", "roots", "neighbors",
+            "centers",
+            "radii",
+            "triangle_areas",
+            "subtree_areas",
+            "parents",
+            "objects",
+            "status",
+            "gradients",
+            "protected",
+            "triangles",
+            "samples",
+            "sample_objects",
+            "object_areas",
+            "object_thresholds",
+            "object_spacings",
+            "roots",
+            "neighbors",
         ):
             object.__setattr__(self, name, _frozen(getattr(self, name)))
         if self.mask is not None:

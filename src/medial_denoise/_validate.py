@@ -1,0 +1,94 @@
+"""Input checks shared by the public functions: each names the argument and repeats the value."""
+
+import math
+import numbers
+
+import numpy as np
+
+from .errors import InputError, InputTypeError, ThresholdError
+
+__all__ = [
+    "check_choice",
+    "check_positive",
+    "check_nonnegative",
+    "check_thresholds",
+    "check_points",
+]
+
+
+def check_choice(name, value, choices):
+    """Return `value` if it is one of `choices`, else raise InputError listing them."""
+    if value not in choices:
+        valid = ", ".join(repr(c) for c in choices)
+        raise InputError(f"{name}={value!r} is not valid; choose one of {valid}")
+    return value
+
+
+def _real(name, value, error=InputError):
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise error(f"{name}={value!r} must be a real number")
+    value = float(value)
+    if not math.isfinite(value):
+        raise error(f"{name}={value!r} must be finite")
+    return value
+
+
+def check_positive(name, value):
+    """Return `value` as float if it is a finite number > 0."""
+    value = _real(name, value)
+    if value <= 0:
+        raise InputError(f"{name}={value!r} must be greater than 0")
+    return value
+
+
+def check_nonnegative(name, value):
+    """Return `value` as float if it is a finite number >= 0."""
+    value = _real(name, value)
+    if value < 0:
+        raise InputError(f"{name}={value!r} must not be negative")
+    return value
+
+
+def check_thresholds(threshold, threshold_area):
+    """Check that exactly one threshold form is given and that it is in range.
+
+    Returns
+    -------
+    (threshold, threshold_area) : tuple of float or None
+    """
+    if threshold is None and threshold_area is None:
+        raise ThresholdError(
+            "no pruning threshold given: pass threshold= (a fraction of each object's area, "
+            "e.g. 0.005 for 0.5 %) or threshold_area= (an absolute area)"
+        )
+    if threshold is not None and threshold_area is not None:
+        raise ThresholdError(
+            f"give either threshold= or threshold_area=, not both "
+            f"(got threshold={threshold!r}, threshold_area={threshold_area!r})"
+        )
+    if threshold is not None:
+        t = _real("threshold", threshold, ThresholdError)
+        if not 0 <= t < 1:
+            raise ThresholdError(
+                f"threshold={threshold!r} is a fraction of each object's area and must be in "
+                f"[0, 1); for an absolute area use threshold_area="
+            )
+        return t, None
+    a = _real("threshold_area", threshold_area, ThresholdError)
+    if a < 0:
+        raise ThresholdError(f"threshold_area={threshold_area!r} must not be negative")
+    return None, a
+
+
+def check_points(name, points):
+    """Return `points` as a finite (M, 2) float64 array, or raise naming `name`."""
+    try:
+        arr = np.asarray(points, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise InputTypeError(f"{name} must be an (M, 2) array of numbers: {exc}") from None
+    if arr.ndim != 2 or arr.shape[1] != 2:
+        raise InputError(f"{name} must have shape (M, 2), got {arr.shape}")
+    if not np.isfinite(arr).all():
+        bad = int(np.flatnonzero(~np.isfinite(arr).all(axis=1))[0])
+        raise InputError(f"{name} has a NaN or infinite coordinate at row {bad}: {arr[bad]}")
+    return arr

@@ -1,0 +1,364 @@
+"""The unpruned medial axis: interior Delaunay triangles, their circles, and the traversal tree.
+
+Each object's samples are triangulated on their own (scipy / Qhull). A triangle is *interior*
+when its centroid lies inside the object's sampled polygon (holes excluded). Every interior
+triangle is a *node*; its circumcircle is one circle of the union of circles. Two nodes are
+*neighbours* when their triangles share an edge. The neighbour graph of an object is traversed
+breadth-first from its largest circle (the *root*); edges the traversal does not use close
+cycles around holes, and every node on such a cycle, or on the path from the root to one, is
+*protected*.
+
+Degenerate triangles, which pixel contours produce in numbers:
+
+- *flat* triangles (zero area up to rounding, from collinear samples) are not nodes; each is
+  merged into the triangle across its longest edge so that the graph stays connected;
+- a *sliver* is an interior triangle whose circumcentre lies outside the object (an obtuse
+  triangle along a nearly straight boundary, whose circle is huge and mostly outside): its
+  circle is replaced by the triangle's smallest enclosing circle, centred on its longest edge;
+- coincident circumcentres give zero-length segments, whose gradient is 0.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import shapely
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import breadth_first_order, connected_components
+from scipy.spatial import Delaunay, QhullError
+
+from ._tree import preorder_sizes, subtree_sums
+from .boundary import Boundary, sample_boundary
+
+__all__ = ["Axis", "build_axis"]
+
+#: A triangle is flat when twice its area is below this times its longest edge squared.
+FLAT_TOLERANCE = 1e-9
+
+
+@dataclass(frozen=True, eq=False)
+class Axis:
+    """The unpruned axis of every object of one input (``N`` nodes, ``S`` samples, ``K`` objects).
+
+    Attributes
+    ----------
+    boundary : Boundary
+        The sampled boundary the axis was built from.
+    samples : (S, 2) ndarray of float
+        All samples, object after object.
+    sample_objects : (S,) ndarray of int
+        Object of each sample.
+    triangles : (N, 3) ndarray of int
+        Vertex indices (into `samples`) of each node's triangle.
+    neighbors : (N, 3) ndarray of int
+        Node across the edge opposite each vertex, -1 where there is none (the boundary, an
+        exterior triangle or a flat one).
+    centers : (N, 2) ndarray of float
+        Circle centres.
+    radii : (N,) ndarray of float
+        Circle radii.
+    clipped : (N,) ndarray of bool
+        Slivers whose circumcircle was replaced by their smallest enclosing circle.
+    triangle_areas : (N,) ndarray of float
+        Triangle areas.
+    objects : (N,) ndarray of int
+        Object of each node.
+    parents : (N,) ndarray of int
+        Parent in the breadth-first tree, -1 at roots.
+    gradients : (N,) ndarray of float
+        Axial gradient of the segment from the parent to the node (0 at roots and on
+        zero-length segments).
+    subtree_areas : (N,) ndarray of float
+        Summed triangle area of each node's subtree.
+    protected : (N,) ndarray of bool
+        Nodes on a cycle around a hole or on the path from the root to one.
+    roots : (K,) ndarray of int
+        Root of each object's tree, -1 for an object that could not be triangulated.
+    object_areas : (K,) ndarray of float
+        Area of each object's sampled polygon.
+    unprocessed : tuple of int
+        Objects that could not be triangulated (fewer than three non-collinear samples).
+    """
+
+    boundary: Boundary
+    samples: np.ndarray
+    sample_objects: np.ndarray
+    triangles: np.ndarray
+    neighbors: np.ndarray
+    centers: np.ndarray
+    radii: np.ndarray
+    clipped: np.ndarray
+    triangle_areas: np.ndarray
+    objects: np.ndarray
+    parents: np.ndarray
+    gradients: np.ndarray
+    subtree_areas: np.ndarray
+    protected: np.ndarray
+    roots: np.ndarray
+    object_areas: np.ndarray
+    unprocessed: tuple
+    preorder: np.ndarray
+    position: np.ndarray
+    sizes: np.ndarray
+
+    @property
+    def n_nodes(self):
+        """int: Number of nodes ``N``."""
+        return len(self.radii)
+
+    def children_counts(self, selection=None):
+        """Number of children of each node, counting only selected children if given."""
+        child = np.flatnonzero(self.parents >= 0)
+        if selection is not None:
+            child = child[selection[child]]
+        return np.bincount(self.parents[child], minlength=self.n_nodes)
+
+
+def _object_polygon(loops):
+    poly = shapely.Polygon(loops[0], loops[1:])
+    if not poly.is_valid:
+        poly = shapely.make_valid(poly)
+    shapely.prepare(poly)
+    return poly
+
+
+def _triangulate(pts):
+    if len(pts) < 3 or len(np.unique(pts, axis=0)) < 3:
+        return None
+    try:
+        return Delaunay(pts)
+    except QhullError:
+        return None
+
+
+def _circles(P):
+    """Circumcentres and radii of triangles ``P`` of shape (T, 3, 2), relative to vertex 0."""
+    b = P[:, 1] - P[:, 0]
+    c = P[:, 2] - P[:, 0]
+    d = 2.0 * (b[:, 0] * c[:, 1] - b[:, 1] * c[:, 0])
+    bb = (b**2).sum(1)
+    cc = (c**2).sum(1)
+    ux = (c[:, 1] * bb - b[:, 1] * cc) / d
+    uy = (b[:, 0] * cc - c[:, 0] * bb) / d
+    u = np.column_stack([ux, uy])
+    return P[:, 0] + u, np.hypot(ux, uy)
+
+
+def _enclosing_circles(P):
+    """Smallest enclosing circle of obtuse (or right) triangles: the longest edge's circle."""
+    e = np.stack([P[:, 2] - P[:, 1], P[:, 0] - P[:, 2], P[:, 1] - P[:, 0]], axis=1)
+    L = np.hypot(e[..., 0], e[..., 1])
+    i = np.argmax(L, axis=1)
+    rows = np.arange(len(P))
+    a = P[rows, (i + 1) % 3]
+    b = P[rows, (i + 2) % 3]
+    return 0.5 * (a + b), 0.5 * L[rows, i]
+
+
+def _object_triangles(loops, offset):
+    """Interior triangles of one object, with flats merged; None if it cannot be triangulated."""
+    pts = np.concatenate(loops)
+    tri = _triangulate(pts)
+    if tri is None:
+        return None
+    simp = tri.simplices
+    nb = tri.neighbors
+    P = pts[simp]
+    e = np.stack([P[:, 2] - P[:, 1], P[:, 0] - P[:, 2], P[:, 1] - P[:, 0]], axis=1)
+    L2 = (e**2).sum(-1)
+    a2 = e[:, 2, 0] * (-e[:, 1, 1]) - e[:, 2, 1] * (-e[:, 1, 0])  # (p1-p0) x (p2-p0)
+    flat = np.abs(a2) <= FLAT_TOLERANCE * L2.max(axis=1)
+    poly = _object_polygon(loops)
+    cen = P.mean(axis=1)
+    inside = shapely.contains_xy(poly, cen[:, 0], cen[:, 1]) & ~flat
+    # Merge each flat triangle into the triangle across its longest edge (chains resolved).
+    rep = np.arange(len(simp))
+    host = nb[np.arange(len(simp)), np.argmax(L2, axis=1)]
+    fl = np.flatnonzero(flat)
+    rep[fl] = host[fl]
+    for _ in range(64):
+        bad = rep >= 0
+        nxt = rep.copy()
+        nxt[bad] = rep[rep[bad]]
+        if np.array_equal(nxt, rep):
+            break
+        rep = nxt
+    rep[rep >= 0] = np.where(flat[rep[rep >= 0]], -1, rep[rep >= 0])  # flat cycles: drop
+    interior = inside.copy()
+    ok = rep >= 0
+    interior[ok] = inside[rep[ok]]
+    interior[~ok] = False
+    nodes = np.flatnonzero(inside)
+    node_of = -np.ones(len(simp), dtype=np.int64)
+    node_of[nodes] = np.arange(len(nodes))
+    # Graph edges through shared edges; a flat triangle stands for its host.
+    t = np.repeat(np.arange(len(simp)), 3)
+    u = nb.ravel()
+    keep = interior[t] & (u >= 0)
+    keep[keep] = interior[u[keep]]
+    a = node_of[rep[t[keep]]]
+    b = node_of[rep[u[keep]]]
+    sel = a != b
+    edges = np.column_stack([a[sel], b[sel]])
+    # Direct neighbours for reconstruction: flats and exterior triangles are no neighbour.
+    nbn = np.where(nb >= 0, node_of[np.maximum(nb, 0)], -1)[nodes]
+    centers, radii = _circles(P[nodes])
+    outside = ~shapely.contains_xy(poly, centers[:, 0], centers[:, 1])
+    clipped = outside
+    if clipped.any():
+        cc, rr = _enclosing_circles(P[nodes[clipped]])
+        centers[clipped] = cc
+        radii[clipped] = rr
+    return {
+        "triangles": simp[nodes] + offset,
+        "neighbors": nbn,
+        "centers": centers,
+        "radii": radii,
+        "clipped": clipped,
+        "areas": 0.5 * np.abs(a2[nodes]),
+        "edges": edges,
+        "area": float(poly.area),
+    }
+
+
+def build_axis(shape, *, spacing=None, connectivity=2):
+    """Build the unpruned medial axis of every object of `shape`.
+
+    Parameters
+    ----------
+    shape : Boundary or anything :func:`sample_boundary` accepts
+        The input; it is sampled first unless it is a Boundary already.
+    spacing, connectivity
+        Passed to :func:`sample_boundary` when `shape` is not a Boundary.
+
+    Returns
+    -------
+    Axis
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> mask = np.zeros((20, 30), dtype=bool)
+    >>> mask[5:15, 5:25] = True
+    >>> axis = build_axis(mask)
+    >>> bool((axis.radii < 6).all()), int((axis.parents < 0).sum())
+    (True, 1)
+    """
+    boundary = sample_boundary(shape, spacing=spacing, connectivity=connectivity)
+    parts, sample_parts, sample_obj, unprocessed = [], [], [], []
+    offset = 0
+    object_areas = np.zeros(boundary.n_objects)
+    for k, loops in enumerate(boundary.loops):
+        pts = np.concatenate(loops)
+        sample_parts.append(pts)
+        sample_obj.append(np.full(len(pts), k))
+        res = _object_triangles(loops, offset)
+        if res is None or len(res["radii"]) == 0:
+            unprocessed.append(k)
+            object_areas[k] = boundary.polygons[k].area
+            parts.append(None)
+        else:
+            object_areas[k] = res["area"]
+            parts.append(res)
+        offset += len(pts)
+    return _assemble(boundary, parts, sample_parts, sample_obj, object_areas, unprocessed)
+
+
+def _assemble(boundary, parts, sample_parts, sample_obj, object_areas, unprocessed):
+    good = [(k, p) for k, p in enumerate(parts) if p is not None]
+    sizes = [len(p["radii"]) for _, p in good]
+    starts = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
+    n = int(starts[-1])
+
+    def cat(key, empty):
+        return np.concatenate([p[key] for _, p in good]) if good else empty
+
+    triangles = cat("triangles", np.zeros((0, 3), np.int64))
+    neighbors = (
+        np.concatenate(
+            [
+                np.where(p["neighbors"] >= 0, p["neighbors"] + s, -1)
+                for (_, p), s in zip(good, starts, strict=False)
+            ]
+        )
+        if good
+        else np.zeros((0, 3), np.int64)
+    )
+    centers = cat("centers", np.zeros((0, 2)))
+    radii = cat("radii", np.zeros(0))
+    clipped = cat("clipped", np.zeros(0, bool))
+    areas = cat("areas", np.zeros(0))
+    objects = np.repeat([k for k, _ in good], sizes).astype(np.int64)
+    edges = (
+        np.concatenate([p["edges"] + s for (_, p), s in zip(good, starts, strict=False)])
+        if good
+        else np.zeros((0, 2), np.int64)
+    )
+    # One root per object: its largest circle (lowest id on ties).
+    roots = -np.ones(len(parts), dtype=np.int64)
+    for (k, _), s, m in zip(good, starts, sizes, strict=False):
+        roots[k] = s + int(np.argmax(radii[s : s + m]))
+    parents, gradients, protected = _traverse(n, edges, roots[roots >= 0], centers, radii)
+    order, position, size = preorder_sizes(parents)
+    subtree = subtree_sums(areas, order, position, size)
+    samples = np.concatenate(sample_parts) if sample_parts else np.zeros((0, 2))
+    return Axis(
+        boundary=boundary,
+        samples=samples,
+        sample_objects=np.concatenate(sample_obj).astype(np.int64),
+        triangles=triangles,
+        neighbors=neighbors,
+        centers=centers,
+        radii=radii,
+        clipped=clipped,
+        triangle_areas=areas,
+        objects=objects,
+        parents=parents,
+        gradients=gradients,
+        subtree_areas=subtree,
+        protected=protected,
+        roots=roots,
+        object_areas=object_areas,
+        unprocessed=tuple(unprocessed),
+        preorder=order,
+        position=position,
+        sizes=size,
+    )
+
+
+def _traverse(n, edges, roots, centers, radii):
+    """Breadth-first forest over the neighbour graph from `roots` through a virtual node."""
+    a = np.concatenate([edges[:, 0], np.full(len(roots), n)])
+    b = np.concatenate([edges[:, 1], roots])
+    graph = coo_matrix((np.ones(len(a)), (a, b)), shape=(n + 1, n + 1)).tocsr()
+    graph = graph + graph.T
+    _, pred = breadth_first_order(graph, n, directed=False, return_predecessors=True)
+    parents = pred[:n].astype(np.int64)
+    parents[parents == n] = -1
+    unreached = np.flatnonzero(parents < 0)
+    unreached = unreached[~np.isin(unreached, roots)]
+    if len(unreached):
+        # Pieces not connected to their object's root become trees of their own.
+        _, comp = connected_components(graph[:n, :n], directed=False)
+        extra = []
+        for c in np.unique(comp[unreached]):
+            members = np.flatnonzero(comp == c)
+            extra.append(members[np.argmax(radii[members])])
+        return _traverse(n, edges, np.concatenate([roots, extra]), centers, radii)
+    child = np.flatnonzero(parents >= 0)
+    gradients = np.zeros(n)
+    d = np.hypot(*(centers[child] - centers[parents[child]]).T)
+    dr = radii[child] - radii[parents[child]]
+    nz = d > 1e-12 * np.maximum(1.0, radii[child])
+    gradients[child[nz]] = dr[nz] / d[nz]
+    # Non-tree edges close cycles: protect their ends and every ancestor of them.
+    tree = np.zeros(len(edges), dtype=bool)
+    if len(edges):
+        e0, e1 = edges[:, 0], edges[:, 1]
+        tree = (parents[e0] == e1) | (parents[e1] == e0)
+    marks = np.zeros(n)
+    marks[edges[~tree].ravel()] = 1.0
+    order, position, size = preorder_sizes(parents)
+    protected = subtree_sums(marks, order, position, size) > 0
+    return parents, gradients, protected

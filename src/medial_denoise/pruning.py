@@ -1,0 +1,72 @@
+"""Pruning: remove every subtree whose significance (summed triangle area) is below a threshold.
+
+A parent's subtree contains its child's, so its significance is larger: removing every node
+below the threshold removes whole subtrees and never disconnects the axis. Protected nodes
+(cycles around holes and the paths to them) and roots are never removed.
+"""
+
+import numpy as np
+
+from ._validate import check_thresholds
+from .axis import Axis
+
+__all__ = ["prune", "object_thresholds"]
+
+
+def object_thresholds(axis, *, threshold=None, threshold_area=None):
+    """Absolute area threshold of each object.
+
+    Parameters
+    ----------
+    axis : Axis
+    threshold : float, optional
+        Fraction of each object's own area, in [0, 1).
+    threshold_area : float, optional
+        Absolute area in input units squared, >= 0. Exactly one of the two is given.
+
+    Returns
+    -------
+    (K,) ndarray of float
+    """
+    threshold, threshold_area = check_thresholds(threshold, threshold_area)
+    if threshold is not None:
+        return threshold * np.asarray(axis.object_areas, dtype=np.float64)
+    return np.full(len(axis.object_areas), threshold_area)
+
+
+def prune(axis, *, threshold=None, threshold_area=None):
+    """Select the nodes that survive pruning.
+
+    Parameters
+    ----------
+    axis : Axis
+        The unpruned axis (from :func:`medial_denoise.build_axis`).
+    threshold : float, optional
+        Threshold as a fraction of each object's area, e.g. ``0.005`` for 0.5 %.
+    threshold_area : float, optional
+        Threshold as an absolute area. Exactly one of `threshold` and `threshold_area`.
+
+    Returns
+    -------
+    (N,) ndarray of bool
+        True for nodes kept: significance at or above the threshold, protected, or a root.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from medial_denoise import build_axis
+    >>> mask = np.zeros((30, 30), dtype=bool)
+    >>> mask[5:25, 5:25] = True
+    >>> mask[14:16, 25:29] = True
+    >>> axis = build_axis(mask)
+    >>> kept = prune(axis, threshold=0.02)
+    >>> bool(kept.all()), bool(prune(axis, threshold=0.0).all())
+    (False, True)
+    """
+    if not isinstance(axis, Axis):
+        raise TypeError(f"axis must be an Axis from build_axis, got {type(axis).__name__}")
+    per_object = object_thresholds(axis, threshold=threshold, threshold_area=threshold_area)
+    keep = axis.subtree_areas >= per_object[axis.objects]
+    keep |= axis.protected
+    keep |= axis.parents < 0
+    return keep

@@ -1,0 +1,248 @@
+"""Reconstruction: the union of the kept circles, as a mask and as a polygon.
+
+For two Delaunay triangles that share an edge, the cap of one's circle beyond that edge lies
+inside the other's circle. So the union of the kept circles is the union of the kept
+triangles plus the circle caps over the *free* edges only: edges of a kept triangle whose
+neighbour across is not kept. That costs O(boundary) caps instead of O(area) discs. Edges
+next to a flat triangle or a clipped sliver (whose circle is not its circumcircle) are
+treated as free on both sides, which adds caps but never misses one.
+"""
+
+import numpy as np
+import shapely
+from skimage.draw import polygon as draw_polygon
+
+from ._validate import check_positive
+from .axis import Axis
+
+__all__ = ["reconstruct_mask", "reconstruct_geometry", "free_edges"]
+
+
+def _selection(axis, selection):
+    if not isinstance(axis, Axis):
+        raise TypeError(f"axis must be an Axis from build_axis, got {type(axis).__name__}")
+    if selection is None:
+        return np.ones(axis.n_nodes, dtype=bool)
+    sel = np.asarray(selection, dtype=bool)
+    if sel.shape != (axis.n_nodes,):
+        raise ValueError(f"selection must have shape ({axis.n_nodes},), got {sel.shape}")
+    return sel
+
+
+def free_edges(axis, selection):
+    """Edges of selected triangles that bound the selection, and those that need a cap.
+
+    Returns
+    -------
+    node : (E,) ndarray of int
+        Node owning each edge.
+    edge : (E,) ndarray of int
+        Which edge (the one opposite vertex ``edge``) of the node's triangle.
+    boundary : (E,) ndarray of bool
+        True where the edge is on the boundary of the union of the selected triangles.
+    """
+    nodes = np.flatnonzero(selection)
+    nb = axis.neighbors[nodes]
+    safe = np.maximum(nb, 0)
+    across_kept = (nb >= 0) & selection[safe]
+    exact = across_kept & ~axis.clipped[safe] & ~axis.clipped[nodes][:, None]
+    cap = ~exact
+    node = np.repeat(nodes, 3)[cap.ravel()]
+    edge = np.tile(np.arange(3), len(nodes))[cap.ravel()]
+    return node, edge, ~across_kept.ravel()[cap.ravel()]
+
+
+def _edge_points(axis, node, edge):
+    tri = axis.triangles[node]
+    rows = np.arange(len(node))
+    a = axis.samples[tri[rows, (edge + 1) % 3]]
+    b = axis.samples[tri[rows, (edge + 2) % 3]]
+    c = axis.samples[tri[rows, edge]]
+    return a, b, c
+
+
+def _outward(a, b, c):
+    """Unit normal of chord ``ab`` pointing away from the triangle's third vertex ``c``."""
+    d = b - a
+    n = np.column_stack([d[:, 1], -d[:, 0]])
+    n /= np.maximum(np.hypot(n[:, 0], n[:, 1]), 1e-300)[:, None]
+    flip = ((c - a) * n).sum(1) > 0
+    n[flip] *= -1
+    return n
+
+
+def reconstruct_mask(axis, selection=None, *, image_shape=None):
+    """Rasterise the union of the selected circles.
+
+    A pixel is set exactly when its centre ``(col, row)`` lies in a selected circle (closed
+    disc). Objects that could not be triangulated are drawn as they were.
+
+    Parameters
+    ----------
+    axis : Axis
+    selection : (N,) array_like of bool, optional
+        Nodes whose circles are drawn; default all.
+    image_shape : tuple of int, optional
+        ``(H, W)``; default the shape of the mask the axis was built from.
+
+    Returns
+    -------
+    (H, W) ndarray of bool
+    """
+    sel = _selection(axis, selection)
+    shape = image_shape or axis.boundary.image_shape
+    if shape is None:
+        raise ValueError("image_shape is required for an axis built from a geometry")
+    H, W = (int(s) for s in shape)
+    marker = np.zeros((H, W), dtype=bool)
+    node, edge, bnd = free_edges(axis, sel)
+    a, b, c = _edge_points(axis, node, edge)
+    _scanline_fill(marker, a[bnd], b[bnd])
+    _draw_caps(marker, axis.centers[node], axis.radii[node], a, b, c)
+    _draw_unprocessed(marker, axis)
+    return marker
+
+
+def _scanline_fill(out, a, b):
+    """Even-odd fill of the region bounded by segments ``a -> b`` (pixel centres)."""
+    H, W = out.shape
+    y0 = np.minimum(a[:, 1], b[:, 1])
+    y1 = np.maximum(a[:, 1], b[:, 1])
+    r0 = np.clip(np.ceil(y0), 0, H).astype(np.int64)
+    r1 = np.clip(np.ceil(y1), 0, H).astype(np.int64)
+    count = np.maximum(r1 - r0, 0)
+    seg = np.repeat(np.arange(len(a)), count)
+    rows = np.arange(count.sum()) - np.repeat(np.cumsum(count) - count, count) + r0[seg]
+    ax, ay, bx, by = a[seg, 0], a[seg, 1], b[seg, 0], b[seg, 1]
+    x = ax + (rows - ay) * (bx - ax) / (by - ay)
+    cols = np.clip(np.ceil(x), 0, W).astype(np.int64)
+    inside = cols < W
+    flat = rows[inside] * W + cols[inside]
+    ids, counts = np.unique(flat, return_counts=True)
+    toggles = np.zeros(H * W, dtype=bool)
+    toggles[ids[counts % 2 == 1]] = True
+    toggles = toggles.reshape(H, W)
+    np.logical_xor.accumulate(toggles, axis=1, out=toggles)
+    out |= toggles
+
+
+def _draw_caps(out, centers, radii, a, b, c):
+    """Set the pixels of each circle that lie in the bounding box of its cap beyond ``ab``."""
+    H, W = out.shape
+    n = _outward(a, b, c)
+    beyond = ((centers - a) * n).sum(1)  # > 0: the centre lies beyond the chord (major cap)
+    sag = radii + beyond
+    lo = np.minimum(np.minimum(a, b), np.minimum(a + sag[:, None] * n, b + sag[:, None] * n))
+    hi = np.maximum(np.maximum(a, b), np.maximum(a + sag[:, None] * n, b + sag[:, None] * n))
+    major = beyond > 0
+    lo[major] = centers[major] - radii[major, None]
+    hi[major] = centers[major] + radii[major, None]
+    c0 = np.clip(np.ceil(lo[:, 0]), 0, W).astype(np.int64)
+    c1 = np.clip(np.floor(hi[:, 0]) + 1, 0, W).astype(np.int64)
+    r0 = np.clip(np.ceil(lo[:, 1]), 0, H).astype(np.int64)
+    r1 = np.clip(np.floor(hi[:, 1]) + 1, 0, H).astype(np.int64)
+    nw = np.maximum(c1 - c0, 0)
+    nh = np.maximum(r1 - r0, 0)
+    count = nw * nh
+    k = np.repeat(np.arange(len(radii)), count)
+    local = np.arange(count.sum()) - np.repeat(np.cumsum(count) - count, count)
+    rows = r0[k] + local // nw[k]
+    cols = c0[k] + local % nw[k]
+    d2 = (cols - centers[k, 0]) ** 2 + (rows - centers[k, 1]) ** 2
+    hit = d2 <= radii[k] ** 2 * (1 + 1e-12)
+    out[rows[hit], cols[hit]] = True
+
+
+def _draw_unprocessed(out, axis):
+    bnd = axis.boundary
+    for k in axis.unprocessed:
+        px = bnd.pixels[k] if bnd.pixels is not None else None
+        if px is not None:
+            out[px[0], px[1]] = True
+        else:
+            ring = np.asarray(bnd.polygons[k].exterior.coords)
+            rr, cc = draw_polygon(ring[:, 1], ring[:, 0], shape=out.shape)
+            out[rr, cc] = True
+
+
+def _cap_polygons(centers, radii, a, b, c, tolerance):
+    """Polygons of the caps beyond chords ``ab``, inscribed in their circles within tolerance."""
+    n = _outward(a, b, c)
+    pa = np.arctan2(a[:, 1] - centers[:, 1], a[:, 0] - centers[:, 0])
+    pb = np.arctan2(b[:, 1] - centers[:, 1], b[:, 0] - centers[:, 0])
+    pn = np.arctan2(n[:, 1], n[:, 0])
+    span = np.mod(pb - pa, 2 * np.pi)
+    through = np.mod(pn - pa, 2 * np.pi) <= span
+    span = np.where(through, span, span - 2 * np.pi)
+    step = 2 * np.arccos(np.clip(1 - tolerance / np.maximum(radii, 1e-300), -1, 1))
+    step = np.clip(step, 1e-3, np.pi / 2)
+    m = np.maximum(2, np.ceil(np.abs(span) / step)).astype(np.int64)
+    k = np.repeat(np.arange(len(radii)), m + 1)
+    j = np.arange((m + 1).sum()) - np.repeat(np.cumsum(m + 1) - (m + 1), m + 1)
+    ang = pa[k] + span[k] * j / m[k]
+    pts = centers[k] + radii[k, None] * np.column_stack([np.cos(ang), np.sin(ang)])
+    rings = shapely.linearrings(pts, indices=k)
+    return shapely.polygons(rings)
+
+
+def reconstruct_geometry(axis, selection=None, *, tolerance=None):
+    """The union of the selected circles (and of objects kept as they are) as a polygon.
+
+    Parameters
+    ----------
+    axis : Axis
+    selection : (N,) array_like of bool, optional
+        Nodes whose circles are included; default all.
+    tolerance : float, optional
+        Largest distance from a circle to its polygon (polygons are inscribed); default a
+        tenth of each object's sample spacing. Caps thinner than it are left out.
+
+    Returns
+    -------
+    shapely.MultiPolygon
+    """
+    sel = _selection(axis, selection)
+    if tolerance is not None:
+        tolerance = check_positive("tolerance", tolerance)
+    nodes = np.flatnonzero(sel)
+    parts = []
+    if len(nodes):
+        P = axis.samples[axis.triangles[nodes]]
+        region = shapely.coverage_union_all(
+            shapely.polygons(np.concatenate([P, P[:, :1]], axis=1))
+        )
+        if not region.is_valid:
+            region = shapely.make_valid(region)
+        parts.append(region)
+        node, edge, _ = free_edges(axis, sel)
+        a, b, c = _edge_points(axis, node, edge)
+        tol = (
+            tolerance
+            if tolerance is not None
+            else 0.1 * axis.boundary.spacings[axis.objects[node]]
+        )
+        tol = np.broadcast_to(tol, node.shape)
+        n = _outward(a, b, c)
+        sag = axis.radii[node] + ((axis.centers[node] - a) * n).sum(1)
+        big = sag > tol
+        if big.any():
+            parts.extend(
+                _cap_polygons(
+                    axis.centers[node[big]],
+                    axis.radii[node[big]],
+                    a[big],
+                    b[big],
+                    c[big],
+                    tol[big],
+                )
+            )
+    parts.extend(axis.boundary.polygons[k] for k in axis.unprocessed)
+    geom = shapely.union_all(parts) if parts else shapely.MultiPolygon()
+    if not geom.is_valid:
+        geom = shapely.make_valid(geom)
+    polys = [
+        g
+        for g in getattr(geom, "geoms", [geom])
+        if isinstance(g, shapely.Polygon) and not g.is_empty
+    ]
+    return shapely.MultiPolygon(polys)

@@ -1,0 +1,173 @@
+"""Feature restoration: regrow pruned branches along the axial gradient (Tam & Heidrich, sec. 3.3).
+
+Terms, on the tree of an :class:`~medial_denoise.axis.Axis` and a selection of kept nodes:
+
+- an *end node* of the pruned axis is a kept node with no kept child; it is *restorable* when
+  it had children before pruning;
+- ``gmax`` of a kept node is the largest ``|g|`` over the segments of its root path, scaled
+  by ``max(0, (90 - theta) / 90)`` at every branch node of the pruned axis on the way, where
+  ``theta`` (degrees) is the angle between the path's incoming and outgoing directions;
+- the *smoothest child* of a node is its child whose segment has the smallest ``|g|``.
+
+From each restorable end node, the chain of smoothest children is restored while each
+segment has ``g >= 0`` or ``|g| <= gmax + tolerance``; the chain stops at the first segment
+that fails. ``gmax`` is not updated along the chain.
+
+Directions at branch nodes are measured over a *stretch* of the axis (``direction='stretch'``,
+default): from the node to the first node along the path at least one local radius away
+(at least two sample spacings), following the branch's heaviest child downwards. The paper's
+reference, ``direction='segment'``, uses the single segments next to the node (skipping
+zero-length ones).
+"""
+
+import numpy as np
+
+from ._tree import chain_tops, path_max_scaled
+from ._validate import check_choice, check_nonnegative
+from .axis import Axis
+
+__all__ = ["restore_features", "end_node_gmax"]
+
+_MAX_WALK = 4096
+
+
+def _heaviest_child(axis, selection):
+    """For each node, its selected child of largest subtree area (-1 if none)."""
+    n = axis.n_nodes
+    child = np.flatnonzero((axis.parents >= 0) & selection)
+    heavy = -np.ones(n, dtype=np.int64)
+    if len(child):
+        order = np.lexsort((child, -axis.subtree_areas[child], axis.parents[child]))
+        c = child[order]
+        p = axis.parents[c]
+        first = np.concatenate([[True], p[1:] != p[:-1]])
+        heavy[p[first]] = c[first]
+    return heavy
+
+
+def _walk(axis, start, anchor, step, min_dist):
+    """From `start`, follow `step` pointers until ``|x - x_anchor| >= min_dist`` (vectorised)."""
+    cur = start.copy()
+    c = axis.centers
+    dist = np.hypot(*(c[cur] - c[anchor]).T)
+    for _ in range(_MAX_WALK):
+        nxt = step[cur]
+        live = (dist < min_dist) & (nxt >= 0)
+        if not live.any():
+            break
+        cur[live] = nxt[live]
+        dist[live] = np.hypot(*(c[cur[live]] - c[anchor[live]]).T)
+    return cur
+
+
+def _branch_scales(axis, kept, direction):
+    """Scale factor applied to gmax when the path passes from each node's parent to it."""
+    n = axis.n_nodes
+    scales = np.ones(n)
+    nkids = axis.children_counts(kept)
+    child = np.flatnonzero(kept & (axis.parents >= 0))
+    p = axis.parents[child]
+    at_branch = (nkids[p] >= 2) & (axis.parents[p] >= 0)
+    child, p = child[at_branch], p[at_branch]
+    if len(child) == 0:
+        return scales
+    spacing = axis.boundary.spacings[axis.objects[p]]
+    if direction == "stretch":
+        reach = np.maximum(axis.radii[p], 2.0 * spacing)
+    else:
+        reach = np.full(len(p), 1e-12) * np.maximum(1.0, axis.radii[p])
+    up = axis.parents.copy()
+    back = _walk(axis, axis.parents[p], p, up, reach)
+    fwd = _walk(axis, child, p, _heaviest_child(axis, kept), reach)
+    vin = axis.centers[p] - axis.centers[back]
+    vout = axis.centers[fwd] - axis.centers[p]
+    norm = np.hypot(*vin.T) * np.hypot(*vout.T)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        cos = np.where(norm > 0, (vin * vout).sum(1) / norm, 1.0)
+    theta = np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
+    scales[child] = np.maximum(0.0, (90.0 - theta) / 90.0)
+    return scales
+
+
+def end_node_gmax(axis, kept, *, direction="stretch"):
+    """``gmax`` of every kept node along its root path (see the module docstring).
+
+    Returns
+    -------
+    (N,) ndarray of float
+        ``gmax`` for kept nodes; 0 for others.
+    """
+    check_choice("direction", direction, ("stretch", "segment"))
+    scales = _branch_scales(axis, kept, direction)
+    par = np.where(kept, axis.parents, -1)
+    values = np.where(kept & (axis.parents >= 0), np.abs(axis.gradients), 0.0)
+    g = path_max_scaled(par, values, scales)
+    return np.where(kept, g, 0.0)
+
+
+def restore_features(axis, kept, *, direction="stretch", tolerance=0.0):
+    """Select the pruned nodes that feature restoration brings back.
+
+    Parameters
+    ----------
+    axis : Axis
+        The unpruned axis.
+    kept : (N,) array_like of bool
+        Nodes that survived pruning (from :func:`medial_denoise.prune`).
+    direction : {'stretch', 'segment'}, optional
+        How branch angles are measured: over a stretch of about one local radius
+        (default) or over single segments, as in the paper.
+    tolerance : float, optional
+        Slack added to ``gmax`` when testing a segment; 0 (default) is the paper's rule.
+
+    Returns
+    -------
+    (N,) ndarray of bool
+        True for restored nodes (all of them pruned nodes).
+
+    References
+    ----------
+    .. [1] R. Tam and W. Heidrich, "Feature-Preserving Medial Axis Noise Removal", ECCV 2002,
+       LNCS 2351, pp. 672-686.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from medial_denoise import build_axis, prune
+    >>> mask = np.zeros((40, 80), dtype=bool)
+    >>> mask[10:30, 10:70] = True
+    >>> axis = build_axis(mask)
+    >>> kept = prune(axis, threshold=0.05)
+    >>> restored = restore_features(axis, kept)
+    >>> bool((restored & kept).any())
+    False
+    """
+    if not isinstance(axis, Axis):
+        raise TypeError(f"axis must be an Axis from build_axis, got {type(axis).__name__}")
+    kept = np.asarray(kept, dtype=bool)
+    if kept.shape != (axis.n_nodes,):
+        raise ValueError(f"kept must have shape ({axis.n_nodes},), got {kept.shape}")
+    tolerance = check_nonnegative("tolerance", tolerance)
+    n = axis.n_nodes
+    gmax = end_node_gmax(axis, kept, direction=direction)
+    total_kids = axis.children_counts()
+    end = kept & (axis.children_counts(kept) == 0) & (total_kids > 0)
+    # Smoothest child of every node (ties: lowest id).
+    child = np.flatnonzero(axis.parents >= 0)
+    smooth = -np.ones(n, dtype=np.int64)
+    if len(child):
+        order = np.lexsort((child, np.abs(axis.gradients[child]), axis.parents[child]))
+        c = child[order]
+        p = axis.parents[c]
+        first = np.concatenate([[True], p[1:] != p[:-1]])
+        smooth[p[first]] = c[first]
+    # A pruned node links to its parent when it is the parent's smoothest child.
+    link = np.arange(n)
+    pruned = np.flatnonzero(~kept)
+    on_chain = pruned[
+        (axis.parents[pruned] >= 0) & (smooth[np.maximum(axis.parents[pruned], 0)] == pruned)
+    ]
+    link[on_chain] = axis.parents[on_chain]
+    badness = np.where(kept, 0.0, np.maximum(0.0, -axis.gradients))
+    top, worst = chain_tops(link, badness)
+    return ~kept & end[top] & (worst <= gmax[top] + tolerance)
