@@ -1,0 +1,46 @@
+"""Read shapes from files and write the outputs of :func:`medial_denoise.denoise`.
+
+Readers (:func:`read_inputs`) take PNG, GIF, TIFF, BMP and JPEG images, NumPy ``.npy``
+arrays, GeoJSON and WKT; writers (:func:`write_outputs`) produce ``STEM.mask.png``,
+``STEM.axis.json``, ``STEM.axis.geojson``, ``STEM.svg`` and ``STEM.figure.png``. The
+submodules document the formats: :mod:`.read_image` (thresholding and the foreground rule),
+:mod:`.read_vector`, :mod:`.axis_json` (the axis schema), :mod:`.axis_geojson`,
+:mod:`.raster` (the raster transform), :mod:`.svg` and :mod:`.outputs`.
+"""
+
+from .axis_geojson import AXIS_GEOJSON_SCHEMA, axis_to_geojson, geometry_to_geojson
+from .axis_json import AXIS_SCHEMA, axis_to_json
+from .inputs import InputShape, read_inputs
+from .outputs import FORMATS, SUFFIXES, check_formats, output_paths, write_outputs
+from .raster import mask_png_bytes, raster_grid, rasterize_geometry, write_mask_png
+from .read_image import FOREGROUNDS, read_image_mask, read_npy_mask, threshold_image
+from .read_vector import geometry_from_geojson, read_geojson, read_wkt
+from .svg import axis_to_svg, write_svg
+
+__all__ = [
+    "AXIS_GEOJSON_SCHEMA",
+    "AXIS_SCHEMA",
+    "FOREGROUNDS",
+    "FORMATS",
+    "InputShape",
+    "SUFFIXES",
+    "axis_to_geojson",
+    "axis_to_json",
+    "axis_to_svg",
+    "check_formats",
+    "geometry_from_geojson",
+    "geometry_to_geojson",
+    "mask_png_bytes",
+    "output_paths",
+    "raster_grid",
+    "rasterize_geometry",
+    "read_geojson",
+    "read_image_mask",
+    "read_inputs",
+    "read_npy_mask",
+    "read_wkt",
+    "threshold_image",
+    "write_mask_png",
+    "write_outputs",
+    "write_svg",
+]

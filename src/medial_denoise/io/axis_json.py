@@ -1,0 +1,123 @@
+"""The axis of a result as plain JSON: the ``STEM.axis.json`` schema.
+
+Schema ``medial-denoise/axis/1``; the top level is an object::
+
+    {
+      "schema": "medial-denoise/axis/1",
+      "generator": "medial-denoise 0.1.0",
+      "source": "in/pencil-1.gif",       # the input path, or null
+      "coordinates": "image",             # or "geometry"
+      "image_shape": [H, W],              # the mask's shape for an image input, else null
+      "raster_transform": {...},          # geometry input: the grid of STEM.mask.png, else null
+      "options": {...},                   # DenoiseOptions.as_dict(): the options used
+      "objects": [...],                   # DenoiseResult.object_summary(), one per object
+      "nodes": [...],                     # one per axis node, in id order
+      "properties": {...}                 # the GeoJSON feature's properties, else {}
+    }
+
+Each node is ``{"id", "x", "y", "radius", "parent", "object", "status", "gradient",
+"subtree_area", "protected"}``: ``id`` is the node's index (``nodes[i]["id"] == i``); ``x``,
+``y`` the circle centre and ``radius`` its radius, in input units; ``parent`` the parent's id
+in the traversal tree from the object's root, or null at a root; ``object`` the object's
+index; ``status`` one of ``"kept"`` (survived pruning), ``"restored"`` (pruned, then brought
+back by feature restoration) and ``"pruned"``; ``gradient`` the axial gradient of the segment
+from the parent, ``(r - r_parent) / |c - c_parent|`` (0 at roots); ``subtree_area`` the
+node's significance, the summed triangle area of its subtree before pruning; ``protected``
+whether the node lies on a cycle around a hole (or on the path from the root to one) and so
+is never pruned. The kept axis is the nodes whose status is not ``"pruned"``.
+
+``coordinates`` is ``"image"`` for a mask input: ``x`` is the column and ``y`` the row, pixel
+centres at integers, origin at the top-left pixel, ``y`` pointing down. It is ``"geometry"``
+for a polygon input: the input's own coordinates, ``y`` pointing up. ``raster_transform`` is
+described in :mod:`medial_denoise.io.raster`. Numbers that are not finite are written as null.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+__all__ = ["AXIS_SCHEMA", "axis_to_json", "coordinate_system", "json_list"]
+
+#: The value of the ``schema`` member.
+AXIS_SCHEMA = "medial-denoise/axis/1"
+
+
+def coordinate_system(result):
+    """Return ``'image'`` for a result computed from a mask, else ``'geometry'``."""
+    return "image" if result.mask is not None else "geometry"
+
+
+def json_list(values):
+    """Return `values` as a list of Python numbers, with non-finite floats as None.
+
+    Parameters
+    ----------
+    values : (N,) array_like of float or int
+
+    Returns
+    -------
+    list
+    """
+    arr = np.asarray(values)
+    out = arr.tolist()
+    if arr.dtype.kind == "f" and not np.isfinite(arr).all():
+        out = [v if math.isfinite(v) else None for v in out]
+    return out
+
+
+def axis_to_json(result, *, properties=None, source=None, raster_transform=None):
+    """Describe a result's axis as a JSON-serialisable dict (schema in the module docstring).
+
+    Parameters
+    ----------
+    result : DenoiseResult
+        The result of :func:`medial_denoise.denoise`.
+    properties : dict, optional
+        Properties of the input (a GeoJSON feature's), copied to ``properties``.
+    source : str or os.PathLike, optional
+        The input's path, written as ``source``.
+    raster_transform : dict, optional
+        The grid a geometry input was rasterised on (:func:`~.raster.raster_grid`).
+
+    Returns
+    -------
+    dict
+        Serialise it with ``json.dumps(..., allow_nan=False)``.
+    """
+    from .. import __version__
+    from ..result import STATUS_NAMES
+
+    n = len(result.radii)
+    parents = result.parents.tolist()
+    names = np.asarray(STATUS_NAMES)[result.status].tolist()
+    columns = (
+        range(n),
+        json_list(result.centers[:, 0]) if n else [],
+        json_list(result.centers[:, 1]) if n else [],
+        json_list(result.radii),
+        [p if p >= 0 else None for p in parents],
+        result.objects.tolist(),
+        names,
+        json_list(result.gradients),
+        json_list(result.subtree_areas),
+        result.protected.astype(bool).tolist(),
+    )
+    keys = (
+        "id", "x", "y", "radius", "parent", "object", "status", "gradient", "subtree_area",
+        "protected",
+    )  # fmt: skip
+    nodes = [dict(zip(keys, row, strict=True)) for row in zip(*columns, strict=True)]
+    return {
+        "schema": AXIS_SCHEMA,
+        "generator": f"medial-denoise {__version__}",
+        "source": None if source is None else str(source),
+        "coordinates": coordinate_system(result),
+        "image_shape": None if result.mask is None else list(result.mask.shape),
+        "raster_transform": raster_transform,
+        "options": result.options.as_dict(),
+        "objects": result.object_summary(),
+        "nodes": nodes,
+        "properties": dict(properties or {}),
+    }

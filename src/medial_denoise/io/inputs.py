@@ -1,0 +1,143 @@
+"""Read the shapes of one input file, whatever its format.
+
+An *input shape* (:class:`InputShape`) is one thing to denoise: a mask from an image or a
+``.npy`` file, or a polygon from a GeoJSON feature or a WKT file, with the *name* its outputs
+are written under (the output stem). Which reader a file needs is decided by its content
+(magic bytes, a leading ``{`` for GeoJSON, a WKT keyword) and checked against its extension:
+a ``.png`` that holds a GIF is refused rather than guessed at.
+"""
+
+from __future__ import annotations
+
+import os
+import pathlib
+from dataclasses import dataclass, field
+
+from ..errors import ReadError
+from ._sniff import IMAGE_KINDS, decide_kind
+from .read_image import read_image_mask, read_npy_mask
+from .read_vector import read_geojson, read_wkt
+
+__all__ = ["InputShape", "read_inputs"]
+
+
+@dataclass(frozen=True)
+class InputShape:
+    """One shape read from a file, ready for :func:`medial_denoise.denoise`.
+
+    Attributes
+    ----------
+    name : str
+        The output stem: the file stem, or ``f"{stem}.{id_or_index}"`` for a feature of a
+        GeoJSON ``FeatureCollection`` (the id made file-name safe; the index when the
+        feature has no id or a duplicate one).
+    data : (H, W) ndarray of bool, or shapely.Polygon or shapely.MultiPolygon
+        The shape: a read-only mask (True = object) or a polygonal geometry.
+    kind : {'mask', 'geometry'}
+        Which of the two `data` is.
+    properties : dict
+        The GeoJSON feature's properties; empty for other inputs.
+    reader : {'image', 'npy', 'geojson', 'wkt'}
+        The reader that was used.
+    source : str
+        The path that was read.
+    format : str
+        The detected file format: ``'png'``, ``'gif'``, ``'tiff'``, ``'bmp'``, ``'jpeg'``,
+        ``'npy'``, ``'geojson'`` or ``'wkt'``.
+    """
+
+    name: str
+    data: object
+    kind: str
+    properties: dict = field(default_factory=dict)
+    reader: str = ""
+    source: str = ""
+    format: str = ""
+
+    @property
+    def image_shape(self):
+        """The shape ``(H, W)`` of a mask input (tuple of int); None for a geometry."""
+        return tuple(self.data.shape) if self.kind == "mask" else None
+
+
+def read_inputs(path, *, foreground="auto"):
+    """Read every shape of one file.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A PNG, GIF, TIFF, BMP or JPEG image (single frame; see
+        :mod:`medial_denoise.io.read_image` for how it is thresholded), a NumPy ``.npy``
+        file holding a 2D array (non-zero = object), a GeoJSON file (a Polygon or
+        MultiPolygon geometry, a Feature, or a FeatureCollection of them) or a WKT file.
+    foreground : {'auto', 'white', 'black'}, optional
+        For images: which pixels are object. ``'auto'`` (default) takes the colour held by
+        most of the border pixels as the background.
+
+    Returns
+    -------
+    list of InputShape
+        One per feature of a ``FeatureCollection``, else a single one.
+
+    Raises
+    ------
+    ReadError
+        When the file is missing or unreadable, its format is unrecognised or disagrees
+        with its extension, or its content is malformed or not polygonal (the message names
+        the path, and the feature for GeoJSON).
+    EmptyInputError
+        When an image has no object pixel or only object pixels, an array is all zero, or a
+        polygon is empty.
+    InputError
+        When `foreground` is not one of the choices.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> d = pathlib.Path(tempfile.mkdtemp())
+    >>> _ = (d / "square.wkt").write_text("POLYGON ((0 0, 4 0, 4 4, 0 4, 0 0))")
+    >>> [(s.name, s.kind, s.reader, s.data.area) for s in read_inputs(d / "square.wkt")]
+    [('square', 'geometry', 'wkt', 16.0)]
+    """
+    from .read_image import _check_foreground
+
+    _check_foreground(foreground)
+    path = pathlib.Path(os.fspath(path))
+    try:
+        with path.open("rb") as fh:
+            head = fh.read(512)
+    except FileNotFoundError:
+        raise ReadError(f"{path}: no such file") from None
+    except IsADirectoryError:
+        raise ReadError(f"{path}: is a directory, not a file") from None
+    except OSError as exc:
+        raise ReadError(f"{path}: cannot read the file ({exc.strerror or exc})") from exc
+    if not head:
+        raise ReadError(f"{path}: the file is empty")
+    kind = decide_kind(path, head)
+    stem, source = path.stem, str(path)
+    if kind in IMAGE_KINDS:
+        mask = read_image_mask(path, foreground=foreground)
+        return [_mask_shape(stem, mask, "image", source, kind)]
+    if kind == "npy":
+        return [_mask_shape(stem, read_npy_mask(path), "npy", source, kind)]
+    if kind == "wkt":
+        geom = read_wkt(path)
+        return [InputShape(stem, geom, "geometry", {}, "wkt", source, kind)]
+    return [
+        InputShape(
+            stem if suffix is None else f"{stem}.{suffix}",
+            geom,
+            "geometry",
+            props,
+            "geojson",
+            source,
+            kind,
+        )
+        for suffix, geom, props in read_geojson(path)
+    ]
+
+
+def _mask_shape(stem, mask, reader, source, kind):
+    mask.flags.writeable = False
+    return InputShape(stem, mask, "mask", {}, reader, source, kind)

@@ -1,0 +1,187 @@
+"""Write every output of one input: mask, axis JSON, axis GeoJSON, SVG and figure.
+
+For an input named ``STEM`` (:attr:`InputShape.name`) the files are
+
+============  =====================  ==================================================
+format        file                   content
+============  =====================  ==================================================
+``mask``      ``STEM.mask.png``      the denoised shape, 8-bit greyscale, object = 255:
+                                     the input's grid for an image input; for a geometry,
+                                     the grid of :func:`~.raster.raster_grid` (longest side
+                                     1024 px), described in ``raster_transform``
+``axis``      ``STEM.axis.json``     the axis (:mod:`~medial_denoise.io.axis_json`)
+``geojson``   ``STEM.axis.geojson``  kept axis and shape (:mod:`~.axis_geojson`)
+``svg``       ``STEM.svg``           outlines and axis by status (:mod:`~.svg`)
+``figure``    ``STEM.figure.png``    the paper's four panels (:mod:`medial_denoise.plotting`)
+============  =====================  ==================================================
+
+Writing is all or nothing: every file is first rendered in memory and written to a hidden
+temporary file in the output folder; only when all are complete are they renamed onto their
+names (:func:`os.replace`). When anything fails, the temporary files are removed and no output
+of that input is created or changed.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import pathlib
+
+from ..errors import InputError
+
+__all__ = ["FORMATS", "SUFFIXES", "check_formats", "output_paths", "write_outputs"]
+
+#: The output formats, in the order they are written.
+FORMATS = ("mask", "axis", "geojson", "svg", "figure")
+
+#: File name suffix of each format (appended to the stem).
+SUFFIXES = {
+    "mask": ".mask.png",
+    "axis": ".axis.json",
+    "geojson": ".axis.geojson",
+    "svg": ".svg",
+    "figure": ".figure.png",
+}
+
+
+def check_formats(formats):
+    """Return `formats` as a tuple of known format names, without repeats, in given order.
+
+    Parameters
+    ----------
+    formats : str or sequence of str
+        Names out of :data:`FORMATS`; a string is split at commas (``"mask,svg"``).
+
+    Returns
+    -------
+    tuple of str
+
+    Raises
+    ------
+    InputError
+        When a name is unknown or none is given.
+    """
+    if isinstance(formats, str):
+        formats = [f.strip() for f in formats.split(",") if f.strip()]
+    formats = tuple(dict.fromkeys(formats))
+    bad = [f for f in formats if f not in FORMATS]
+    if bad:
+        raise InputError(
+            f"unknown output format(s) {', '.join(map(repr, bad))}; "
+            f"choose from {', '.join(FORMATS)}"
+        )
+    if not formats:
+        raise InputError(f"no output format given; choose from {', '.join(FORMATS)}")
+    return formats
+
+
+def output_paths(name, out_dir, *, formats=FORMATS):
+    """Return the path of each output of input `name`, by format.
+
+    Parameters
+    ----------
+    name : str
+        The output stem.
+    out_dir : str or os.PathLike
+        The output folder.
+    formats : str or sequence of str, optional
+        Which formats.
+
+    Returns
+    -------
+    dict of str to pathlib.Path
+    """
+    out_dir = pathlib.Path(out_dir)
+    return {f: out_dir / f"{name}{SUFFIXES[f]}" for f in check_formats(formats)}
+
+
+def _dumps(obj):
+    return (json.dumps(obj, indent=1, allow_nan=False, ensure_ascii=False) + "\n").encode()
+
+
+def _render(fmt, result, shape, grid):
+    from .axis_geojson import axis_to_geojson
+    from .axis_json import axis_to_json
+    from .raster import mask_png_bytes, rasterize_geometry
+    from .svg import axis_to_svg
+
+    props = dict(getattr(shape, "properties", None) or {})
+    source = getattr(shape, "source", None) or None
+    if fmt == "mask":
+        mask = (
+            result.mask if result.mask is not None else rasterize_geometry(result.geometry, grid)
+        )
+        return mask_png_bytes(mask)
+    if fmt == "axis":
+        return _dumps(axis_to_json(result, properties=props, source=source, raster_transform=grid))
+    if fmt == "geojson":
+        return _dumps(axis_to_geojson(result, properties=props, source=source))
+    if fmt == "svg":
+        return axis_to_svg(result, title=f"{shape.name}: medial-denoise").encode()
+    from ..plotting import render_figure
+
+    return render_figure(result, original=getattr(shape, "data", None))
+
+
+def _grid(result, shape):
+    """The raster transform of a geometry input (None for a mask input)."""
+    import numpy as np
+
+    from .raster import raster_grid
+
+    if result.mask is not None:
+        return None
+    data = getattr(shape, "data", None)
+    if hasattr(data, "bounds") and not isinstance(data, np.ndarray):
+        return raster_grid(data.bounds)
+    xy = np.concatenate([np.reshape(r, (-1, 2)) for obj in result.loops for r in obj])
+    return raster_grid((*xy.min(axis=0), *xy.max(axis=0)))
+
+
+def write_outputs(result, shape, out_dir, *, formats=FORMATS):
+    """Write the outputs of one input to `out_dir`, all or nothing.
+
+    Parameters
+    ----------
+    result : DenoiseResult
+        The result of :func:`medial_denoise.denoise` on ``shape.data``.
+    shape : InputShape
+        The input: its ``name`` is the output stem; its ``properties`` and ``source`` are
+        copied into the JSON outputs, its ``data`` drawn under the figure's axes.
+    out_dir : str or os.PathLike
+        The output folder, created if missing.
+    formats : str or sequence of str, optional
+        Which of :data:`FORMATS` to write (default all); a string is split at commas.
+
+    Returns
+    -------
+    list of pathlib.Path
+        The files written, in the order of :data:`FORMATS`.
+
+    Raises
+    ------
+    InputError
+        When a format is unknown.
+    OSError
+        When the folder or a file cannot be written; nothing of this input is left.
+    """
+    paths = output_paths(shape.name, out_dir, formats=formats)
+    ordered = [f for f in FORMATS if f in paths]
+    grid = _grid(result, shape) if {"mask", "axis"} & set(ordered) else None
+    contents = {f: _render(f, result, shape, grid) for f in ordered}
+    from ._atomic import stage_bytes
+
+    out = pathlib.Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    staged = {}
+    try:
+        for f in ordered:
+            staged[f] = stage_bytes(paths[f], contents[f])
+        for f in ordered:
+            os.replace(staged.pop(f), paths[f])
+    finally:
+        for tmp in staged.values():
+            with contextlib.suppress(OSError):
+                os.unlink(tmp)
+    return [paths[f] for f in ordered]

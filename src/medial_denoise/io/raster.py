@@ -1,0 +1,169 @@
+"""Write masks as PNG, and rasterise geometries onto a grid fitted to their bounds.
+
+A *raster transform* says where the pixels of a rasterised geometry lie. It is a dict::
+
+    {"shape": [H, W], "pixel_size": s, "origin": [x0, y0],
+     "affine": [s, 0.0, x0, 0.0, -s, y0]}
+
+Pixel ``(row, col)`` has its centre at ``x = x0 + (col + 0.5) * s``,
+``y = y0 - (row + 0.5) * s``: row 0 is the top (largest ``y``), as a map is drawn.
+``affine`` is the same map in the GDAL / rasterio ``Affine(a, b, c, d, e, f)`` order, taking
+pixel-corner coordinates: ``x = a * col + b * row + c``, ``y = d * col + e * row + f``.
+"""
+
+from __future__ import annotations
+
+import io as _io
+
+import numpy as np
+
+from ..errors import InputError
+
+__all__ = [
+    "LONGEST_SIDE",
+    "MARGIN",
+    "mask_png_bytes",
+    "raster_grid",
+    "rasterize_geometry",
+    "write_mask_png",
+]
+
+#: Default number of pixels along the longer side of a rasterised geometry.
+LONGEST_SIDE = 1024
+#: Default empty pixels left around the geometry's bounds on each side.
+MARGIN = 2
+
+
+def mask_png_bytes(mask):
+    """Encode a mask as an 8-bit greyscale PNG (object = 255, background = 0).
+
+    Parameters
+    ----------
+    mask : (H, W) array_like of bool
+        True (or non-zero) on object pixels.
+
+    Returns
+    -------
+    bytes
+    """
+    from PIL import Image
+
+    mask = np.asarray(mask)
+    if mask.ndim != 2 or mask.size == 0:
+        raise InputError(f"mask must be a non-empty 2D array, got shape {mask.shape}")
+    buf = _io.BytesIO()
+    Image.fromarray(np.where(mask != 0, 255, 0).astype(np.uint8), mode="L").save(
+        buf, format="PNG", optimize=True
+    )
+    return buf.getvalue()
+
+
+def write_mask_png(mask, path):
+    """Write a mask as an 8-bit greyscale PNG, atomically (object = 255).
+
+    Parameters
+    ----------
+    mask : (H, W) array_like of bool
+        True (or non-zero) on object pixels.
+    path : str or os.PathLike
+        Where to write; replaced only once the new file is complete.
+
+    Returns
+    -------
+    pathlib.Path
+        `path`.
+    """
+    from ._atomic import write_bytes_atomic
+
+    return write_bytes_atomic(path, mask_png_bytes(mask))
+
+
+def raster_grid(bounds, *, longest_side=LONGEST_SIDE, margin=MARGIN):
+    """Return the raster transform of a grid fitted to `bounds`.
+
+    Parameters
+    ----------
+    bounds : tuple of float
+        ``(xmin, ymin, xmax, ymax)``.
+    longest_side : int, optional
+        Pixels along the longer side, margins included.
+    margin : int, optional
+        Pixels left free around the bounds on each side.
+
+    Returns
+    -------
+    dict
+        The raster transform (see the module docstring).
+
+    Examples
+    --------
+    >>> t = raster_grid((0.0, 0.0, 10.0, 5.0), longest_side=14, margin=2)
+    >>> t["shape"], t["pixel_size"], t["origin"]
+    ([9, 14], 1.0, [-2.0, 7.0])
+    """
+    xmin, ymin, xmax, ymax = map(float, bounds)
+    if not np.isfinite([xmin, ymin, xmax, ymax]).all() or xmax < xmin or ymax < ymin:
+        raise InputError(f"bounds must be finite (xmin, ymin, xmax, ymax), got {bounds}")
+    if longest_side <= 2 * margin:
+        raise InputError(f"longest_side must exceed 2 * margin, got {longest_side}")
+    extent = max(xmax - xmin, ymax - ymin)
+    s = extent / (longest_side - 2 * margin) if extent > 0 else 1.0
+    w = max(1, int(np.ceil((xmax - xmin) / s - 1e-9))) + 2 * margin
+    h = max(1, int(np.ceil((ymax - ymin) / s - 1e-9))) + 2 * margin
+    x0, y0 = xmin - margin * s, ymax + margin * s
+    return {
+        "shape": [h, w],
+        "pixel_size": s,
+        "origin": [x0, y0],
+        "affine": [s, 0.0, x0, 0.0, -s, y0],
+    }
+
+
+def rasterize_geometry(geometry, transform):
+    """Rasterise a polygonal geometry: a pixel is set when its centre is inside.
+
+    Parameters
+    ----------
+    geometry : shapely.Polygon or shapely.MultiPolygon
+        A valid polygonal geometry (rings must not cross).
+    transform : dict
+        A raster transform from :func:`raster_grid`.
+
+    Returns
+    -------
+    (H, W) ndarray of bool
+
+    Notes
+    -----
+    A scan-line fill with the even-odd rule over all rings (outer or hole, of every part):
+    a pixel is inside when a ray from its centre crosses an odd number of edges, which for a
+    valid geometry is its interior. Edges are half-open in ``y``, so a centre exactly on a
+    vertex is counted once. The cost is proportional to the number of (edge, row) crossings,
+    not to the number of pixels times the number of vertices.
+    """
+    import shapely
+
+    h, w = transform["shape"]
+    s = transform["pixel_size"]
+    x0, y0 = transform["origin"]
+    rings = shapely.get_rings(shapely.get_parts(geometry))
+    toggles = np.zeros((h, w + 1), dtype=np.int32)
+    for ring in rings:
+        xy = shapely.get_coordinates(ring)
+        u = (xy[:, 0] - x0) / s - 0.5  # column coordinate: pixel c has its centre at u = c
+        v = (y0 - xy[:, 1]) / s - 0.5  # row coordinate
+        u1, v1, u2, v2 = u[:-1], v[:-1], u[1:], v[1:]
+        keep = v1 != v2
+        u1, v1, u2, v2 = u1[keep], v1[keep], u2[keep], v2[keep]
+        start = np.clip(np.ceil(np.minimum(v1, v2)), 0, h).astype(np.int64)
+        stop = np.clip(np.ceil(np.maximum(v1, v2)), 0, h).astype(np.int64)
+        counts = stop - start
+        edge = np.repeat(np.arange(len(counts)), counts)
+        if not len(edge):
+            continue
+        offsets = np.cumsum(counts) - counts
+        row = start[edge] + np.arange(len(edge)) - offsets[edge]
+        cross = u1[edge] + (row - v1[edge]) * (u2 - u1)[edge] / (v2 - v1)[edge]
+        col = np.clip(np.ceil(cross), 0, w).astype(np.int64)
+        np.add.at(toggles, (row, col), 1)
+    return (np.cumsum(toggles, axis=1)[:, :w] & 1).astype(bool)

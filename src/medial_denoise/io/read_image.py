@@ -1,0 +1,206 @@
+"""Read binary masks from raster images and NumPy ``.npy`` files.
+
+Terms
+-----
+Grey level
+    What is thresholded. Colour images are converted to luma (ITU-R 601), palette images
+    through their palette. An image with a varying alpha channel (a transparent background)
+    uses its opacity as the grey level instead, so an opaque shape on a transparent
+    background is bright whatever its colour; a constant alpha channel is ignored.
+Mid-grey
+    The threshold: a pixel is *bright* when its grey level is at least half of the full
+    scale (128 of 255 for 8-bit, 32768 of 65535 for 16-bit, 0.5 for float images, which
+    must lie in [0, 1]). An image whose only grey levels are 0 and 1 (a label mask saved
+    without scaling) reads 1 as bright.
+Foreground
+    Which pixels are the object: ``'white'`` (bright pixels), ``'black'`` (dark pixels) or
+    ``'auto'``: the colour held by the majority of the pixels on the image border is the
+    background, the other one the object; a tie makes black the background (white shapes
+    on black, as in the MPEG-7 set).
+
+A ``.npy`` file holds a 2D boolean or numeric array; every non-zero element is object. It is
+taken as it is (no foreground choice), so an array that is non-zero everywhere is accepted.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import EmptyInputError, InputError, ReadError
+
+__all__ = ["FOREGROUNDS", "read_image_mask", "read_npy_mask", "threshold_image"]
+
+#: Valid values of the `foreground` option.
+FOREGROUNDS = ("auto", "white", "black")
+
+
+def _check_foreground(foreground):
+    if foreground not in FOREGROUNDS:
+        raise InputError(
+            f"foreground must be one of {', '.join(map(repr, FOREGROUNDS))}, got {foreground!r}"
+        )
+
+
+def _grey_levels(im):
+    """Return ``(levels, full_scale)`` of a loaded Pillow image."""
+    if im.mode == "1":
+        return np.asarray(im, dtype=np.uint8), 1
+    if "A" in im.getbands() or im.info.get("transparency") is not None:
+        alpha = np.asarray(im.convert("RGBA").getchannel("A"))
+        if alpha.min() != alpha.max():
+            return alpha, 255
+    if im.mode.startswith("I;16"):
+        return np.asarray(im), 65535
+    if im.mode == "I":
+        a = np.asarray(im)
+        if a.min() < 0 or a.max() > 65535:
+            raise ReadError("32-bit integer image with values outside 0..65535")
+        return a, 65535
+    if im.mode == "F":
+        a = np.asarray(im)
+        if not np.isfinite(a).all() or a.min() < 0 or a.max() > 1:
+            raise ReadError("float image with values outside [0, 1] (or NaN)")
+        return a, 1.0
+    return np.asarray(im.convert("L")), 255
+
+
+def threshold_image(levels, *, full_scale=255, foreground="auto", name="image"):
+    """Turn grey levels into an object mask.
+
+    Parameters
+    ----------
+    levels : (H, W) ndarray of int or float
+        Grey levels from 0 to `full_scale`.
+    full_scale : int or float, optional
+        The brightest level (255 for 8-bit images).
+    foreground : {'auto', 'white', 'black'}, optional
+        Which pixels are object; see the module docstring.
+    name : str, optional
+        How to name the input in error messages (a path).
+
+    Returns
+    -------
+    (H, W) ndarray of bool
+        True on object pixels.
+
+    Raises
+    ------
+    EmptyInputError
+        When no pixel, or every pixel, is object.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> levels = np.zeros((5, 5), dtype=np.uint8)
+    >>> levels[1:4, 1:4] = 255
+    >>> int(threshold_image(levels).sum())
+    9
+    """
+    _check_foreground(foreground)
+    levels = np.asarray(levels)
+    if levels.ndim != 2 or levels.size == 0:
+        raise InputError(f"{name}: expected a non-empty 2D image, got shape {levels.shape}")
+    if full_scale > 1 and np.issubdtype(levels.dtype, np.integer) and levels.max() <= 1:
+        full_scale = 1
+    bright = levels >= full_scale / 2
+    if foreground == "auto":
+        border = np.concatenate([bright[0], bright[-1], bright[1:-1, 0], bright[1:-1, -1]])
+        foreground = "black" if 2 * np.count_nonzero(border) > border.size else "white"
+        how = f"foreground='auto' chose {foreground} (the border majority is the background)"
+    else:
+        how = f"foreground={foreground!r}"
+    mask = bright if foreground == "white" else ~bright
+    n = np.count_nonzero(mask)
+    if n == 0:
+        colour = "white" if bright.all() else "black" if not bright.any() else "mixed"
+        raise EmptyInputError(f"{name}: no object pixels ({how}; the image is {colour})")
+    if n == mask.size:
+        raise EmptyInputError(
+            f"{name}: every pixel is object ({how}); choose the other foreground colour"
+        )
+    return mask
+
+
+def read_image_mask(path, *, foreground="auto"):
+    """Read a PNG, GIF, TIFF, BMP or JPEG file as an object mask.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The image file. Only single-frame images are read.
+    foreground : {'auto', 'white', 'black'}, optional
+        Which pixels are object; see the module docstring.
+
+    Returns
+    -------
+    (H, W) ndarray of bool
+        True on object pixels.
+
+    Raises
+    ------
+    ReadError
+        When the file cannot be decoded, has several frames, or has an unsupported mode.
+    EmptyInputError
+        When no pixel, or every pixel, is object.
+    """
+    from PIL import Image, UnidentifiedImageError
+
+    _check_foreground(foreground)
+    try:
+        with Image.open(path) as im:
+            frames = getattr(im, "n_frames", 1)
+            if frames > 1:
+                raise ReadError(
+                    f"{path}: the image has {frames} frames; only single-frame images are read"
+                )
+            im.load()
+            try:
+                levels, full_scale = _grey_levels(im)
+            except ReadError as exc:
+                raise ReadError(f"{path}: {exc}") from None
+    except (UnidentifiedImageError, Image.DecompressionBombError) as exc:
+        raise ReadError(f"{path}: cannot decode the image ({exc})") from exc
+    except (OSError, SyntaxError, ValueError) as exc:
+        raise ReadError(f"{path}: cannot decode the image ({exc})") from exc
+    if levels.ndim != 2:
+        raise ReadError(f"{path}: unsupported image layout {levels.shape}")
+    return threshold_image(levels, full_scale=full_scale, foreground=foreground, name=str(path))
+
+
+def read_npy_mask(path):
+    """Read a 2D NumPy array from a ``.npy`` file; non-zero elements are object.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The ``.npy`` file (pickled object arrays are refused).
+
+    Returns
+    -------
+    (H, W) ndarray of bool
+
+    Raises
+    ------
+    ReadError
+        When the file is not a readable array, not 2D, not boolean or numeric, or has NaN.
+    EmptyInputError
+        When the array is empty or all zero.
+    """
+    try:
+        arr = np.load(path, allow_pickle=False)
+    except (ValueError, OSError, EOFError) as exc:
+        raise ReadError(f"{path}: cannot read the NumPy array ({exc})") from exc
+    if not isinstance(arr, np.ndarray):  # pragma: no cover - np.load on .npy returns arrays
+        raise ReadError(f"{path}: does not hold a single array")
+    if arr.ndim != 2:
+        raise ReadError(f"{path}: expected a 2D array, got shape {arr.shape}")
+    if arr.dtype != bool and not (
+        np.issubdtype(arr.dtype, np.integer) or np.issubdtype(arr.dtype, np.floating)
+    ):
+        raise ReadError(f"{path}: expected a boolean or numeric array, got dtype {arr.dtype}")
+    if np.issubdtype(arr.dtype, np.floating) and not np.isfinite(arr).all():
+        raise ReadError(f"{path}: the array holds NaN or infinite values")
+    mask = arr != 0
+    if not mask.any():
+        raise EmptyInputError(f"{path}: no object (the array is empty or all zero)")
+    return mask
