@@ -22,7 +22,7 @@ def denoise(
     spacing=None,
     connectivity=2,
     direction="stretch",
-    tolerance=0.0,
+    tolerance=0.1,
     circle_tolerance=None,
 ):
     """Denoise the medial axis and the outline of a shape (Tam & Heidrich, ECCV 2002).
@@ -49,7 +49,8 @@ def denoise(
         How branch angles are measured during restoration: over about one local radius of
         axis (default), or over single segments as in the paper.
     tolerance : float, optional
-        Slack added to the largest gradient during restoration; 0 (default) is the paper's.
+        Slack added to the largest gradient during restoration (default 0.1, which reaches
+        corners that single-segment gradient jitter stops short of); 0 is the paper's rule.
     circle_tolerance : float, optional
         Largest distance between a circle and its polygon in ``result.geometry``; default a
         tenth of the spacing.

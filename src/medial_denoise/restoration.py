@@ -105,7 +105,7 @@ def end_node_gmax(axis, kept, *, direction="stretch"):
     return np.where(kept, g, 0.0)
 
 
-def restore_features(axis, kept, *, direction="stretch", tolerance=0.0):
+def restore_features(axis, kept, *, direction="stretch", tolerance=0.1):
     """Select the pruned nodes that feature restoration brings back.
 
     Parameters
@@ -118,7 +118,9 @@ def restore_features(axis, kept, *, direction="stretch", tolerance=0.0):
         How branch angles are measured: over a stretch of about one local radius
         (default) or over single segments, as in the paper.
     tolerance : float, optional
-        Slack added to ``gmax`` when testing a segment; 0 (default) is the paper's rule.
+        Slack added to ``gmax`` when testing a segment (default 0.1); 0 is the paper's
+        rule. Single-segment gradients on pixel data jitter, so the exact rule often stops a
+        few segments short of a sharp corner.
 
     Returns
     -------

@@ -57,7 +57,7 @@ class DenoiseOptions:
     spacing: float | None = None
     connectivity: int = 2
     direction: str = "stretch"
-    tolerance: float = 0.0
+    tolerance: float = 0.1
     circle_tolerance: float | None = None
 
     def as_dict(self):

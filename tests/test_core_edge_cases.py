@@ -1,0 +1,124 @@
+import numpy as np
+import pytest
+import shapely
+
+import medial_denoise as md
+
+
+def canvas(h=40, w=40):
+    return np.zeros((h, w), bool)
+
+
+def one_pixel():
+    m = canvas(5, 5)
+    m[2, 2] = True
+    return m
+
+
+def line():
+    m = canvas(20, 40)
+    m[10, 5:35] = True
+    return m
+
+
+def diagonal_line():
+    m = canvas(30, 30)
+    m[np.arange(5, 25), np.arange(5, 25)] = True
+    return m
+
+
+def touching_border():
+    m = canvas(30, 30)
+    m[0:20, 0:30] = True
+    return m
+
+
+def tiny_hole():
+    m = canvas(30, 30)
+    m[5:25, 5:25] = True
+    m[15, 15] = False
+    return m
+
+
+def two_sizes():
+    m = canvas(200, 200)
+    m[10:190, 10:150] = True
+    m[100, 180] = True
+    return m
+
+
+@pytest.mark.parametrize(
+    "make", [one_pixel, line, diagonal_line, touching_border, tiny_hole, two_sizes]
+)
+@pytest.mark.parametrize("threshold", [0.0, 0.01])
+def test_edge_case_masks_reconstruct_every_object(make, threshold):
+    mask = make()
+    res = md.denoise(mask, threshold=threshold)
+    assert res.mask.shape == mask.shape
+    # Every input object is still there, and nothing appears far from the input.
+    from scipy import ndimage
+
+    labels, n = ndimage.label(mask, structure=np.ones((3, 3)))
+    assert res.n_objects == n
+    for k in range(1, n + 1):
+        assert (res.mask & (labels == k)).any(), f"object {k} lost"
+    near = ndimage.binary_dilation(mask, iterations=1)
+    assert not (res.mask & ~near).any()
+    if threshold == 0:
+        iou = (res.mask & mask).sum() / (res.mask | mask).sum()
+        assert iou >= 0.9
+
+
+def test_one_pixel_line_reconstruction_is_the_line():
+    res = md.denoise(line(), threshold=0.0)
+    np.testing.assert_array_equal(res.mask, line())
+
+
+def test_tiny_hole_survives_pruning():
+    res = md.denoise(tiny_hole(), threshold=0.05)
+    assert not res.mask[15, 15]
+    assert res.protected.any()
+
+
+def test_small_object_is_pruned_relative_to_its_own_area():
+    res = md.denoise(two_sizes(), threshold=0.01)
+    summary = res.object_summary()
+    assert summary[1]["area"] < 0.001 * summary[0]["area"]
+    assert summary[1]["threshold_area"] == pytest.approx(0.01 * summary[1]["area"])
+    assert res.mask[100, 180]
+
+
+def test_polygon_with_collinear_vertices():
+    poly = shapely.Polygon([(0, 0), (5, 0), (10, 0), (10, 5), (10, 10), (0, 10), (0, 5)])
+    res = md.denoise(poly, threshold=0.0, spacing=0.5)
+    assert res.mask is None
+    assert res.geometry.symmetric_difference(poly).area < 0.01 * poly.area
+    assert np.isfinite(res.radii).all() and res.radii.max() <= 5 * np.sqrt(2) + 1e-9
+
+
+def test_explicit_loops_with_a_hole():
+    outer = np.array([[0, 0], [20, 0], [20, 20], [0, 20]], float)
+    hole = np.array([[8, 8], [12, 8], [12, 12], [8, 12]], float)
+    res = md.denoise([outer, hole], threshold=0.05, spacing=0.5)
+    assert res.n_objects == 1 and len(res.loops[0]) == 2
+    assert res.geometry.contains(shapely.Point(2, 2))
+    assert not res.geometry.contains(shapely.Point(10, 10))
+
+
+def test_absolute_threshold_and_result_helpers():
+    m = canvas(60, 60)
+    m[10:50, 10:50] = True
+    m[29:31, 50:56] = True
+    res = md.denoise(m, threshold_area=30.0)
+    assert res.options.threshold_area == 30.0 and res.options.threshold is None
+    assert res.object_thresholds.tolist() == [30.0]
+    assert not res.mask[30, 54] and res.mask[30, 30]
+    with pytest.raises(ValueError, match="read-only"):
+        res.radii[0] = 1.0
+    seg = res.segments()
+    assert res.kept[seg].all()
+    g = res.to_networkx()
+    assert g.number_of_nodes() == res.kept.sum() and g.number_of_edges() == len(seg)
+    branches = res.branches()
+    assert sum(len(b) - 1 for b in branches) == len(seg)
+    assert set(res.status_names) <= {"kept", "restored", "pruned"}

@@ -1,0 +1,54 @@
+import numpy as np
+import pytest
+import shapely
+
+import medial_denoise as md
+
+SQUARE = np.pad(np.ones((10, 10), bool), 5)
+
+
+@pytest.mark.parametrize(
+    ("shape", "kwargs", "error", "match"),
+    [
+        (np.zeros((10, 10)), {"threshold": 0.01}, md.EmptyInputError, "no object"),
+        (np.ones((3, 10, 10)), {"threshold": 0.01}, md.InputError, r"2D.*\(3, 10, 10\)"),
+        (np.array([[np.nan, 1.0]]), {"threshold": 0.01}, md.InputError, "NaN"),
+        (np.array([["a"]]), {"threshold": 0.01}, md.InputTypeError, "dtype"),
+        ("not a shape", {"threshold": 0.01}, md.InputTypeError, "str"),
+        (shapely.Polygon(), {"threshold": 0.01}, md.EmptyInputError, "empty"),
+        (
+            shapely.Polygon([(0, 0), (1, 1), (0, 0)]),
+            {"threshold": 0.01},
+            md.GeometryError,
+            "three distinct",
+        ),
+        (
+            shapely.LineString([(0, 0), (1, 1)]),
+            {"threshold": 0.01},
+            md.InputTypeError,
+            "LineString",
+        ),
+        ([np.array([[0, 0], [1, np.nan], [1, 1]])], {"threshold": 0.01}, md.InputError, "NaN"),
+        ([np.array([[0, 0], [1, 1], [0, 0]])], {"threshold": 0.01}, md.GeometryError, "three"),
+        (SQUARE, {"threshold": -0.1}, md.ThresholdError, "-0.1"),
+        (SQUARE, {"threshold": 1.0}, md.ThresholdError, r"\[0, 1\)"),
+        (SQUARE, {"threshold": 1.5}, md.ThresholdError, "1.5"),
+        (SQUARE, {"threshold_area": -5}, md.ThresholdError, "-5"),
+        (SQUARE, {"threshold": float("nan")}, md.ThresholdError, "finite"),
+        (SQUARE, {}, md.ThresholdError, "no pruning threshold"),
+        (SQUARE, {"threshold": 0.1, "threshold_area": 3}, md.ThresholdError, "not both"),
+        (SQUARE, {"threshold": 0.1, "spacing": 0}, md.InputError, "spacing=0"),
+        (SQUARE, {"threshold": 0.1, "connectivity": 4}, md.InputError, "connectivity=4"),
+        (SQUARE, {"threshold": 0.1, "direction": "up"}, md.InputError, "'stretch'"),
+        (SQUARE, {"threshold": 0.1, "tolerance": -1}, md.InputError, "tolerance=-1"),
+    ],
+)
+def test_bad_input_raises_a_specific_error_naming_it(shape, kwargs, error, match):
+    with pytest.raises(error, match=match):
+        md.denoise(shape, **kwargs)
+
+
+def test_errors_share_one_base_and_are_value_errors():
+    assert issubclass(md.ThresholdError, md.MedialDenoiseError)
+    assert issubclass(md.ThresholdError, ValueError)
+    assert issubclass(md.InputTypeError, TypeError)

@@ -1,0 +1,96 @@
+"""Feature restoration on shapes with known sharp corners and added boundary bumps."""
+
+import numpy as np
+import pytest
+import shapely
+
+import medial_denoise as md
+from medial_denoise.synthetic import make_synthetic, rasterize
+
+CASES = {
+    # name: make_synthetic keywords, which corners to check
+    "pencil": ({}, "sharpest"),
+    "star": ({}, "all"),
+    "rectangle_one_side": ({"region": (0.0, 0.25)}, "all"),
+    "leaf": ({}, "all"),
+    "holes": ({}, "all"),
+}
+
+
+def case(name, seed):
+    kw, which = CASES[name]
+    s = make_synthetic(name.split("_")[0], resolution=256, count=8, size=(3, 5), rng=seed, **kw)
+    corners = s.corners
+    if which == "sharpest":
+        corners = corners[[np.argmin(s.corner_angles)]]
+    return s, corners
+
+
+def tip_reach(res, corners):
+    return np.array([res.geometry.distance(shapely.Point(c)) for c in corners])
+
+
+def bumps_left(res, s):
+    """Per protrusion: the fraction of its own pixels still in the reconstruction, and
+    whether its outermost pixel (farthest from the clean shape) is still there."""
+    frac, tip = [], []
+    for p in s.protrusions:
+        pix = rasterize(p, shape=s.clean_mask.shape) & ~s.clean_mask
+        if pix.sum() >= 3:
+            rows, cols = np.nonzero(pix)
+            far = np.argmax(
+                shapely.distance(s.clean, shapely.points(np.column_stack([cols, rows])))
+            )
+            frac.append((res.mask & pix).sum() / pix.sum())
+            tip.append(res.mask[rows[far], cols[far]])
+    return np.array(frac), np.array(tip)
+
+
+@pytest.mark.parametrize("seed", [1, 2])
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_restoration_reaches_sharp_corners_and_pruning_alone_does_not(name, seed):
+    s, corners = case(name, seed)
+    restored = md.denoise(s.noisy_mask, threshold=0.01)
+    pruned = md.denoise(s.noisy_mask, threshold=0.01, restore=False)
+    reach_on, reach_off = tip_reach(restored, corners), tip_reach(pruned, corners)
+    assert reach_on.max() <= 2.0, f"restored corners short by {reach_on.round(2)}"
+    assert reach_off.min() >= 4.0, f"prune-only corners short by {reach_off.round(2)}"
+    assert (restored.status == md.RESTORED).any()
+    # The bumps are gone in both: restoration does not bring the noise back. Circles at a
+    # bump's foot still cover its lowest pixels, so "gone" is: its outermost pixel is not
+    # reconstructed and at most 60 % of its pixels are.
+    for res in (restored, pruned):
+        frac, tip = bumps_left(res, s)
+        assert not tip.any() and frac.max() <= 0.6, (frac.round(2), tip)
+
+
+def test_unpruned_axis_keeps_the_bumps():
+    s, _ = case("star", 1)
+    res = md.denoise(s.noisy_mask, threshold=0.0)
+    frac, tip = bumps_left(res, s)
+    assert tip.all() and frac.min() > 0.8
+
+
+def test_paper_rule_is_selectable_and_never_restores_more_than_with_slack():
+    s, _ = case("rectangle_one_side", 1)
+    axis = md.build_axis(s.noisy_mask)
+    kept = md.prune(axis, threshold=0.01)
+    paper = md.restore_features(axis, kept, tolerance=0.0, direction="segment")
+    slack = md.restore_features(axis, kept, tolerance=0.1, direction="segment")
+    assert not (paper & ~slack).any()
+    assert slack.sum() > paper.sum()
+    assert not (paper & kept).any()
+
+
+def test_restoration_only_regrows_single_chains_from_end_nodes():
+    s, _ = case("star", 2)
+    axis = md.build_axis(s.noisy_mask)
+    kept = md.prune(axis, threshold=0.01)
+    restored = md.restore_features(axis, kept)
+    sel = kept | restored
+    # Every restored node hangs from a kept or restored parent, and no restored node has
+    # two restored children (a chain, not a subtree).
+    r = np.flatnonzero(restored)
+    assert sel[axis.parents[r]].all()
+    counts = np.bincount(axis.parents[r], minlength=axis.n_nodes)
+    assert counts.max() <= 1
