@@ -169,7 +169,7 @@ def reconstruct_from_skeleton(skeleton, distance):
     >>> import numpy as np
     >>> sk = np.zeros((5, 5), bool); sk[2, 2] = True
     >>> d = np.full((5, 5), 1.5)
-    >>> reconstruct_from_skeleton(sk, d).astype(int).sum()
+    >>> int(reconstruct_from_skeleton(sk, d).sum())
     9
     """
     sk = np.asarray(skeleton, dtype=bool)
