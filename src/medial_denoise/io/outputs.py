@@ -179,7 +179,8 @@ def write_outputs(result, shape, out_dir, *, formats=FORMATS):
         for f in ordered:
             staged[f] = stage_bytes(paths[f], contents[f])
         for f in ordered:
-            os.replace(staged.pop(f), paths[f])
+            os.replace(staged[f], paths[f])
+            del staged[f]
     finally:
         for tmp in staged.values():
             with contextlib.suppress(OSError):

@@ -1,0 +1,149 @@
+"""The paper-style figure and the axis plot."""
+
+import subprocess
+import sys
+
+import matplotlib
+import numpy as np
+import pytest
+import shapely
+
+import medial_denoise as md
+from medial_denoise.errors import InputError
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.collections import LineCollection  # noqa: E402
+
+from medial_denoise.plotting import plot_axis, plot_figure, plot_shape, render_figure  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def mask_result():
+    m = np.zeros((50, 80), dtype=bool)
+    m[10:40, 8:60] = True
+    m[10:40:3, 60] = True  # noise along the right edge
+    m[22:28, 60:75] = True  # a sharp tab
+    return md.denoise(m, threshold=0.005)
+
+
+@pytest.fixture(scope="module")
+def geom_result():
+    poly = shapely.Polygon([(0, 0), (30, 0), (30, 2), (31, 3), (30, 4), (30, 10), (0, 10)])
+    return md.denoise(poly, threshold=0.01)
+
+
+@pytest.fixture(autouse=True)
+def _close_figures():
+    yield
+    plt.close("all")
+
+
+def segment_counts(ax):
+    return {c.get_label().split()[0]: len(c.get_segments()) for c in ax.collections
+            if isinstance(c, LineCollection) and c.get_label()}  # fmt: skip
+
+
+@pytest.mark.parametrize(
+    "show", [("kept", "restored", "pruned"), ("kept",), ("restored", "pruned")]
+)
+def test_plot_axis_draws_each_status(mask_result, show):
+    fig, ax = plt.subplots()
+    assert plot_axis(mask_result, ax=ax, show=show) is ax
+    seg = mask_result.segments(kept_only=False)
+    child = mask_result.status[seg[:, 0]]
+    expected = {
+        name: int(np.count_nonzero(child == code))
+        for code, name in enumerate(("pruned", "kept", "restored"))
+        if name in show
+    }
+    assert segment_counts(ax) == expected
+    assert sum(expected.values()) > 0
+
+
+def test_plot_axis_default_axes_and_image_orientation(mask_result, geom_result):
+    ax = plot_axis(mask_result)
+    assert ax is plt.gca()
+    bottom, top = ax.get_ylim()
+    assert bottom > top  # image: y grows downwards
+    ax2 = plot_axis(geom_result, ax=plt.figure().gca())
+    bottom, top = ax2.get_ylim()
+    assert bottom < top
+    lo, hi = geom_result.centers.min(axis=0), geom_result.centers.max(axis=0)
+    assert ax2.get_xlim()[0] < lo[0] and ax2.get_xlim()[1] > hi[0]
+
+
+def test_plot_axis_rejects_unknown_status(mask_result):
+    with pytest.raises(InputError, match="removed"):
+        plot_axis(mask_result, show=("kept", "removed"))
+
+
+@pytest.mark.parametrize("case", ["mask_result", "geom_result"])
+def test_plot_shape(request, case):
+    res = request.getfixturevalue(case)
+    ax = plot_shape(res, ax=plt.figure().gca())
+    boundaries = [c for c in ax.collections if isinstance(c, LineCollection)]
+    assert len(boundaries) == 1
+    assert len(boundaries[0].get_segments()) == sum(len(obj) for obj in res.loops)
+    assert (len(ax.images) == 1) == (case == "mask_result")
+    assert (len(ax.patches) == 1) == (case == "geom_result")
+
+
+@pytest.mark.parametrize("case", ["mask_result", "geom_result"])
+def test_plot_figure_four_panels(request, case):
+    res = request.getfixturevalue(case)
+    fig = plot_figure(res)
+    axes = fig.get_axes()
+    assert len(axes) == 4
+    counts = [segment_counts(ax) for ax in axes[:3]]
+    n_all = len(res.segments(kept_only=False))
+    assert sum(counts[0].values()) == n_all  # (1) everything, unpruned
+    seg = res.segments(kept_only=False)
+    child = res.status[seg[:, 0]]
+    assert counts[1] == {"kept": int(np.count_nonzero(child == md.KEPT))}  # (2) kept only
+    assert counts[2] == {
+        "kept": int(np.count_nonzero(child == md.KEPT)),
+        "restored": int(np.count_nonzero(child == md.RESTORED)),
+    }  # (3) restored in a second colour
+    colours = {
+        name: tuple(c.get_edgecolor()[0])
+        for name, c in ((c.get_label().split()[0], c) for c in axes[2].collections)
+        if name in ("kept", "restored")
+    }
+    assert colours["kept"] != colours["restored"]
+    assert [ax.get_title().split("\n")[0] for ax in axes] == [
+        "(1) unpruned axis", "(2) pruned axis", "(3) restored features", "(4) final shape",
+    ]  # fmt: skip
+
+
+def test_plot_figure_to_file_stays_out_of_pyplot(tmp_path, mask_result):
+    from PIL import Image
+
+    before = plt.get_fignums()
+    path = tmp_path / "fig.png"
+    fig = plot_figure(mask_result, original=np.asarray(mask_result.mask), path=path)
+    assert plt.get_fignums() == before
+    with Image.open(path) as im:
+        assert im.format == "PNG"
+        w, h = im.size
+    assert w > 3 * h  # four panels side by side
+    assert len(fig.get_axes()) == 4
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["fig.png"]
+
+
+def test_render_figure_bytes(geom_result):
+    png = render_figure(geom_result)
+    assert png[:8] == b"\x89PNG\r\n\x1a\n"
+    svg = render_figure(geom_result, format="svg")
+    assert b"<svg" in svg[:1000]
+
+
+def test_import_stays_light():
+    code = (
+        "import sys, medial_denoise, medial_denoise.io;"
+        "heavy = [m for m in ('matplotlib', 'networkx', 'skan', 'geopandas') if m in sys.modules];"
+        "print(heavy); sys.exit(bool(heavy))"
+    )
+    run = subprocess.run([sys.executable, "-Werror", "-c", code], capture_output=True, text=True)
+    assert run.returncode == 0, run.stdout + run.stderr
