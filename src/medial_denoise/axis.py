@@ -124,7 +124,7 @@ def _object_polygon(loops):
 
 
 def _triangulate(pts):
-    if len(pts) < 3 or len(np.unique(pts, axis=0)) < 3:
+    if len(pts) < 3:
         return None
     try:
         return Delaunay(pts)

@@ -17,7 +17,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import shapely
-from scipy import ndimage
 
 from ._validate import check_choice, check_points, check_positive
 from .errors import EmptyInputError, GeometryError, InputError, InputTypeError
@@ -201,28 +200,30 @@ def _from_mask(mask, spacing, connectivity):
     if not binary.any():
         raise EmptyInputError(f"mask of shape {mask.shape} has no object (no non-zero pixel)")
     h = 1.0 if spacing is None else spacing
-    structure = ndimage.generate_binary_structure(2, connectivity)
-    labels, n = ndimage.label(binary, structure=structure)
+    # One pass of marching squares over the padded mask: outer loops have positive signed
+    # area in (x, y) = (col, row), holes negative.
+    contours = find_contours(
+        np.pad(binary, 1), 0.5, fully_connected="high" if connectivity == 2 else "low"
+    )
+    rings = [_open_ring(c[:, ::-1] - 1.0) for c in contours]
+    rings = [r for r in rings if len(r) >= 3]
+    areas = np.array([_signed_area(r) for r in rings])
+    outer = np.flatnonzero(areas > 0)
+    holes = np.flatnonzero(areas < 0)
+    owner = _hole_owners(rings, outer, holes, areas)
+    by_owner = np.argsort(owner, kind="stable")
+    cuts = np.searchsorted(owner[by_owner], np.arange(len(outer) + 1))
     loops, polys, pixels = [], [], []
-    fully = "high" if connectivity == 2 else "low"
-    for k, sl in enumerate(ndimage.find_objects(labels)):
-        crop = np.pad(labels[sl] == k + 1, 1).astype(np.float32)
-        contours = find_contours(crop, 0.5, fully_connected=fully)
-        off = np.array([sl[1].start - 1, sl[0].start - 1], dtype=np.float64)
-        rings = [_open_ring(c[:, ::-1] + off) for c in contours]
-        rings = [r for r in rings if len(r) >= 3]
-        areas = [abs(_signed_area(r)) for r in rings]
-        outer = int(np.argmax(areas))
-        order = [outer] + [i for i in range(len(rings)) if i != outer]
-        raw = [_orient(rings[i], j == 0) for j, i in enumerate(order)]
+    for j, i in enumerate(outer):
+        raw = [rings[i]] + [rings[k] for k in holes[by_owner[cuts[j] : cuts[j + 1]]]]
         polys.append(shapely.Polygon(raw[0], raw[1:]))
-        sampled = tuple(_orient(resample_loop(r, h), j == 0) for j, r in enumerate(raw))
-        loops.append(sampled)
-        if len(raw[0]) <= 4:  # a lone pixel: keep its pixels in case it cannot be triangulated
-            rows, cols = np.nonzero(labels[sl] == k + 1)
-            pixels.append(np.stack([rows + sl[0].start, cols + sl[1].start]))
+        loops.append(tuple(_orient(resample_loop(r, h), q == 0) for q, r in enumerate(raw)))
+        if len(raw[0]) <= 4:  # a lone pixel: keep it in case it cannot be triangulated
+            centre = np.rint(raw[0].mean(axis=0)).astype(np.int64)
+            pixels.append(centre[::-1].reshape(2, 1))
         else:
             pixels.append(None)
+    n = len(outer)
     return Boundary(
         loops=tuple(loops),
         spacings=np.full(n, h),
@@ -231,6 +232,22 @@ def _from_mask(mask, spacing, connectivity):
         kind="mask",
         pixels=tuple(pixels),
     )
+
+
+def _hole_owners(rings, outer, holes, areas):
+    """For each hole, the index (into `outer`) of the smallest outer loop around it."""
+    if len(holes) == 0:
+        return np.zeros(0, dtype=np.int64)
+    polys = shapely.polygons([rings[i] for i in outer])
+    tree = shapely.STRtree(polys)
+    probe = shapely.points(np.array([rings[k][0] for k in holes]))
+    hole_idx, outer_idx = tree.query(probe, predicate="within")
+    order = np.lexsort((outer_idx, areas[outer[outer_idx]], hole_idx))
+    hole_idx, outer_idx = hole_idx[order], outer_idx[order]
+    first = np.concatenate([[True], hole_idx[1:] != hole_idx[:-1]])
+    owner = np.full(len(holes), -1, dtype=np.int64)
+    owner[hole_idx[first]] = outer_idx[first]
+    return owner
 
 
 def _polygon_parts(geom):
