@@ -260,7 +260,7 @@ def _panel_size(result):
 
 def _new_figure(result, *, pyplot):
     pw, ph = _panel_size(result)
-    size = (4 * pw, ph + 0.8)
+    size = (4 * pw, ph + 0.7)
     if pyplot:
         import matplotlib.pyplot as plt
 
@@ -349,5 +349,5 @@ def figure_bytes(fig, *, format="png", dpi=150):
     bytes
     """
     buf = _io.BytesIO()
-    fig.savefig(buf, format=format, dpi=dpi)
+    fig.savefig(buf, format=format, dpi=dpi, bbox_inches="tight", pad_inches=0.08)
     return buf.getvalue()
