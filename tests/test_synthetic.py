@@ -37,6 +37,8 @@ def test_masks_are_consistent(shape):
     assert np.array_equal(shape.noisy_mask, shape.clean_mask | shape.noise_mask)
     assert np.array_equal(shape.noise_mask, shape.protrusion_labels > 0)
     assert shape.protrusion_labels.max() <= len(shape.protrusions)
+    _, n_parts = ndimage.label(shape.noisy_mask, structure=np.ones((3, 3)))
+    assert n_parts == 1  # all noise is attached to the shape
     # Every noise pixel centre lies in its own protrusion.
     rows, cols = np.nonzero(shape.noise_mask)
     labels = shape.protrusion_labels[rows, cols] - 1

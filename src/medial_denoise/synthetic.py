@@ -9,7 +9,8 @@ is the union of the clean shape and its protrusions. A *sharp corner* is a conve
 clean outline whose interior angle is at most ``max_angle`` degrees.
 
 Rasterisation sets a pixel exactly when its centre is in the polygon (interior or boundary).
-The *noise pixels* are the pixels of the noisy mask that are not in the clean mask.
+The *noise pixels* are the pixels of the rasterised protrusions that are not in the clean mask
+and are 8-connected to it (a thin spike's tip pixel cut off from the shape is left out).
 
 Everything random goes through an ``rng`` argument passed to :func:`numpy.random.default_rng`,
 so a seed reproduces a shape exactly.
@@ -612,9 +613,15 @@ def mask_to_polygon(mask):
 
 def _assemble(name, clean, clean_mask, protrusions, corners, angles):
     shape = clean_mask.shape
+    from scipy.ndimage import label
+
     labels = np.zeros(shape, dtype=np.int32)
     for i, p in enumerate(protrusions):
         labels[rasterize(p, shape) & ~clean_mask & (labels == 0)] = i + 1
+    # Keep only noise pixels 8-connected to the shape: no speckle off a thin spike tip.
+    parts, _ = label(clean_mask | (labels > 0), structure=np.ones((3, 3)))
+    attached = np.unique(parts[clean_mask])
+    labels[~np.isin(parts, attached[attached > 0])] = 0
     noise = labels > 0
     noisy = shapely.union_all([clean, *protrusions]) if protrusions else clean
     return SyntheticShape(
