@@ -40,6 +40,17 @@ def tiny_hole():
     return m
 
 
+def objects_with_holes_and_island():
+    m = canvas(60, 80)
+    m[2:40, 2:40] = True
+    m[10:30, 10:30] = False
+    m[15:25, 15:25] = True  # an island in the hole
+    m[18:21, 18:21] = False  # a hole in the island
+    m[5:50, 50:75] = True
+    m[30:33, 60:63] = False
+    return m
+
+
 def two_sizes():
     m = canvas(200, 200)
     m[10:190, 10:150] = True
@@ -48,7 +59,16 @@ def two_sizes():
 
 
 @pytest.mark.parametrize(
-    "make", [one_pixel, line, diagonal_line, touching_border, tiny_hole, two_sizes]
+    "make",
+    [
+        one_pixel,
+        line,
+        diagonal_line,
+        touching_border,
+        tiny_hole,
+        objects_with_holes_and_island,
+        two_sizes,
+    ],
 )
 @pytest.mark.parametrize("threshold", [0.0, 0.01])
 def test_edge_case_masks_reconstruct_every_object(make, threshold):
@@ -67,6 +87,14 @@ def test_edge_case_masks_reconstruct_every_object(make, threshold):
     if threshold == 0:
         iou = (res.mask & mask).sum() / (res.mask | mask).sum()
         assert iou >= 0.9
+
+
+def test_holes_go_to_the_object_around_them():
+    res = md.denoise(objects_with_holes_and_island(), threshold=0.01)
+    assert sorted(len(lp) for lp in res.loops) == [2, 2, 2]
+    from scipy import ndimage
+
+    assert ndimage.label(~res.mask)[1] == 1 + 3
 
 
 def test_one_pixel_line_reconstruction_is_the_line():

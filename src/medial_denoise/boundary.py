@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 import shapely
 
+from ._contours import mask_contours
 from ._validate import check_choice, check_points, check_positive
 from .errors import EmptyInputError, GeometryError, InputError, InputTypeError
 
@@ -188,25 +189,18 @@ def _looks_like_image(obj):
 
 
 def _from_mask(mask, spacing, connectivity):
-    from skimage.measure import find_contours
-
     if mask.ndim != 2:
         raise InputError(f"mask must be 2D, got an array of shape {mask.shape}")
     if mask.dtype.kind not in "biuf":
         raise InputTypeError(f"mask must be numeric or boolean, got dtype {mask.dtype}")
     if mask.dtype.kind == "f" and not np.isfinite(mask).all():
         raise InputError("mask has NaN or infinite values")
-    binary = mask != 0
-    if not binary.any():
+    if not mask.any():
         raise EmptyInputError(f"mask of shape {mask.shape} has no object (no non-zero pixel)")
     h = 1.0 if spacing is None else spacing
-    # One pass of marching squares over the padded mask: outer loops have positive signed
+    # Marching squares over the zero-padded mask, in strips: outer loops have positive signed
     # area in (x, y) = (col, row), holes negative.
-    contours = find_contours(
-        np.pad(binary, 1), 0.5, fully_connected="high" if connectivity == 2 else "low"
-    )
-    rings = [_open_ring(c[:, ::-1] - 1.0) for c in contours]
-    rings = [r for r in rings if len(r) >= 3]
+    rings = mask_contours(mask, connectivity=connectivity)
     areas = np.array([_signed_area(r) for r in rings])
     outer = np.flatnonzero(areas > 0)
     holes = np.flatnonzero(areas < 0)
@@ -238,7 +232,7 @@ def _hole_owners(rings, outer, holes, areas):
     """For each hole, the index (into `outer`) of the smallest outer loop around it."""
     if len(holes) == 0:
         return np.zeros(0, dtype=np.int64)
-    polys = shapely.polygons([rings[i] for i in outer])
+    polys = np.array([shapely.Polygon(rings[i]) for i in outer], dtype=object)
     tree = shapely.STRtree(polys)
     probe = shapely.points(np.array([rings[k][0] for k in holes]))
     hole_idx, outer_idx = tree.query(probe, predicate="within")

@@ -22,7 +22,8 @@ def denoise(
     spacing=None,
     connectivity=2,
     direction="stretch",
-    tolerance=0.1,
+    gradient="segment",
+    tolerance=0.2,
     circle_tolerance=None,
 ):
     """Denoise the medial axis and the outline of a shape (Tam & Heidrich, ECCV 2002).
@@ -48,8 +49,11 @@ def denoise(
     direction : {'stretch', 'segment'}, optional
         How branch angles are measured during restoration: over about one local radius of
         axis (default), or over single segments as in the paper.
+    gradient : {'segment', 'stretch'}, optional
+        Restoration gradients of single segments (default, as in the paper) or measured over
+        about two sample spacings of axis.
     tolerance : float, optional
-        Slack added to the largest gradient during restoration (default 0.1, which reaches
+        Slack added to the largest gradient during restoration (default 0.2, which reaches
         corners that single-segment gradient jitter stops short of); 0 is the paper's rule.
     circle_tolerance : float, optional
         Largest distance between a circle and its polygon in ``result.geometry``; default a
@@ -83,6 +87,7 @@ def denoise(
     """
     threshold, threshold_area = check_thresholds(threshold, threshold_area)
     check_choice("direction", direction, ("stretch", "segment"))
+    check_choice("gradient", gradient, ("segment", "stretch"))
     check_choice("restore", restore, (True, False))
     tolerance = check_nonnegative("tolerance", tolerance)
     if circle_tolerance is not None:
@@ -94,6 +99,7 @@ def denoise(
         spacing=None if spacing is None else check_positive("spacing", spacing),
         connectivity=connectivity,
         direction=direction,
+        gradient=gradient,
         tolerance=tolerance,
         circle_tolerance=circle_tolerance,
     )
@@ -102,7 +108,9 @@ def denoise(
     kept = prune(axis, threshold=threshold, threshold_area=threshold_area)
     restored = np.zeros_like(kept)
     if restore:
-        restored = restore_features(axis, kept, direction=direction, tolerance=tolerance)
+        restored = restore_features(
+            axis, kept, direction=direction, gradient=gradient, tolerance=tolerance
+        )
     status = np.full(axis.n_nodes, PRUNED, dtype=np.uint8)
     status[kept] = KEPT
     status[restored] = RESTORED

@@ -26,7 +26,7 @@ from ._tree import chain_tops, path_max_scaled
 from ._validate import check_choice, check_nonnegative
 from .axis import Axis
 
-__all__ = ["restore_features", "end_node_gmax"]
+__all__ = ["restore_features", "end_node_gmax", "axial_gradients"]
 
 _MAX_WALK = 4096
 
@@ -89,7 +89,34 @@ def _branch_scales(axis, kept, direction):
     return scales
 
 
-def end_node_gmax(axis, kept, *, direction="stretch"):
+def axial_gradients(axis, *, gradient="segment"):
+    """Axial gradient of every node's incoming segment, per segment or over a stretch.
+
+    With ``gradient='stretch'`` the gradient at a node is measured from the first ancestor at
+    least two sample spacings away: ``(r_v - r_a) / |x_v - x_a|``, which averages out the
+    jitter of single segments on pixel data. With ``'segment'`` it is the paper's
+    single-segment gradient (:attr:`Axis.gradients`).
+
+    Returns
+    -------
+    (N,) ndarray of float
+        0 at roots.
+    """
+    check_choice("gradient", gradient, ("stretch", "segment"))
+    if gradient == "segment":
+        return np.asarray(axis.gradients, dtype=np.float64)
+    out = np.zeros(axis.n_nodes)
+    v = np.flatnonzero(axis.parents >= 0)
+    reach = 2.0 * axis.boundary.spacings[axis.objects[v]]
+    a = _walk(axis, axis.parents[v], v, axis.parents, reach)
+    d = np.hypot(*(axis.centers[v] - axis.centers[a]).T)
+    dr = axis.radii[v] - axis.radii[a]
+    nz = d > 1e-12 * np.maximum(1.0, axis.radii[v])
+    out[v[nz]] = dr[nz] / d[nz]
+    return out
+
+
+def end_node_gmax(axis, kept, *, direction="stretch", gradient="segment"):
     """``gmax`` of every kept node along its root path (see the module docstring).
 
     Returns
@@ -98,14 +125,15 @@ def end_node_gmax(axis, kept, *, direction="stretch"):
         ``gmax`` for kept nodes; 0 for others.
     """
     check_choice("direction", direction, ("stretch", "segment"))
+    g = axial_gradients(axis, gradient=gradient) if isinstance(gradient, str) else gradient
     scales = _branch_scales(axis, kept, direction)
     par = np.where(kept, axis.parents, -1)
-    values = np.where(kept & (axis.parents >= 0), np.abs(axis.gradients), 0.0)
+    values = np.where(kept & (axis.parents >= 0), np.abs(g), 0.0)
     g = path_max_scaled(par, values, scales)
     return np.where(kept, g, 0.0)
 
 
-def restore_features(axis, kept, *, direction="stretch", tolerance=0.1):
+def restore_features(axis, kept, *, direction="stretch", gradient="segment", tolerance=0.2):
     """Select the pruned nodes that feature restoration brings back.
 
     Parameters
@@ -117,8 +145,11 @@ def restore_features(axis, kept, *, direction="stretch", tolerance=0.1):
     direction : {'stretch', 'segment'}, optional
         How branch angles are measured: over a stretch of about one local radius
         (default) or over single segments, as in the paper.
+    gradient : {'segment', 'stretch'}, optional
+        Gradients of single segments, as in the paper, or measured over about two sample
+        spacings of axis (see :func:`axial_gradients`).
     tolerance : float, optional
-        Slack added to ``gmax`` when testing a segment (default 0.1); 0 is the paper's
+        Slack added to ``gmax`` when testing a segment (default 0.2); 0 is the paper's
         rule. Single-segment gradients on pixel data jitter, so the exact rule often stops a
         few segments short of a sharp corner.
 
@@ -151,14 +182,15 @@ def restore_features(axis, kept, *, direction="stretch", tolerance=0.1):
         raise ValueError(f"kept must have shape ({axis.n_nodes},), got {kept.shape}")
     tolerance = check_nonnegative("tolerance", tolerance)
     n = axis.n_nodes
-    gmax = end_node_gmax(axis, kept, direction=direction)
+    g = axial_gradients(axis, gradient=gradient)
+    gmax = end_node_gmax(axis, kept, direction=direction, gradient=g)
     total_kids = axis.children_counts()
     end = kept & (axis.children_counts(kept) == 0) & (total_kids > 0)
     # Smoothest child of every node (ties: lowest id).
     child = np.flatnonzero(axis.parents >= 0)
     smooth = -np.ones(n, dtype=np.int64)
     if len(child):
-        order = np.lexsort((child, np.abs(axis.gradients[child]), axis.parents[child]))
+        order = np.lexsort((child, np.abs(g[child]), axis.parents[child]))
         c = child[order]
         p = axis.parents[c]
         first = np.concatenate([[True], p[1:] != p[:-1]])
@@ -170,6 +202,6 @@ def restore_features(axis, kept, *, direction="stretch", tolerance=0.1):
         (axis.parents[pruned] >= 0) & (smooth[np.maximum(axis.parents[pruned], 0)] == pruned)
     ]
     link[on_chain] = axis.parents[on_chain]
-    badness = np.where(kept, 0.0, np.maximum(0.0, -axis.gradients))
+    badness = np.where(kept, 0.0, np.maximum(0.0, -g))
     top, worst = chain_tops(link, badness)
     return ~kept & end[top] & (worst <= gmax[top] + tolerance)

@@ -44,6 +44,8 @@ class DenoiseOptions:
         Mask connectivity of the objects (1: edge contacts only, 2: diagonal contacts too).
     direction : {'stretch', 'segment'}
         How branch angles are measured during restoration.
+    gradient : {'segment', 'stretch'}
+        How restoration gradients are measured: single segments or over a stretch.
     tolerance : float
         Slack added to the largest gradient during restoration (0 is the paper's rule).
     circle_tolerance : float or None
@@ -57,7 +59,8 @@ class DenoiseOptions:
     spacing: float | None = None
     connectivity: int = 2
     direction: str = "stretch"
-    tolerance: float = 0.1
+    gradient: str = "segment"
+    tolerance: float = 0.2
     circle_tolerance: float | None = None
 
     def as_dict(self):
@@ -69,6 +72,7 @@ class DenoiseOptions:
             "spacing": self.spacing,
             "connectivity": self.connectivity,
             "direction": self.direction,
+            "gradient": self.gradient,
             "tolerance": self.tolerance,
             "circle_tolerance": self.circle_tolerance,
         }
