@@ -1,0 +1,60 @@
+"""``medial-denoise demo``: denoise the sample shapes shipped in the package.
+
+The samples are built by :mod:`medial_denoise.samples`; every output format and the
+four-panel figure of each are written to ``--out-dir``, and the figures' paths are printed.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+from ._process import Failures, denoise_and_write, progress, show_progress
+from .options import out_dir_option, threshold_option
+
+__all__ = ["demo_command"]
+
+
+@click.command("demo")
+@out_dir_option("demo-output")
+@threshold_option()
+@click.pass_obj
+def demo_command(obj, out_dir, threshold):
+    """Run the method on the shipped sample shapes and write every output and figure."""
+    from ..io import FORMATS
+    from ..samples import SAMPLE_NAMES
+
+    verbosity = (obj or {}).get("verbosity", 0)
+    show_bar = show_progress(verbosity)
+    failures = Failures(verbosity=verbosity, clear_line=show_bar)
+    kwargs = threshold.as_kwargs()
+    figures, n_files = [], 0
+    with progress(SAMPLE_NAMES, show=show_bar, label="Demo") as bar:
+        for name in bar:
+            try:
+                written = denoise_and_write(
+                    _sample_input(name), denoise_kwargs=kwargs, out_dir=out_dir, formats=FORMATS
+                )
+            except Exception as exc:  # data error or bug: one line, then the next sample
+                failures.report(f"sample {name!r}", exc)
+                continue
+            n_files += len(written)
+            figures += [p for p in written if Path(p).name.endswith(".figure.png")]
+    if verbosity >= 0:
+        click.echo(f"Wrote {n_files} files for {len(SAMPLE_NAMES)} sample shapes to {out_dir}/")
+        click.echo("Figures (input axis | pruned | restored features | final shape):")
+        for path in figures:
+            click.echo(f"  {path}")
+    if failures.count:
+        click.get_current_context().exit(1)
+
+
+def _sample_input(name):
+    """Return sample `name` as an input shape, as if read from a file."""
+    from ..io import InputShape
+    from ..samples import load_sample
+
+    mask = load_sample(name)
+    mask.flags.writeable = False
+    return InputShape(name, mask, "mask", {}, "sample", f"medial_denoise.samples:{name}", "")

@@ -1,0 +1,112 @@
+"""``medial-denoise denoise INPUT...``: denoise files of masks or polygons.
+
+Each input file is read with :func:`medial_denoise.io.read_inputs` (one file may hold several
+shapes, e.g. the features of a GeoJSON FeatureCollection), each shape is denoised on its own
+with :func:`medial_denoise.denoise`, and its outputs are written with
+:func:`medial_denoise.io.write_outputs`. A failing input is reported in one line on stderr and
+the others are still processed; the exit status is then 1.
+"""
+
+from __future__ import annotations
+
+import logging
+
+import click
+
+from ._process import Failures, denoise_and_write, progress, show_progress, unique_name
+from .options import PositiveFloatType, formats_option, out_dir_option, threshold_option
+
+__all__ = ["denoise_command"]
+
+logger = logging.getLogger("medial_denoise.cli")
+
+
+@click.command("denoise")
+@click.argument("inputs", nargs=-1, required=True, type=click.Path(path_type=str))
+@threshold_option()
+@click.option(
+    "--no-restore",
+    "restore",
+    flag_value=False,
+    default=True,
+    help="Prune only: skip feature restoration.",
+)
+@click.option(
+    "--spacing",
+    type=PositiveFloatType(),
+    default=None,
+    help=(
+        "Boundary sample spacing in input units (default: 1 pixel for images, "
+        "sqrt(area)/100 of each object for polygons)."
+    ),
+)
+@click.option(
+    "--foreground",
+    type=click.Choice(["auto", "white", "black"]),
+    default="auto",
+    show_default=True,
+    help="Which pixels of an image are the object.",
+)
+@out_dir_option(".")
+@formats_option()
+@click.pass_obj
+def denoise_command(obj, inputs, threshold, restore, spacing, foreground, out_dir, formats):
+    """Denoise the medial axis of each shape in INPUT... and write the outputs.
+
+    INPUT is an image (PNG, GIF, TIFF, BMP, JPEG), a NumPy .npy mask, a GeoJSON file (one
+    result per feature) or a WKT file. For each shape STEM the outputs are STEM.mask.png,
+    STEM.axis.json, STEM.axis.geojson, STEM.svg and STEM.figure.png in --out-dir.
+
+    \b
+    Examples:
+      medial-denoise denoise shapes/*.png --out-dir out
+      medial-denoise denoise lakes.geojson --threshold 1% --formats axis,geojson
+    """  # noqa: D301 - click's \b marker keeps the examples unwrapped
+    from ..io import read_inputs
+
+    verbosity = (obj or {}).get("verbosity", 0)
+    show_bar = show_progress(verbosity)
+    failures = Failures(verbosity=verbosity, clear_line=show_bar)
+    kwargs = dict(threshold.as_kwargs(), restore=restore, spacing=spacing)
+    logger.info("options: %s", ", ".join(f"{k}={v!r}" for k, v in kwargs.items()))
+    used, written, n_shapes = set(), [], 0
+    with progress(inputs, show=show_bar, label="Denoising") as bar:
+        for path in bar:
+            try:
+                shapes = read_inputs(path, foreground=foreground)
+            except Exception as exc:  # data error or bug: one line, then the next input
+                failures.report(path, exc)
+                continue
+            for shape in shapes:
+                n_shapes += 1
+                label = path if len(shapes) == 1 else f"{path} [{shape.name}]"
+                bar.update(0, current_item=label)
+                logger.info("%s: %s read by the %s reader", label, shape.format, shape.reader)
+                name = unique_name(shape.name, used)
+                if name != shape.name:
+                    logger.warning(
+                        "%s: output name %r already used; writing %r", label, shape.name, name
+                    )
+                try:
+                    written += denoise_and_write(
+                        shape,
+                        denoise_kwargs=kwargs,
+                        out_dir=out_dir,
+                        formats=formats,
+                        name=name,
+                    )
+                except Exception as exc:  # data error or bug: one line, then the next shape
+                    failures.report(label, exc)
+    if verbosity >= 0:
+        for path in written:
+            click.echo(str(path))
+    logger.info(
+        "%d input file(s), %d shape(s), %d failure(s), %d file(s) written to %s",
+        len(inputs),
+        n_shapes,
+        failures.count,
+        len(written),
+        out_dir,
+    )
+    if failures.count:
+        click.get_current_context().exit(1)

@@ -1,0 +1,111 @@
+"""The ``medial-denoise`` command group: ``--version``, ``-v/-q`` and the subcommands.
+
+Usage errors (a bad option value, a missing argument) are printed on one line of stderr and
+exit with status 2. Verbosity maps to the level of the ``medial_denoise`` logger: ``-q``
+shows errors only, the default shows warnings, ``-v`` information (such as the reader used
+for each input) and ``-vv`` debugging messages. Log records go to stderr through
+:func:`click.echo`.
+"""
+
+from __future__ import annotations
+
+import logging
+import sys
+
+import click
+
+from .demo import demo_command
+from .denoise import denoise_command
+
+__all__ = ["main", "configure_logging"]
+
+_LEVELS = {-1: logging.ERROR, 0: logging.WARNING, 1: logging.INFO, 2: logging.DEBUG}
+
+
+class _ClickHandler(logging.Handler):
+    """Write log records to stderr with :func:`click.echo` (so test runners capture them)."""
+
+    def emit(self, record):
+        try:
+            click.echo(self.format(record), err=True)
+        except Exception:  # pragma: no cover - logging must never raise
+            self.handleError(record)
+
+
+def configure_logging(verbosity):
+    """Send ``medial_denoise`` log records to stderr at the level of a verbosity count.
+
+    Parameters
+    ----------
+    verbosity : int
+        Number of ``-v`` minus number of ``-q``; clipped to ``[-1, 2]``.
+
+    Returns
+    -------
+    callable
+        Call it without arguments to restore the logger as it was (the command line does
+        so when it ends, so that running it in-process leaves no trace).
+    """
+    logger = logging.getLogger("medial_denoise")
+    handler = _ClickHandler()
+    handler.setFormatter(logging.Formatter("medial-denoise: %(levelname)s: %(message)s"))
+    old_level = logger.level
+    logger.addHandler(handler)
+    logger.setLevel(_LEVELS[max(-1, min(2, verbosity))])
+
+    def restore():
+        logger.removeHandler(handler)
+        logger.setLevel(old_level)
+
+    return restore
+
+
+_NO_ARGS_IS_HELP = getattr(click.exceptions, "NoArgsIsHelpError", ())
+
+
+class _Group(click.Group):
+    """A click group that prints usage errors on one line of stderr (exit status 2)."""
+
+    def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
+        """Run the command line; see :meth:`click.Command.main`."""
+        if not standalone_mode:
+            return super().main(args, prog_name, complete_var, False, **extra)
+        try:
+            code = super().main(args, prog_name, complete_var, False, **extra)
+        except _NO_ARGS_IS_HELP as exc:  # click >= 8.2: bare 'medial-denoise' shows the help
+            exc.show()
+            code = exc.exit_code
+        except click.UsageError as exc:
+            where = exc.ctx.command_path if exc.ctx is not None else "medial-denoise"
+            message = " ".join(exc.format_message().split())
+            click.echo(f"{where}: error: {message} (see '{where} --help')", err=True)
+            code = exc.exit_code
+        except click.ClickException as exc:
+            exc.show()
+            code = exc.exit_code
+        except click.Abort:
+            click.echo("Aborted!", err=True)
+            code = 1
+        sys.exit(code if isinstance(code, int) else 0)
+
+
+@click.group(
+    "medial-denoise", cls=_Group, context_settings={"help_option_names": ["-h", "--help"]}
+)
+@click.version_option(package_name="medial-denoise", prog_name="medial-denoise")
+@click.option("-v", "--verbose", count=True, help="More messages (-vv: debugging, tracebacks).")
+@click.option("-q", "--quiet", count=True, help="Errors only; no progress bar.")
+@click.pass_context
+def main(ctx, verbose, quiet):
+    """Remove noise from the medial axis of 2D shapes, keeping their sharp features.
+
+    An implementation of Tam & Heidrich, "Feature-Preserving Medial Axis Noise Removal"
+    (ECCV 2002). Run 'medial-denoise demo' to see it on the shipped sample shapes.
+    """
+    verbosity = verbose - quiet
+    ctx.obj = {"verbosity": verbosity}
+    ctx.call_on_close(configure_logging(verbosity))
+
+
+main.add_command(denoise_command)
+main.add_command(demo_command)

@@ -1,0 +1,169 @@
+"""Option types and options shared by the ``medial-denoise`` subcommands.
+
+The parameter types turn what the user typed into library arguments and reject bad values as
+click usage errors (exit status 2) whose message repeats the bad value:
+
+- :class:`ThresholdType`: ``0.5%`` is a fraction of each object's area, ``12`` an absolute
+  area in input units squared;
+- :class:`FormatsType`: a comma list of output format names;
+- :class:`PositiveFloatType`: a finite number greater than zero.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import click
+
+__all__ = [
+    "DEFAULT_THRESHOLD",
+    "FormatsType",
+    "PositiveFloatType",
+    "Threshold",
+    "ThresholdType",
+    "formats_option",
+    "out_dir_option",
+    "threshold_option",
+]
+
+#: The default pruning threshold of the command line.
+DEFAULT_THRESHOLD = "0.5%"
+
+
+@dataclass(frozen=True)
+class Threshold:
+    """A pruning threshold as given on the command line.
+
+    Attributes
+    ----------
+    value : float
+        A fraction of each object's area (``relative``) or an absolute area.
+    relative : bool
+        True when the user gave a percentage.
+    """
+
+    value: float
+    relative: bool
+
+    def as_kwargs(self):
+        """Return the keyword argument of :func:`medial_denoise.denoise` for this threshold."""
+        return {"threshold": self.value} if self.relative else {"threshold_area": self.value}
+
+    def __str__(self):
+        return f"{self.value * 100:g}%" if self.relative else f"{self.value:g}"
+
+
+def _finite_float(text):
+    try:
+        value = float(text)
+    except ValueError:
+        return None
+    return value if math.isfinite(value) else None
+
+
+class ThresholdType(click.ParamType):
+    """A threshold: ``P%`` with ``0 <= P < 100``, or an area ``A >= 0``."""
+
+    name = "threshold"
+
+    def convert(self, value, param, ctx):
+        """Convert ``'0.5%'`` or ``'12'`` to a :class:`Threshold`."""
+        if isinstance(value, Threshold):
+            return value
+        text = str(value).strip()
+        relative = text.endswith("%")
+        number = _finite_float(text[:-1].strip() if relative else text)
+        if number is None:
+            self.fail(
+                f"{value!r} is not a percentage (like 0.5%) or an area (like 12)", param, ctx
+            )
+        if number < 0:
+            self.fail(f"{value!r} is negative; a threshold must be 0 or more", param, ctx)
+        if relative and number >= 100:
+            self.fail(f"{value!r} is not less than 100% of the object's area", param, ctx)
+        return Threshold(number / 100 if relative else number, relative)
+
+
+class PositiveFloatType(click.ParamType):
+    """A finite number greater than zero."""
+
+    name = "number"
+
+    def convert(self, value, param, ctx):
+        """Convert the text to a float, failing unless it is finite and positive."""
+        if isinstance(value, float):
+            number = value if math.isfinite(value) else None
+        else:
+            number = _finite_float(str(value).strip())
+        if number is None or number <= 0:
+            self.fail(f"{value!r} is not a number greater than 0", param, ctx)
+        return number
+
+
+class FormatsType(click.ParamType):
+    """A comma-separated list of output formats, or ``all``."""
+
+    name = "formats"
+
+    def __init__(self, choices):
+        self.choices = tuple(choices)
+
+    def get_metavar(self, param, ctx=None):
+        """Return the metavar shown in the usage line."""
+        return "[" + ",".join(self.choices) + "]"
+
+    def convert(self, value, param, ctx):
+        """Convert ``'mask,svg'`` to ``('mask', 'svg')`` in the order given, without repeats."""
+        if isinstance(value, tuple):
+            return value
+        names = [part.strip().lower() for part in str(value).split(",") if part.strip()]
+        if names == ["all"]:
+            return self.choices
+        unknown = [name for name in names if name not in self.choices]
+        if unknown or not names:
+            what = f"unknown format {unknown[0]!r}" if unknown else "no format given"
+            self.fail(f"{what} in {value!r}; valid formats: {', '.join(self.choices)}", param, ctx)
+        return tuple(dict.fromkeys(names))
+
+
+def out_dir_option(default):
+    """Return the ``--out-dir`` option with the given default directory."""
+    return click.option(
+        "--out-dir",
+        "-o",
+        type=click.Path(file_okay=False, writable=True, path_type=str),
+        default=default,
+        show_default=True,
+        help="Directory the outputs are written to (created if missing).",
+    )
+
+
+def threshold_option():
+    """Return the ``--threshold`` option."""
+    return click.option(
+        "--threshold",
+        "-t",
+        type=ThresholdType(),
+        default=DEFAULT_THRESHOLD,
+        show_default=True,
+        help=(
+            "Pruning threshold: 'P%' prunes branches whose area is below P percent of their "
+            "object's area; a bare number is an absolute area in input units squared. "
+            "0 keeps the whole axis."
+        ),
+    )
+
+
+def formats_option():
+    """Return the ``--formats`` option; its choices come from :data:`medial_denoise.io.FORMATS`."""
+    from ..io import FORMATS
+
+    return click.option(
+        "--formats",
+        "-f",
+        type=FormatsType(FORMATS),
+        default="all",
+        show_default=True,
+        help="Comma list of the outputs to write, or 'all'.",
+    )
