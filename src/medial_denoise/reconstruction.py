@@ -104,7 +104,11 @@ def reconstruct_mask(axis, selection=None, *, image_shape=None):
 
 
 def _scanline_fill(out, a, b):
-    """Even-odd fill of the region bounded by segments ``a -> b`` (pixel centres)."""
+    """Even-odd fill, in place, of the region bounded by segments ``a -> b``.
+
+    `out` must be all False: crossings toggle it and a running XOR along each row fills it,
+    so no second image-sized array is needed.
+    """
     H, W = out.shape
     y0 = np.minimum(a[:, 1], b[:, 1])
     y1 = np.maximum(a[:, 1], b[:, 1])
@@ -119,11 +123,9 @@ def _scanline_fill(out, a, b):
     inside = cols < W
     flat = rows[inside] * W + cols[inside]
     ids, counts = np.unique(flat, return_counts=True)
-    toggles = np.zeros(H * W, dtype=bool)
-    toggles[ids[counts % 2 == 1]] = True
-    toggles = toggles.reshape(H, W)
-    np.logical_xor.accumulate(toggles, axis=1, out=toggles)
-    out |= toggles
+    flat_out = out.reshape(-1)
+    flat_out[ids[counts % 2 == 1]] = True
+    np.logical_xor.accumulate(out, axis=1, out=out)
 
 
 def _draw_caps(out, centers, radii, a, b, c):
