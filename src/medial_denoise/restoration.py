@@ -31,18 +31,21 @@ __all__ = ["restore_features", "end_node_gmax", "axial_gradients"]
 _MAX_WALK = 4096
 
 
+def _best_child(parents, child, key):
+    """For each node, its child (among `child`) of smallest `key`, lowest id on ties; else -1."""
+    best = -np.ones(len(parents), dtype=np.int64)
+    if len(child):
+        c = child[np.lexsort((child, key[child], parents[child]))]
+        p = parents[c]
+        first = np.concatenate([[True], p[1:] != p[:-1]])
+        best[p[first]] = c[first]
+    return best
+
+
 def _heaviest_child(axis, selection):
     """For each node, its selected child of largest subtree area (-1 if none)."""
-    n = axis.n_nodes
     child = np.flatnonzero((axis.parents >= 0) & selection)
-    heavy = -np.ones(n, dtype=np.int64)
-    if len(child):
-        order = np.lexsort((child, -axis.subtree_areas[child], axis.parents[child]))
-        c = child[order]
-        p = axis.parents[c]
-        first = np.concatenate([[True], p[1:] != p[:-1]])
-        heavy[p[first]] = c[first]
-    return heavy
+    return _best_child(axis.parents, child, -axis.subtree_areas)
 
 
 def _walk(axis, start, anchor, step, min_dist):
@@ -187,14 +190,7 @@ def restore_features(axis, kept, *, direction="stretch", gradient="segment", tol
     total_kids = axis.children_counts()
     end = kept & (axis.children_counts(kept) == 0) & (total_kids > 0)
     # Smoothest child of every node (ties: lowest id).
-    child = np.flatnonzero(axis.parents >= 0)
-    smooth = -np.ones(n, dtype=np.int64)
-    if len(child):
-        order = np.lexsort((child, np.abs(g[child]), axis.parents[child]))
-        c = child[order]
-        p = axis.parents[c]
-        first = np.concatenate([[True], p[1:] != p[:-1]])
-        smooth[p[first]] = c[first]
+    smooth = _best_child(axis.parents, np.flatnonzero(axis.parents >= 0), np.abs(g))
     # A pruned node links to its parent when it is the parent's smoothest child.
     link = np.arange(n)
     pruned = np.flatnonzero(~kept)
