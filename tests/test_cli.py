@@ -392,7 +392,7 @@ def test_show_progress_needs_a_terminal_and_no_q(monkeypatch, verbosity, tty, ex
         def isatty(self):
             return tty
 
-    monkeypatch.setattr(_process.click, "get_text_stream", lambda name: Stream())
+    monkeypatch.setattr(sys, "stderr", Stream())
     assert _process.show_progress(verbosity) is expected
 
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 import contextlib
 import dataclasses
 import logging
+import sys
 import traceback
 
 import click
@@ -116,8 +117,7 @@ class Failures:
 
 def show_progress(verbosity):
     """Whether to draw a progress bar: stderr is a terminal and ``-q`` was not given."""
-    stream = click.get_text_stream("stderr")
-    isatty = getattr(stream, "isatty", None)
+    isatty = getattr(sys.stderr, "isatty", None)
     return verbosity >= 0 and isatty is not None and bool(isatty())
 
 
@@ -134,7 +134,7 @@ def progress(items, *, show, label):
     with click.progressbar(
         items,
         label=label,
-        file=click.get_text_stream("stderr"),
+        file=sys.stderr,
         item_show_func=lambda item: None if item is None else str(item),
     ) as bar:
         yield bar
