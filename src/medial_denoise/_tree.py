@@ -7,8 +7,6 @@ a pointer to an ancestor ``2**k`` steps up and an aggregate over the nodes skipp
 """
 
 import numpy as np
-from scipy.sparse import csr_matrix
-from scipy.sparse.csgraph import depth_first_order
 
 __all__ = [
     "children_csr",
@@ -27,6 +25,8 @@ def children_csr(parents, *, reverse=False):
     Children of a node are listed by increasing id (decreasing with `reverse`), which fixes
     the order of depth-first traversals.
     """
+    from scipy.sparse import csr_matrix
+
     n = len(parents)
     par = np.where(parents < 0, n, parents)
     child = np.arange(n)
@@ -72,6 +72,8 @@ def preorder_sizes(parents):
     the same child order, ``size = post - pre + depth + 1``. The postorder is the reverse of
     the preorder that visits children in the reverse order.
     """
+    from scipy.sparse.csgraph import depth_first_order
+
     n = len(parents)
     pre = depth_first_order(children_csr(parents), n, directed=True, return_predecessors=False)[1:]
     rev = depth_first_order(

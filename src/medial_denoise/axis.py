@@ -24,9 +24,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import shapely
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import breadth_first_order, connected_components
-from scipy.spatial import Delaunay, QhullError
 
 from ._tree import preorder_sizes, subtree_sums
 from .boundary import Boundary, sample_boundary
@@ -124,6 +121,8 @@ def _object_polygon(loops):
 
 
 def _triangulate(pts):
+    from scipy.spatial import Delaunay, QhullError
+
     if len(pts) < 3:
         return None
     try:
@@ -329,6 +328,9 @@ def _assemble(boundary, parts, sample_parts, sample_obj, object_areas, unprocess
 
 def _traverse(n, edges, roots, centers, radii):
     """Breadth-first forest over the neighbour graph from `roots` through a virtual node."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import breadth_first_order, connected_components
+
     a = np.concatenate([edges[:, 0], np.full(len(roots), n)])
     b = np.concatenate([edges[:, 1], roots])
     graph = coo_matrix((np.ones(len(a)), (a, b)), shape=(n + 1, n + 1)).tocsr()

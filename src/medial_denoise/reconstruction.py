@@ -10,7 +10,6 @@ treated as free on both sides, which adds caps but never misses one.
 
 import numpy as np
 import shapely
-from skimage.draw import polygon as draw_polygon
 
 from ._validate import check_positive
 from .axis import Axis
@@ -156,6 +155,8 @@ def _draw_caps(out, centers, radii, a, b, c):
 
 
 def _draw_unprocessed(out, axis):
+    from skimage.draw import polygon as draw_polygon
+
     bnd = axis.boundary
     for k in axis.unprocessed:
         px = bnd.pixels[k] if bnd.pixels is not None else None
