@@ -13,6 +13,7 @@ from .baselines import (
     reconstruct_from_skeleton,
     skeleton_baseline,
     skeleton_ends,
+    skeletonize_mask,
 )
 from .metrics import (
     EndBranchErrors,
@@ -44,6 +45,7 @@ __all__ = [
     "score",
     "skeleton_baseline",
     "skeleton_ends",
+    "skeletonize_mask",
     "symmetric_difference_area",
     "tip_reach",
 ]

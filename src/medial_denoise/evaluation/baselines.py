@@ -28,6 +28,7 @@ __all__ = [
     "reconstruct_from_skeleton",
     "skeleton_baseline",
     "skeleton_ends",
+    "skeletonize_mask",
 ]
 
 METHODS = ("skeletonize", "medial_axis")
@@ -217,7 +218,39 @@ def skeleton_ends(skeleton, distance):
     return np.column_stack([cols, rows]).astype(float), np.asarray(distance)[rows, cols]
 
 
-def skeleton_baseline(mask, *, method="medial_axis", min_branch_length=0.0):
+def skeletonize_mask(mask, *, method="medial_axis", rng=0):
+    """Skeleton and distance transform of a mask, with scikit-image.
+
+    Parameters
+    ----------
+    mask : (H, W) array_like
+        Non-zero pixels are the shape.
+    method : {'skeletonize', 'medial_axis'}, optional
+        The scikit-image skeleton.
+    rng : int or numpy.random.Generator, optional
+        Tie-breaking seed of ``medial_axis`` (fixed by default so results repeat).
+
+    Returns
+    -------
+    skeleton : (H, W) ndarray of bool
+    distance : (H, W) ndarray of float
+        Distance from each pixel centre to the nearest background pixel centre (outside the
+        raster counts as background).
+    """
+    from scipy.ndimage import distance_transform_edt
+    from skimage.morphology import medial_axis, skeletonize
+
+    if method not in METHODS:
+        raise InputError(f"method: must be one of {', '.join(METHODS)}, got {method!r}")
+    m = np.array(mask) != 0  # a writable copy: scikit-image rejects read-only buffers
+    if m.ndim != 2:
+        raise InputError(f"mask: must be 2-D, got shape {m.shape}")
+    dist = distance_transform_edt(np.pad(m, 1))[1:-1, 1:-1]
+    skel = skeletonize(m) if method == "skeletonize" else medial_axis(m, rng=rng)
+    return np.asarray(skel, dtype=bool), dist
+
+
+def skeleton_baseline(mask, *, method="medial_axis", min_branch_length=0.0, rng=0):
     """Skeletonise a mask, prune short end branches with skan, rebuild the shape.
 
     Parameters
@@ -228,6 +261,8 @@ def skeleton_baseline(mask, *, method="medial_axis", min_branch_length=0.0):
         The scikit-image skeleton.
     min_branch_length : float, optional
         End branches shorter than this (pixels, skan path length) are pruned.
+    rng : int or numpy.random.Generator, optional
+        Tie-breaking seed of ``medial_axis``.
 
     Returns
     -------
@@ -241,16 +276,7 @@ def skeleton_baseline(mask, *, method="medial_axis", min_branch_length=0.0):
     >>> bool(res.mask[15, 20]), bool(res.mask[0, 0])
     (True, False)
     """
-    from scipy.ndimage import distance_transform_edt
-    from skimage.morphology import medial_axis, skeletonize
-
-    if method not in METHODS:
-        raise InputError(f"method: must be one of {', '.join(METHODS)}, got {method!r}")
-    m = np.array(mask) != 0  # a writable copy: scikit-image rejects read-only buffers
-    if m.ndim != 2:
-        raise InputError(f"mask: must be 2-D, got shape {m.shape}")
-    dist = distance_transform_edt(np.pad(m, 1))[1:-1, 1:-1]
-    skel = skeletonize(m) if method == "skeletonize" else medial_axis(m)
+    skel, dist = skeletonize_mask(mask, method=method, rng=rng)
     skel = prune_skeleton(skel, min_length=float(min_branch_length))
     centers, radii = skeleton_ends(skel, dist)
     return BaselineResult(

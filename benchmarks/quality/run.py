@@ -1,0 +1,540 @@
+"""Quality benchmark: our medial-axis denoising against prune-only, unpruned and skan peers.
+
+Run from the repository root:
+
+    python benchmarks/quality/run.py            # full run, rewrites BENCHMARKS.md (quality)
+    python benchmarks/quality/run.py --quick    # a few shapes, prints only
+
+Inputs: the built-in synthetic shapes (``medial_denoise.synthetic``, several noise seeds) and
+MPEG-7 silhouettes from ``../shared/data/mpeg7`` with injected protrusions, the original
+silhouette as ground truth. Every method sees the same noisy masks. Outputs: a markdown
+table on stdout, ``benchmarks/quality/figures/*.png``, ``benchmarks/quality/results.json``
+and the section of BENCHMARKS.md between the quality markers.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime as dt
+import json
+import os
+import platform
+import re
+import subprocess
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+
+import medial_denoise as md
+from medial_denoise.errors import InputError
+from medial_denoise.evaluation import axis_ends, length_for_threshold, score
+from medial_denoise.evaluation.baselines import (
+    prune_skeleton,
+    reconstruct_from_skeleton,
+    skeleton_ends,
+    skeletonize_mask,
+)
+from medial_denoise.synthetic import SHAPE_NAMES, make_synthetic, synthetic_from_mask
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parents[1]
+FIGURES = HERE / "figures"
+MAIN_THRESHOLD = 0.005
+THRESHOLDS = (0.0005, 0.001, 0.002, 0.005, 0.01, 0.02, 0.05)
+NOISE_COUNT = 10
+NOISE_SCALE = (0.025, 0.05)  # protrusion height as a fraction of sqrt(object area)
+REACHED = 2.0  # a corner counts as reached when its tip shortfall is at most this (px)
+
+# name -> keyword arguments of md.denoise (the threshold is added per run)
+OURS = {
+    "unpruned": {"restore": False, "fixed_threshold": 0.0},
+    "prune-only": {"restore": False},
+    "restore stretch tol=0": {"direction": "stretch", "tolerance": 0.0},
+    "restore stretch tol=0.1": {"direction": "stretch", "tolerance": 0.1},
+    "restore segment tol=0": {"direction": "segment", "tolerance": 0.0},
+    "restore segment tol=0.1": {"direction": "segment", "tolerance": 0.1},
+}
+PEERS = ("skan skeletonize", "skan medial_axis")
+SWEPT = ("prune-only", "restore stretch tol=0.1", "restore segment tol=0", *PEERS)
+DEFAULT = "restore stretch tol=0.1"  # what md.denoise does by default
+
+
+# ----------------------------------------------------------------------------- inputs
+def noise_size(mask):
+    s = np.sqrt(np.count_nonzero(mask))
+    return max(2.0, NOISE_SCALE[0] * s), max(2.5, NOISE_SCALE[1] * s)
+
+
+def synthetic_case(name, seed, resolution):
+    area = make_synthetic(name, resolution=resolution, count=0).clean_mask
+    return make_synthetic(
+        name, resolution=resolution, count=NOISE_COUNT, size=noise_size(area), rng=seed
+    )
+
+
+def load_silhouette(path, max_side):
+    from PIL import Image
+
+    img = Image.open(path).convert("L")
+    if max(img.size) > max_side:  # keep the benchmark fast; the downscaled mask is the truth
+        f = max_side / max(img.size)
+        img = img.resize((max(1, round(img.width * f)), max(1, round(img.height * f))))
+    mask = np.asarray(img) > 127
+    pad = int(np.ceil(4 * noise_size(mask)[1]))  # room for protrusions at the image border
+    return np.pad(mask, pad)
+
+
+def mpeg7_case(path, seed, max_side):
+    """The silhouette with noise; fewer, then smaller protrusions where they do not fit."""
+    mask = load_silhouette(path, max_side)
+    lo, hi = noise_size(mask)
+    for count, shrink in ((NOISE_COUNT, 1), (NOISE_COUNT // 2, 1), (NOISE_COUNT // 2, 2)):
+        try:
+            return synthetic_from_mask(
+                mask,
+                name=Path(path).stem,
+                count=count,
+                size=(max(2.0, lo / shrink), max(2.5, hi / shrink)),
+                corner_scale=max(4.0, 0.03 * np.sqrt(mask.sum())),
+                rng=seed,
+            )
+        except InputError:
+            continue
+    return None
+
+
+def mpeg7_files(data_dir, per_class):
+    by_class = {}
+    for p in sorted(Path(data_dir).glob("*.gif")):
+        by_class.setdefault(p.stem.rsplit("-", 1)[0], []).append(p)
+    key = lambda p: int(re.sub(r"\D", "", p.stem.rsplit("-", 1)[1]) or 0)  # noqa: E731
+    return [p for cls in sorted(by_class) for p in sorted(by_class[cls], key=key)[:per_class]]
+
+
+# ----------------------------------------------------------------------------- methods
+def run_ours(mask, threshold, options):
+    opts = dict(options)
+    threshold = opts.pop("fixed_threshold", threshold)
+    t = time.perf_counter()
+    res = md.denoise(mask, threshold=threshold, **opts)
+    seconds = time.perf_counter() - t
+    return res.mask, axis_ends(res), seconds
+
+
+class Peer:
+    """A scikit-image skeleton computed once per case, pruned with skan per threshold."""
+
+    def __init__(self, mask, method):
+        t = time.perf_counter()
+        self.skeleton, self.distance = skeletonize_mask(mask, method=method, rng=0)
+        self.seconds = time.perf_counter() - t
+        self.area = np.count_nonzero(mask)
+
+    def run(self, threshold):
+        t = time.perf_counter()
+        sk = prune_skeleton(self.skeleton, min_length=length_for_threshold(threshold, self.area))
+        rec = reconstruct_from_skeleton(sk, self.distance)
+        ends = skeleton_ends(sk, self.distance)
+        return rec, ends, self.seconds + time.perf_counter() - t
+
+
+def evaluate_case(args):
+    """All methods on one case: every threshold for the swept ones, MAIN for the others."""
+    kind, spec, sweep = args
+    case = synthetic_case(*spec) if kind == "synthetic" else mpeg7_case(*spec)
+    if case is None:
+        return []
+    rows = []
+
+    def record(method, threshold, run, *args):
+        try:
+            rec, ends, seconds = run(*args)
+        except Exception as exc:  # a crash is a result too: count it, keep going
+            rows.append(
+                {
+                    "set": kind,
+                    "case": case.name,
+                    "method": method,
+                    "threshold": threshold,
+                    "failed": f"{type(exc).__name__}: {exc}"[:200],
+                }
+            )
+            return
+        full = score(rec, case, ends=ends, seconds=seconds)
+        raw = full.tip_shortfall
+        sc = full.as_dict()
+        sc.update(
+            set=kind,
+            case=case.name,
+            method=method,
+            threshold=threshold,
+            clean_area=int(case.clean_mask.sum()),
+            shortfalls=[float(v) for v in raw],
+            reached=int(np.count_nonzero(raw <= REACHED)),
+        )
+        rows.append(sc)
+
+    thresholds = THRESHOLDS if sweep else (MAIN_THRESHOLD,)
+    for name, options in OURS.items():
+        ts = thresholds if name in SWEPT else (MAIN_THRESHOLD,)
+        for t in ts:
+            record(name, t, run_ours, case.noisy_mask, t, options)
+    for name in PEERS:
+        peer = Peer(case.noisy_mask, name.split()[-1])
+        for t in thresholds:
+            record(name, t, peer.run, t)
+    return rows
+
+
+# ----------------------------------------------------------------------------- summary
+def summarise(rows, kind, threshold):
+    out = {}
+    for method in [*OURS, *PEERS]:
+        sel = [
+            r
+            for r in rows
+            if r["set"] == kind
+            and r["method"] == method
+            and (r["threshold"] == threshold or method == "unpruned")
+        ]
+        failed = sum("failed" in r for r in sel)
+        sel = [r for r in sel if "failed" not in r]
+        if not sel:
+            continue
+        short = np.concatenate([r["shortfalls"] for r in sel]) if sel else np.empty(0)
+        corners = sum(r["corners"] for r in sel)
+        out[method] = {
+            "cases": len(sel),
+            "failed": failed,
+            "iou": float(np.median([r["iou"] for r in sel])),
+            "symdiff_pct": float(
+                np.median([100 * r["symmetric_difference"] / r["clean_area"] for r in sel])
+            ),
+            "hausdorff": float(np.median([r["hausdorff"] for r in sel])),
+            "noise_pct": float(100 * np.mean([r["noise_remaining"] for r in sel])),
+            "protrusions_pct": float(100 * np.mean([r["protrusions_remaining"] for r in sel])),
+            "corners": corners,
+            "shortfall_median": float(np.median(short)) if len(short) else None,
+            "shortfall_p90": float(np.percentile(short, 90)) if len(short) else None,
+            "reached_pct": float(100 * np.mean(short <= REACHED)) if len(short) else None,
+            "spurious": float(np.mean([r["spurious_ends"] for r in sel])),
+            "missing_pct": (
+                float(100 * sum(r["missing_corners"] for r in sel) / corners) if corners else None
+            ),
+            "ms": float(1000 * np.median([r["seconds"] for r in sel])),
+        }
+    return out
+
+
+def fmt(v, spec):
+    return "–" if v is None else format(v, spec)
+
+
+def markdown_table(summary):
+    head = (
+        "| method | IoU | sym. diff. % | Hausdorff px | noise left % | protrusions left % "
+        "| tip shortfall px (median / p90) | corners reached % | spurious ends | "
+        "missing corners % | time ms | failed runs |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|\n"
+    )
+    lines = []
+    for m, s in summary.items():
+        lines.append(
+            f"| {m} | {s['iou']:.4f} | {s['symdiff_pct']:.2f} | {s['hausdorff']:.2f} | "
+            f"{s['noise_pct']:.1f} | {s['protrusions_pct']:.1f} | "
+            f"{fmt(s['shortfall_median'], '.2f')} / {fmt(s['shortfall_p90'], '.2f')} | "
+            f"{fmt(s['reached_pct'], '.1f')} | {s['spurious']:.1f} | "
+            f"{fmt(s['missing_pct'], '.1f')} | {s['ms']:.0f} | {s['failed']} |"
+        )
+    return head + "\n".join(lines) + "\n"
+
+
+# ----------------------------------------------------------------------------- plots
+def save_small(fig, path, dpi=72):
+    """Save a figure as a palette PNG (a few tens of kB, fit to commit)."""
+    import matplotlib.pyplot as plt
+    from PIL import Image
+
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+    Image.open(path).convert("RGB").quantize(colors=64).save(path, optimize=True)
+
+
+def plot_sweep(rows, kind, path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    panels = [
+        ("protrusions_pct", "protrusions left (%)"),
+        ("reached_pct", f"corners reached within {REACHED:g} px (%)"),
+        ("iou", "IoU with the clean shape (median)"),
+    ]
+    fig, axes = plt.subplots(1, 4, figsize=(15, 3.7), constrained_layout=True)
+    xs = [100 * t for t in THRESHOLDS]
+    main = THRESHOLDS.index(MAIN_THRESHOLD)
+    for method in SWEPT:
+        stats = [summarise(rows, kind, t).get(method) for t in THRESHOLDS]
+        if not all(stats):
+            continue
+        style = "--" if method in PEERS else "-"
+        for ax, (key, _) in zip(axes, panels, strict=False):
+            ax.plot(xs, [s[key] for s in stats], style, marker="o", ms=3, label=method)
+        noise = [s["protrusions_pct"] for s in stats]
+        reach = [s["reached_pct"] for s in stats]
+        (line,) = axes[3].plot(noise, reach, style, marker="o", ms=3)
+        axes[3].plot(noise[main], reach[main], "*", ms=10, color=line.get_color())
+    for ax, (_, label) in zip(axes, panels, strict=False):
+        ax.set_xscale("log")
+        ax.set_xlabel("threshold (% of object area)")
+        ax.set_title(label, fontsize=10)
+        ax.axvline(100 * MAIN_THRESHOLD, color="0.8", lw=0.8, zorder=0)
+    axes[3].set_xlabel("protrusions left (%)")
+    axes[3].set_ylabel("corners reached (%)")
+    axes[3].set_title("trade-off over the sweep (star: 0.5 %)", fontsize=10)
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=7)
+    n = sum(
+        r["set"] == kind and r["method"] == "prune-only" and r["threshold"] == THRESHOLDS[0]
+        for r in rows
+    )
+    fig.suptitle(
+        f"Threshold sensitivity, {kind} set ({n} shapes); peers: branch length sqrt(t A)",
+        fontsize=11,
+    )
+    save_small(fig, path)
+
+
+def plot_examples(path, resolution):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    names = ("pencil", "animal", "neck")
+    cols = ("noisy input", "prune-only", DEFAULT, "skan medial_axis")
+    fig, axes = plt.subplots(len(names), len(cols), figsize=(11, 7), constrained_layout=True)
+    for i, name in enumerate(names):
+        case = synthetic_case(name, 0, resolution)
+        outs = [case.noisy_mask]
+        outs.append(run_ours(case.noisy_mask, MAIN_THRESHOLD, OURS["prune-only"])[0])
+        outs.append(run_ours(case.noisy_mask, MAIN_THRESHOLD, OURS[DEFAULT])[0])
+        outs.append(Peer(case.noisy_mask, "medial_axis").run(MAIN_THRESHOLD)[0])
+        rows_, cols_ = np.nonzero(case.noisy_mask)
+        for ax, col, rec in zip(axes[i], cols, outs, strict=True):
+            img = np.ones(case.shape + (3,))
+            img[rec & case.clean_mask] = (0.6, 0.6, 0.6)
+            img[rec & case.noise_mask] = (0.85, 0.1, 0.1)  # noise still there
+            img[~rec & case.clean_mask] = (0.2, 0.4, 1.0)  # clean shape lost
+            ax.imshow(img, interpolation="nearest")
+            ax.plot(*case.corners.T, "k+", ms=7, mew=0.8)
+            ax.set_xlim(cols_.min() - 4, cols_.max() + 4)
+            ax.set_ylim(rows_.max() + 4, rows_.min() - 4)
+            ax.set_xticks([]), ax.set_yticks([])
+            if i == 0:
+                ax.set_title(col, fontsize=9)
+    fig.suptitle(
+        f"threshold {100 * MAIN_THRESHOLD:g} %: grey kept, red noise left, blue shape lost, "
+        "+ true corners",
+        fontsize=9,
+    )
+    save_small(fig, path)
+
+
+# ----------------------------------------------------------------------------- report
+def machine():
+    try:
+        out = subprocess.run(["lscpu"], capture_output=True, text=True, check=True).stdout
+        model = re.search(r"Model name:\s*(.+)", out).group(1).strip()
+    except (OSError, subprocess.CalledProcessError, AttributeError):
+        model = platform.processor() or "unknown CPU"
+    return f"{model}, {os.cpu_count()} cores, Python {platform.python_version()}"
+
+
+def verdict(summary, ours=DEFAULT):
+    """Sentences naming the metrics on which a peer or prune-only beats ours."""
+    higher = {
+        "iou": True,
+        "symdiff_pct": False,
+        "hausdorff": False,
+        "noise_pct": False,
+        "protrusions_pct": False,
+        "shortfall_median": False,
+        "shortfall_p90": False,
+        "reached_pct": True,
+        "spurious": False,
+        "missing_pct": False,
+    }
+    s0 = summary[ours]
+    out = []
+    for other in ("prune-only", *PEERS):
+        s = summary.get(other)
+        for key, up in higher.items():
+            a, b = s0[key], s[key]
+            if a is None or b is None:
+                continue
+            margin = 0.02 * max(abs(a), abs(b)) + 0.01  # ignore ties and rounding
+            if (b > a + margin) if up else (b < a - margin):
+                out.append(f"{other} beats ours on {key} ({b:.3g} vs {a:.3g})")
+    return out
+
+
+def headline(summary, label):
+    parts = []
+    for m in (DEFAULT, "restore stretch tol=0", "prune-only", *PEERS):
+        s = summary[m]
+        parts.append(
+            f"{m}: median tip shortfall {fmt(s['shortfall_median'], '.2f')} px, "
+            f"{fmt(s['reached_pct'], '.0f')} % of corners reached, "
+            f"noise left {s['noise_pct']:.1f} %"
+        )
+    return f"- **{label}** at {100 * MAIN_THRESHOLD:g} %: " + "; ".join(parts) + "."
+
+
+def update_benchmarks_md(section):
+    path = ROOT / "BENCHMARKS.md"
+    text = path.read_text()
+    start, end = "<!-- quality:start -->", "<!-- quality:end -->"
+    if start not in text or end not in text:
+        raise SystemExit(f"{path}: quality markers not found; not rewriting it")
+    pre, rest = text.split(start, 1)
+    _, post = rest.split(end, 1)
+    tmp = path.with_suffix(".md.tmp")
+    tmp.write_text(pre + start + "\n" + section.strip() + "\n" + end + post)
+    tmp.replace(path)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="few shapes; print, write nothing")
+    ap.add_argument("--data", default=str(ROOT.parent / "shared" / "data" / "mpeg7"))
+    ap.add_argument("--per-class", type=int, default=3, help="MPEG-7 shapes per class")
+    ap.add_argument("--sweep-per-class", type=int, default=1, help="of those, swept")
+    ap.add_argument("--seeds", type=int, default=3, help="noise seeds per synthetic shape")
+    ap.add_argument("--resolution", type=int, default=256)
+    ap.add_argument("--max-side", type=int, default=400, help="MPEG-7 images downscaled to")
+    ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--records", help="also write every run's figures to this JSON file")
+    args = ap.parse_args(argv)
+    if args.quick:
+        args.seeds, args.per_class = 1, 0
+
+    tasks = [
+        ("synthetic", (n, s, args.resolution), True)
+        for n in SHAPE_NAMES
+        for s in range(args.seeds)
+    ]
+    files = mpeg7_files(args.data, args.per_class) if Path(args.data).is_dir() else []
+    if args.per_class and not files:
+        print(f"warning: no MPEG-7 data at {args.data}; synthetic set only", file=sys.stderr)
+    for i, p in enumerate(files):
+        sweep = (i % args.per_class) < args.sweep_per_class
+        tasks.append(("mpeg7", (str(p), 1000 + i, args.max_side), sweep))
+
+    t0 = time.perf_counter()
+    rows = []
+    with ProcessPoolExecutor(max_workers=args.jobs) as pool:
+        for out in pool.map(evaluate_case, tasks, chunksize=2):
+            rows.extend(out)
+    wall = time.perf_counter() - t0
+
+    sets = [k for k in ("synthetic", "mpeg7") if any(r["set"] == k for r in rows)]
+    n_mpeg7 = sum(r["set"] == "mpeg7" and r["method"] == "unpruned" for r in rows)
+    skipped = (
+        f" MPEG-7: the first {args.per_class} silhouettes of each class, {n_mpeg7} of "
+        f"{len(files)} used ({len(files) - n_mpeg7} skipped: no room for protrusions away "
+        f"from their detected corners), downscaled to at most {args.max_side} px; corners "
+        "detected on the clean outline (angle at most 100 degrees at a scale of "
+        "max(4, 0.03 sqrt(A)) px); one shape per class swept."
+        if files
+        else ""
+    )
+    tables, summaries = {}, {}
+    for kind in sets:
+        summaries[kind] = summarise(rows, kind, MAIN_THRESHOLD)
+        n = sum(r["set"] == kind and r["method"] == "unpruned" for r in rows)
+        tables[kind] = (
+            f"**{kind}** ({n} shapes, threshold {100 * MAIN_THRESHOLD:g} % of each object's "
+            f"area; peers prune end branches shorter than sqrt(t A))\n\n"
+            + markdown_table(summaries[kind])
+        )
+        print(tables[kind])
+    print(f"wall time {wall:.0f} s with {args.jobs} processes, {len(rows)} runs")
+    if args.quick:
+        return
+
+    FIGURES.mkdir(exist_ok=True)
+    for kind in sets:
+        plot_sweep(rows, kind, FIGURES / f"sweep_{kind}.png")
+    plot_examples(FIGURES / "examples.png", args.resolution)
+    summary = {k: {str(t): summarise(rows, k, t) for t in THRESHOLDS} for k in sets}
+    (HERE / "summary.json").write_text(json.dumps(summary, indent=1) + "\n")
+    if args.records:
+        Path(args.records).write_text(json.dumps(rows) + "\n")
+
+    command = "python benchmarks/quality/run.py" + (" " + " ".join(argv) if argv else "")
+    notes = [headline(summaries[k], k) for k in sets]
+    losses = [f"- {k}: " + "; ".join(verdict(summaries[k])) for k in sets if verdict(summaries[k])]
+    figs = "\n".join(
+        f"![{k} threshold sweep](benchmarks/quality/figures/sweep_{k}.png)" for k in sets
+    )
+    section = f"""
+Date {dt.date.today().isoformat()}; machine {machine()}; command `{command}`
+(wall time {wall:.0f} s, {args.jobs} processes). Noise: {NOISE_COUNT} protrusions (triangle,
+spike, bump) of height {NOISE_SCALE[0]:g}-{NOISE_SCALE[1]:g} x sqrt(area) (at least 2 px) per
+shape, away from the true corners. Tip shortfall: distance from a true corner to the
+reconstruction minus that of the clean mask; a corner is reached within {REACHED:g} px.
+IoU, Hausdorff and sym. diff. are medians over shapes; noise and protrusion fractions means;
+'unpruned' is the whole axis (threshold 0). Definitions: `medial_denoise.evaluation.metrics`.
+Synthetic: {len(SHAPE_NAMES)} shapes x {args.seeds} noise seeds at {args.resolution} px.{skipped}
+
+{tables.get("synthetic", "")}
+{tables.get("mpeg7", "")}
+{figs}
+
+![examples](benchmarks/quality/figures/examples.png)
+
+Headline numbers:
+{chr(10).join(notes)}
+
+Where ours loses:
+{chr(10).join(losses) or "- nowhere on these metrics."}
+{NOTE}
+"""
+    update_benchmarks_md(section)
+
+
+NOTE = """
+Why, as far as we can tell:
+- **Peers and noise.** Branch-length pruning cannot tell a noise branch from a feature: a
+  protrusion on a wide part of a shape grows a branch as long as the local radius, so at
+  `L = sqrt(t A)` the skan peers keep most protrusions. To remove them `L` must exceed the local
+  radius, and then the corner branches go too (the trade-off panel: no threshold gives a peer
+  both). Where a peer beats ours on tip reach or missing corners at 0.5 %, it is because it
+  keeps nearly everything, noise included.
+- **Ours on MPEG-7 reaches fewer corners than on the synthetic set.** Real silhouettes have
+  many small sharp features (claws, toes, feather tips) below 0.5 % of the area. Restoration
+  only extends one chain from each end node of the pruned axis (the paper's rule), so a
+  pruned side branch off a kept branch, or the second toe of a foot, is never restored. The
+  short wide-angle branches of a blunt limb end (the animal's feet) are the paper's own
+  limit (section 4.1): they stop 1.4-2.2 px short, with no end branch in the corner (most of
+  our synthetic "missing corners"; the peers keep such tiny branches). Fixing this would
+  change the method (restoring from branch nodes, a look-ahead), so it is left as reported.
+- **Restoration re-adds some noise on MPEG-7**: a protrusion on the continuation of an end
+  (e.g. a bump on a rounded limb end, where no corner is detected) passes the gradient test
+  and is restored as a feature. The paper's rule (tolerance 0) re-adds less but stops short
+  of more corners: single-segment gradient jitter on pixel data.
+- **`direction`** ('stretch' vs 'segment') changes almost nothing on these sets: the
+  branch-angle scaling rarely decides whether a chain is extended here.
+- Thin shapes (pencil, leaf) keep some noise at 0.5 %: their area is small, so the same
+  pixel-size protrusion is a larger fraction of it.
+"""
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
