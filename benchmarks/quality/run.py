@@ -54,12 +54,14 @@ OURS = {
     "prune-only": {"restore": False},
     "restore stretch tol=0": {"direction": "stretch", "tolerance": 0.0},
     "restore stretch tol=0.1": {"direction": "stretch", "tolerance": 0.1},
+    "restore stretch tol=0.2": {"direction": "stretch", "tolerance": 0.2},
     "restore segment tol=0": {"direction": "segment", "tolerance": 0.0},
-    "restore segment tol=0.1": {"direction": "segment", "tolerance": 0.1},
+    "restore segment tol=0.2": {"direction": "segment", "tolerance": 0.2},
+    "restore stretch-gradient tol=0.2": {"gradient": "stretch", "tolerance": 0.2},
 }
 PEERS = ("skan skeletonize", "skan medial_axis")
-SWEPT = ("prune-only", "restore stretch tol=0.1", "restore segment tol=0", *PEERS)
-DEFAULT = "restore stretch tol=0.1"  # what md.denoise does by default
+SWEPT = ("prune-only", "restore stretch tol=0.2", "restore segment tol=0", *PEERS)
+DEFAULT = "restore stretch tol=0.2"  # what md.denoise does by default (checked in main())
 
 
 # ----------------------------------------------------------------------------- inputs
@@ -421,6 +423,9 @@ def main(argv=None):
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--records", help="also write every run's figures to this JSON file")
     args = ap.parse_args(argv)
+    defaults = md.DenoiseOptions()
+    if OURS[DEFAULT] != {"direction": defaults.direction, "tolerance": defaults.tolerance}:
+        raise SystemExit(f"DEFAULT={DEFAULT!r} no longer matches md.denoise's defaults")
     if args.quick:
         args.seeds, args.per_class = 1, 0
 
