@@ -215,6 +215,25 @@ def test_spacing_reaches_the_library(png, tmp_path):
     assert [o["spacing"] for o in axis["objects"]] == [2.0]
 
 
+def test_tolerance_and_connectivity_reach_the_library(png, tmp_path):
+    out = tmp_path / "out"
+    args = ("denoise", png, "-o", out, "-f", "axis", "--tolerance", "0", "--connectivity", "1")
+    assert invoke(*args).exit_code == 0
+    options = read_axis(out / "rect.axis.json")["options"]
+    assert options["tolerance"] == 0.0 and options["connectivity"] == 1
+    assert invoke("denoise", png, "-o", out, "-f", "axis").exit_code == 0
+    assert read_axis(out / "rect.axis.json")["options"]["tolerance"] == 0.2
+
+
+@pytest.mark.parametrize(
+    "args", [("--tolerance", "-1"), ("--tolerance", "nan"), ("--connectivity", "3")]
+)
+def test_bad_tolerance_or_connectivity_is_a_usage_error(png, tmp_path, args):
+    result = invoke("denoise", png, "-o", tmp_path / "out", *args)
+    assert result.exit_code == 2
+    assert not (tmp_path / "out").exists() or not any((tmp_path / "out").iterdir())
+
+
 @pytest.mark.parametrize(
     "formats", ["mask", "axis,svg", "figure,geojson", "geojson,mask,axis,svg,figure"]
 )

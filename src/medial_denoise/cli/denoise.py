@@ -13,8 +13,15 @@ import logging
 
 import click
 
+from ..result import DenoiseOptions
 from ._process import Failures, denoise_and_write, progress, show_progress, unique_name
-from .options import PositiveFloatType, formats_option, out_dir_option, threshold_option
+from .options import (
+    NonNegativeFloatType,
+    PositiveFloatType,
+    formats_option,
+    out_dir_option,
+    threshold_option,
+)
 
 __all__ = ["denoise_command"]
 
@@ -41,6 +48,23 @@ logger = logging.getLogger("medial_denoise.cli")
     ),
 )
 @click.option(
+    "--tolerance",
+    type=NonNegativeFloatType(),
+    default=DenoiseOptions.tolerance,
+    show_default=True,
+    help=(
+        "Slack on the largest gradient when restoring features: 0 is the paper's rule (keeps "
+        "less noise, stops shorter of corners); larger reaches more corners."
+    ),
+)
+@click.option(
+    "--connectivity",
+    type=click.Choice(["1", "2"]),
+    default="2",
+    show_default=True,
+    help="Image objects: 2 joins diagonally touching pixels, 1 only edge neighbours.",
+)
+@click.option(
     "--foreground",
     type=click.Choice(["auto", "white", "black"]),
     default="auto",
@@ -50,7 +74,9 @@ logger = logging.getLogger("medial_denoise.cli")
 @out_dir_option(".")
 @formats_option()
 @click.pass_obj
-def denoise_command(obj, inputs, threshold, restore, spacing, foreground, out_dir, formats):
+def denoise_command(
+    obj, inputs, threshold, restore, spacing, tolerance, connectivity, foreground, out_dir, formats
+):
     """Denoise the medial axis of each shape in INPUT... and write the outputs.
 
     INPUT is an image (PNG, GIF, TIFF, BMP, JPEG), a NumPy .npy mask, a GeoJSON file (one
@@ -67,7 +93,13 @@ def denoise_command(obj, inputs, threshold, restore, spacing, foreground, out_di
     verbosity = (obj or {}).get("verbosity", 0)
     show_bar = show_progress(verbosity)
     failures = Failures(verbosity=verbosity, clear_line=show_bar)
-    kwargs = dict(threshold.as_kwargs(), restore=restore, spacing=spacing)
+    kwargs = dict(
+        threshold.as_kwargs(),
+        restore=restore,
+        spacing=spacing,
+        tolerance=tolerance,
+        connectivity=int(connectivity),
+    )
     logger.info("options: %s", ", ".join(f"{k}={v!r}" for k, v in kwargs.items()))
     used, written, n_shapes = set(), [], 0
     with progress(inputs, show=show_bar, label="Denoising") as bar:

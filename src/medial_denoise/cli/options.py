@@ -101,6 +101,22 @@ class PositiveFloatType(click.ParamType):
         return number
 
 
+class NonNegativeFloatType(click.ParamType):
+    """A finite number of at least zero."""
+
+    name = "number"
+
+    def convert(self, value, param, ctx):
+        """Convert the text to a float, failing unless it is finite and not negative."""
+        if isinstance(value, float):
+            number = value if math.isfinite(value) else None
+        else:
+            number = _finite_float(str(value).strip())
+        if number is None or number < 0:
+            self.fail(f"{value!r} is not a number of 0 or more", param, ctx)
+        return number
+
+
 class FormatsType(click.ParamType):
     """A comma-separated list of output formats, or ``all``."""
 
