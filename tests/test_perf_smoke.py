@@ -102,7 +102,15 @@ def test_floor_polygon_counts_interior_triangles(n):
     out = methods.floor_polygon((poly, spacing), _stage)
     # a simple polygon with S vertices has S - 2 triangles in any triangulation
     assert out["interior"] == out["samples"] - 2
-    assert abs(out["samples"] - n) <= 1
+    assert out["samples"] >= n  # every vertex, plus splits of edges over the spacing
+
+
+@pytest.mark.parametrize(("spacing", "count"), [(1.0, 16), (1.5, 12), (4.0, 4), (10.0, 4)])
+def test_split_edges_keeps_vertices(spacing, count):
+    square = np.array([[0, 0], [4, 0], [4, 4], [0, 4], [0, 0]], float)
+    pts = methods.split_edges(square, spacing)
+    assert len(pts) == count
+    assert all((pts == v).all(axis=1).any() for v in square[:4])
 
 
 def test_floor_mask_counts_a_hole():

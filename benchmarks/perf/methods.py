@@ -31,11 +31,14 @@ __all__ = [
     "ours_mask",
     "ours_polygon",
     "resample_loop",
+    "split_edges",
     "skeletonize_peer",
     "centerline_peer",
 ]
 
 THRESHOLD = 0.005
+#: medial-denoise's default polygon sample spacing, as a fraction of sqrt(object area).
+DEFAULT_SPACING_FRACTION = 0.01
 
 
 def resample_loop(xy, spacing):
@@ -133,12 +136,32 @@ def floor_mask(mask, stage):
     return floor_loops(loops, stage)
 
 
+def split_edges(xy, spacing):
+    """Keep every vertex of a closed loop and split each edge into equal parts <= ``spacing``.
+
+    The rule medial-denoise applies to polygon rings (their vertices are corners).
+    """
+    xy = np.asarray(xy, dtype=float)
+    if np.array_equal(xy[0], xy[-1]):
+        xy = xy[:-1]
+    seg = np.roll(xy, -1, axis=0) - xy
+    parts = np.maximum(1, np.ceil(np.hypot(*seg.T) / spacing - 1e-9)).astype(np.int64)
+    start = np.repeat(np.arange(len(xy)), parts)
+    offset = np.arange(parts.sum()) - np.repeat(np.cumsum(parts) - parts, parts)
+    return xy[start] + seg[start] * (offset / np.repeat(parts, parts))[:, None]
+
+
 def floor_polygon(data, stage):
-    """The floor on a polygon: its rings resampled at the spacing."""
-    poly, spacing = data
+    """The floor on a polygon: its rings sampled as ours does with its default spacing.
+
+    The default spacing (``sqrt(area) / 100``) is far above the vertex spacing of these
+    polygons, so the samples are the polygon's own vertices.
+    """
+    poly, _ = data
     with stage("resample"):
         rings = [poly.exterior, *poly.interiors]
-        loops = [resample_loop(np.asarray(r.coords), spacing) for r in rings]
+        h = DEFAULT_SPACING_FRACTION * np.sqrt(poly.area)
+        loops = [split_edges(np.asarray(r.coords), h) for r in rings]
     return floor_loops(loops, stage)
 
 
@@ -165,12 +188,15 @@ def ours_mask(mask, stage):
 
 
 def ours_polygon(data, stage):
-    """``md.denoise(polygon, threshold=0.005, spacing=h)``: the axis, pruned and restored."""
+    """``md.denoise(polygon, threshold=0.005)``: the axis, pruned and restored.
+
+    The default spacing keeps every vertex as a sample (see :func:`floor_polygon`).
+    """
     import medial_denoise as md
 
-    poly, spacing = data
+    poly, _ = data
     with stage("denoise"):
-        res = md.denoise(poly, threshold=THRESHOLD, spacing=spacing)
+        res = md.denoise(poly, threshold=THRESHOLD)
     return _ours_summary(res)
 
 
@@ -178,9 +204,9 @@ def ours_geometry(data, stage):
     """As :func:`ours_polygon`, then the output polygon ``res.geometry`` (timed apart)."""
     import medial_denoise as md
 
-    poly, spacing = data
+    poly, _ = data
     with stage("denoise"):
-        res = md.denoise(poly, threshold=THRESHOLD, spacing=spacing)
+        res = md.denoise(poly, threshold=THRESHOLD)
     with stage("geometry"):
         g = res.geometry
     summary = _ours_summary(res)
@@ -219,7 +245,7 @@ def skeletonize_peer(mask, stage, *, skan=True):
 
 
 def centerline_peer(data, stage):
-    """PyPI ``centerline``: Voronoi of the boundary densified at the spacing, clipped."""
+    """PyPI ``centerline``: Voronoi of the boundary densified at ``perimeter / n``, clipped."""
     from centerline.geometry import Centerline
 
     poly, spacing = data

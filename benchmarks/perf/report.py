@@ -146,7 +146,7 @@ def mask_time_table(outcomes, *, exclude=()):
             idx.get(key + (m,)) for m in ("floor", "ours", "medial_axis", "skeletonize")
         )
         skan = _stage(sk, "skan")
-        sk = _only(sk, "skeletonize")
+        sk_all, sk = sk, _only(sk, "skeletonize")
         rows.append(
             [
                 key[2],
@@ -158,8 +158,10 @@ def mask_time_table(outcomes, *, exclude=()):
                 _r(cpu_ratio(us, fl)),
                 _t(ma),
                 _peer_ratio(ma, us),
+                _r(cpu_ratio(ma, us)),
                 _t(sk),
                 _peer_ratio(sk, us),
+                _r(cpu_ratio(sk_all, us)),
                 "-" if skan is None else f"{skan:.3g}",
             ]
         )
@@ -173,8 +175,10 @@ def mask_time_table(outcomes, *, exclude=()):
         "ours/floor CPU",
         "medial_axis s",
         "medial_axis/ours",
+        "medial_axis/ours CPU",
         "skeletonize s",
         "skeletonize/ours",
+        "skeletonize/ours CPU",
         "skan on top s",
     ]
     return _table(header, rows)
@@ -349,18 +353,18 @@ def target_checks(outcomes, *, large=None):
             f"{worst:.2f} ({k[2]} {k[1]}²)."
         )
     for size, target in ((2048, 8), (4096, 20), (8192, 20)):
-        vals = [
-            (k[2], ratio(o, idx.get(k[:3] + ("ours",))))
-            for k, o in idx.items()
-            if k[0] == "mask" and k[1] == size and k[3] == "medial_axis"
-        ]
-        vals = [(v, r) for v, r in vals if r is not None]
+        vals = []
+        for k, o in idx.items():
+            if k[0] == "mask" and k[1] == size and k[3] == "medial_axis":
+                ours = idx.get(k[:3] + ("ours",))
+                if ratio(o, ours) is not None:
+                    vals.append((k[2], ratio(o, ours), cpu_ratio(o, ours)))
         if vals:
-            txt = ", ".join(f"{v} {r:.1f}" for v, r in vals)
-            met = all(r >= target for _, r in vals)
+            txt = ", ".join(f"{v} {r:.1f} (CPU {_r(c)})" for v, r, c in vals)
+            met = all(r >= target for _, r, _ in vals)
             lines.append(
                 f"- medial_axis/ours >= {target} at {size}²: {txt} -> "
-                f"{'met' if met else 'NOT met'}."
+                f"{'met' if met else 'NOT met'} (wall clock)."
             )
     ns, ts = _poly_series(idx, "ours")
     g = [x for x in growth_per_doubling(ns, ts) if x is not None]

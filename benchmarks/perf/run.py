@@ -51,7 +51,7 @@ FULL = {
     "skan_sizes": (2048, 4096, 8192, 16384),
     "polygon_sizes": (10_000, 20_000, 40_000, 80_000, 160_000, 320_000, 640_000, 1_000_000),
     "large": 16384,
-    "peer_limit": 120.0,
+    "peer_limit": 60.0,
     "peer_budget": 40.0,
     "large_peer_limit": 120.0,
     "centerline_limit": 60.0,
@@ -256,13 +256,14 @@ def render(outcomes, meta, cfg):
         "Times are wall-clock medians of the runs made (3 or 5; fewer where marked, when "
         "more runs would exceed the case's budget), each case in a fresh subprocess after a "
         "warm-up on a tiny input; every ratio is between medians of this one run. `CPU` "
-        "columns use the process CPU time instead (less sensitive to other load on the "
-        "machine). Memory is the peak resident set size of the call above the resident size "
-        "just before it (Linux `VmHWM`, reset through `/proc/self/clear_refs`): the memory "
-        "the method needs beyond its input and the interpreter. Inputs: "
-        "`benchmarks/perf/inputs.py` (seeded noisy blobs with 1 px jitter and 3-12 px "
-        "spikes; noisy star polygons). `> x s` / `> x GiB`: killed at that limit; larger "
-        "sizes of the same method and input family are then skipped.",
+        "columns use the process CPU time instead, less sensitive to other load on the "
+        "machine (for skeletonize it includes skan where skan ran, about 1 %). Memory is the "
+        "peak resident set size of the call above the resident size just before it (Linux "
+        "`VmHWM`, reset through `/proc/self/clear_refs`): the memory the method needs beyond "
+        "its input and the interpreter. Inputs: `benchmarks/perf/inputs.py` (seeded noisy "
+        "blobs with 1 px jitter and 3-12 px spikes; noisy star polygons). `> x s` / "
+        "`> x GiB`: killed at that limit; larger sizes of the same method and input family "
+        "are then skipped.",
         "",
         "### Targets",
         "",
@@ -285,10 +286,11 @@ def render(outcomes, meta, cfg):
         "",
         "### Polygons",
         "",
-        "Noisy star polygon with n vertices, `spacing = perimeter / n`. Ours: "
-        "`md.denoise(polygon, threshold=0.005, spacing=spacing)`; ours+geometry adds "
-        "`res.geometry`. centerline: PyPI `centerline` (scipy Voronoi of the boundary "
-        f"densified at the spacing), limit {cfg['centerline_limit']:.0f} s per run.",
+        "Noisy star polygon with n vertices. Ours: `md.denoise(polygon, threshold=0.005)`: "
+        "its default spacing keeps the n vertices as the samples; the floor samples the "
+        "same way. ours+geometry adds `res.geometry`. centerline: PyPI `centerline` "
+        "(scipy Voronoi of the boundary densified at `perimeter / n`, ridges clipped to "
+        f"the polygon), limit {cfg['centerline_limit']:.0f} s per run.",
         "",
         report.polygon_table(outcomes),
     ]
@@ -367,8 +369,20 @@ def main(argv=None):
         default=REPO / "out" / "perf",
         help="folder for the JSON results and profiles",
     )
+    ap.add_argument(
+        "--from-json",
+        type=Path,
+        help="re-render (and with --write, write) the tables of an earlier results JSON",
+    )
     args = ap.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
+    if args.from_json:
+        saved = json.loads(args.from_json.read_text())
+        text = render(saved["outcomes"], saved["meta"], saved["config"])
+        print(text)
+        if args.write:
+            report.write_section(REPO / "BENCHMARKS.md", text)
+        return 0
     if args.profile:
         if SRC.is_dir():
             sys.path.insert(0, str(SRC))
@@ -378,7 +392,8 @@ def main(argv=None):
     t0 = time.monotonic()
     meta = {
         "date": dt.datetime.now(dt.UTC).strftime("%Y-%m-%d %H:%M UTC"),
-        "command": "python benchmarks/perf/run.py " + " ".join(argv or sys.argv[1:]),
+        "command": "python benchmarks/perf/run.py "
+        + " ".join(a for a in (argv or sys.argv[1:]) if a not in ("--write", "--no-write")),
         "machine": machine(),
     }
     outcomes = run_plan(build_plan(cfg, methods=args.methods))
