@@ -358,10 +358,13 @@ def target_checks(outcomes, *, large=None):
             if k[0] == "mask" and k[1] == size and k[3] == "medial_axis":
                 ours = idx.get(k[:3] + ("ours",))
                 if ratio(o, ours) is not None:
-                    vals.append((k[2], ratio(o, ours), cpu_ratio(o, ours)))
+                    floor = ratio(o, idx.get(k[:3] + ("floor",)))
+                    vals.append((k[2], ratio(o, ours), cpu_ratio(o, ours), floor))
         if vals:
-            txt = ", ".join(f"{v} {r:.1f} (CPU {_r(c)})" for v, r, c in vals)
-            met = all(r >= target for _, r, _ in vals)
+            txt = ", ".join(
+                f"{v} {r:.1f} (CPU {_r(c)}; medial_axis/floor {_r(f)})" for v, r, c, f in vals
+            )
+            met = all(r >= target for _, r, _, _ in vals)
             lines.append(
                 f"- medial_axis/ours >= {target} at {size}²: {txt} -> "
                 f"{'met' if met else 'NOT met'} (wall clock)."
@@ -371,10 +374,14 @@ def target_checks(outcomes, *, large=None):
     if g:
         fit = fitted_growth(ns, ts)
         fit_cpu = fitted_growth(*_poly_series(idx, "ours", cpu=True))
+        fns, fts = _poly_series(idx, "floor")
+        g_floor = [x for x in growth_per_doubling(fns, fts) if x is not None]
         lines.append(
             f"- polygon time growth per doubling <= 2.2: worst consecutive pair {max(g):.2f}, "
             f"least-squares fit over {ns[0]:,}..{ns[-1]:,}: {_r(fit)} (CPU time: "
-            f"{_r(fit_cpu)}) -> {'met' if max(g) <= 2.2 else 'NOT met'} (pairwise)."
+            f"{_r(fit_cpu)}) -> {'met' if max(g) <= 2.2 else 'NOT met'} (pairwise); the floor "
+            f"alone: worst pair {_r(max(g_floor, default=None))}, fit "
+            f"{_r(fitted_growth(fns, fts))}."
         )
     big = idx.get(("polygon", 1_000_000, "-", "ours"))
     if _ok(big):
