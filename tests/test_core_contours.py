@@ -19,18 +19,18 @@ def canonical_set(rings):
 
 @pytest.mark.parametrize("seed", range(8))
 @pytest.mark.parametrize("connectivity", [1, 2])
-@pytest.mark.parametrize("strip_rows", [1, 2, 7, 30])
-def test_strips_give_the_same_loops_as_one_pass(seed, connectivity, strip_rows):
+@pytest.mark.parametrize("tile", [1, 2, 7, 30])
+def test_tiles_give_the_same_loops_as_one_pass(seed, connectivity, tile):
     m = random_mask(seed)
-    whole = mask_contours(m, connectivity=connectivity, strip_rows=10_000)
-    tiled = mask_contours(m, connectivity=connectivity, strip_rows=strip_rows)
+    whole = mask_contours(m, connectivity=connectivity, tile=10_000)
+    tiled = mask_contours(m, connectivity=connectivity, tile=tile)
     assert canonical_set(tiled) == canonical_set(whole)
 
 
 @pytest.mark.parametrize("seed", range(5))
 def test_one_pass_matches_skimage_find_contours(seed):
     m = random_mask(seed)
-    ours = mask_contours(m, strip_rows=10_000)
+    ours = mask_contours(m, tile=10_000)
     ref = find_contours(np.pad(m, 1).astype(float), 0.5, fully_connected="high")
     ref = [c[:-1, ::-1] - 1.0 for c in ref]
     assert len(ours) == len(ref)
@@ -43,6 +43,6 @@ def test_loops_start_at_their_lowest_vertex_so_shifts_do_not_change_them():
     m = random_mask(3)
     big = np.zeros((100, 90), bool)
     big[11:78, 5:58] = m
-    a = canonical_set(mask_contours(m, strip_rows=16))
-    b = canonical_set([r - [5, 11] for r in mask_contours(big, strip_rows=16)])
+    a = canonical_set(mask_contours(m, tile=16))
+    b = canonical_set([r - [5, 11] for r in mask_contours(big, tile=16)])
     assert a == b

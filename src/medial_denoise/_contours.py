@@ -1,15 +1,15 @@
-"""Sub-pixel contours of a binary mask, traced in horizontal strips to bound memory.
+"""Sub-pixel contours of a binary mask, traced in tiles to bound memory and time.
 
-``skimage.measure.find_contours`` converts its whole input to float64 (8 bytes a pixel). Here
-the zero-padded mask is cut into strips of rows that overlap by one row, so that every 2x2
-cell of marching squares lies in exactly one strip; each strip is traced on its own, and the
-contour pieces that leave a strip through its shared row are joined end to start (their end
-points are computed from the same two pixels, so they match exactly). Memory is one strip of
-float64 instead of the whole image.
+``skimage.measure.find_contours`` converts its whole input to float64 (8 bytes a pixel), which
+is most of its cost and of its memory. Here the zero-padded mask is cut into square tiles that
+overlap by one row and one column, so that every 2x2 cell of marching squares lies in exactly
+one tile; tiles of one value (no boundary) are skipped without conversion, the others are
+traced on their own, and the contour pieces that leave a tile are joined end to start (the
+end points are computed from the same two pixels, so they match exactly).
 
 Loops come out in ``(x, y) = (col, row)`` without a repeated closing point; outer loops have
 positive signed area and holes negative, and each loop starts at its smallest ``(y, x)``
-vertex so that the result does not depend on where the strips were cut.
+vertex so that the result does not depend on where the tiles were cut.
 """
 
 import numpy as np
@@ -24,7 +24,11 @@ def _canonical(ring):
     return np.roll(ring, -start, axis=0)
 
 
-def mask_contours(mask, *, connectivity=2, strip_rows=1024):
+def _cuts(n, tile):
+    return list(range(0, n - 1, tile)) + [n - 1]
+
+
+def mask_contours(mask, *, connectivity=2, tile=512):
     """Closed sub-pixel contours (level 0.5) of the non-zero pixels of `mask`.
 
     Parameters
@@ -33,8 +37,8 @@ def mask_contours(mask, *, connectivity=2, strip_rows=1024):
         Non-zero pixels are the object.
     connectivity : {1, 2}, optional
         2: diagonally touching object pixels are joined ('high' values fully connected).
-    strip_rows : int, optional
-        Rows per strip.
+    tile : int, optional
+        Side of the tiles, in pixels.
 
     Returns
     -------
@@ -44,20 +48,26 @@ def mask_contours(mask, *, connectivity=2, strip_rows=1024):
 
     H, W = mask.shape
     fully = "high" if connectivity == 2 else "low"
-    padded_rows = H + 2
-    cuts = list(range(0, padded_rows - 1, strip_rows)) + [padded_rows - 1]
     closed, pieces = [], []
-    for lo, hi in zip(cuts[:-1], cuts[1:], strict=True):
-        buf = np.zeros((hi - lo + 1, W + 2), dtype=np.float64)
-        a, b = max(lo, 1), min(hi, H)  # padded rows holding mask rows a-1 .. b-1
-        if a <= b:
-            buf[a - lo : b - lo + 1, 1:-1] = mask[a - 1 : b] != 0
-        for c in find_contours(buf, 0.5, fully_connected=fully):
-            xy = np.column_stack([c[:, 1] - 1.0, c[:, 0] + (lo - 1.0)])
-            if len(xy) > 1 and np.array_equal(xy[0], xy[-1]):
-                closed.append(xy[:-1])
-            else:
-                pieces.append(xy)
+    rows, cols = _cuts(H + 2, tile), _cuts(W + 2, tile)
+    for r0, r1 in zip(rows[:-1], rows[1:], strict=True):
+        a, b = max(r0, 1), min(r1, H)  # padded rows r0..r1 hold mask rows a-1 .. b-1
+        for c0, c1 in zip(cols[:-1], cols[1:], strict=True):
+            ca, cb = max(c0, 1), min(c1, W)
+            if a > b or ca > cb:
+                continue  # padding only
+            sub = mask[a - 1 : b, ca - 1 : cb]
+            border = r0 == 0 or r1 == H + 1 or c0 == 0 or c1 == W + 1
+            if not sub.any() or (not border and sub.all()):
+                continue  # one value throughout: no boundary in this tile
+            buf = np.zeros((r1 - r0 + 1, c1 - c0 + 1), dtype=np.float64)
+            buf[a - r0 : b - r0 + 1, ca - c0 : cb - c0 + 1] = sub != 0
+            for c in find_contours(buf, 0.5, fully_connected=fully):
+                xy = np.column_stack([c[:, 1] + (c0 - 1.0), c[:, 0] + (r0 - 1.0)])
+                if len(xy) > 1 and np.array_equal(xy[0], xy[-1]):
+                    closed.append(xy[:-1])
+                else:
+                    pieces.append(xy)
     closed.extend(_stitch(pieces))
     return [_canonical(r) for r in closed if len(r) >= 3]
 

@@ -298,8 +298,9 @@ def _assemble(boundary, parts, sample_parts, sample_obj, object_areas, unprocess
     roots = -np.ones(len(parts), dtype=np.int64)
     for (k, _), s, m in zip(good, starts, sizes, strict=False):
         roots[k] = s + int(np.argmax(radii[s : s + m]))
-    parents, gradients, protected = _traverse(n, edges, roots[roots >= 0], centers, radii)
-    order, position, size = preorder_sizes(parents)
+    parents, gradients, protected, (order, position, size) = _traverse(
+        n, edges, roots[roots >= 0], centers, radii
+    )
     subtree = subtree_sums(areas, order, position, size)
     samples = np.concatenate(sample_parts) if sample_parts else np.zeros((0, 2))
     return Axis(
@@ -361,6 +362,6 @@ def _traverse(n, edges, roots, centers, radii):
         tree = (parents[e0] == e1) | (parents[e1] == e0)
     marks = np.zeros(n)
     marks[edges[~tree].ravel()] = 1.0
-    order, position, size = preorder_sizes(parents)
-    protected = subtree_sums(marks, order, position, size) > 0
-    return parents, gradients, protected
+    orders = preorder_sizes(parents)
+    protected = subtree_sums(marks, *orders) > 0
+    return parents, gradients, protected, orders

@@ -198,7 +198,7 @@ def _from_mask(mask, spacing, connectivity):
     if not mask.any():
         raise EmptyInputError(f"mask of shape {mask.shape} has no object (no non-zero pixel)")
     h = 1.0 if spacing is None else spacing
-    # Marching squares over the zero-padded mask, in strips: outer loops have positive signed
+    # Marching squares over the zero-padded mask, in tiles: outer loops have positive signed
     # area in (x, y) = (col, row), holes negative.
     rings = mask_contours(mask, connectivity=connectivity)
     areas = np.array([_signed_area(r) for r in rings])
@@ -226,6 +226,12 @@ def _from_mask(mask, spacing, connectivity):
         kind="mask",
         pixels=tuple(pixels),
     )
+
+
+def _has_three_distinct(pts):
+    """Whether `pts` holds at least three distinct points, in O(n)."""
+    rest = pts[np.any(pts != pts[0], axis=1)]
+    return len(rest) > 0 and bool(np.any(rest != rest[0], axis=1).any())
 
 
 def _hole_owners(rings, outer, holes, areas):
@@ -263,7 +269,7 @@ def _from_geometry(geom, spacing):
     if not np.isfinite(coords).all():
         raise InputError("geometry has a NaN or infinite coordinate")
     for p in _polygon_parts(geom):
-        if len(np.unique(np.asarray(p.exterior.coords), axis=0)) < 3:
+        if not _has_three_distinct(np.asarray(p.exterior.coords)):
             raise GeometryError(f"polygon has fewer than three distinct points: {p.wkt[:80]}")
     if not geom.is_valid:
         reason = shapely.is_valid_reason(geom)
@@ -306,7 +312,7 @@ def _nest_loops(loops):
     rings = []
     for i, loop in enumerate(loops):
         pts = _open_ring(check_points(f"loops[{i}]", loop))
-        if len(np.unique(pts, axis=0)) < 3:
+        if not _has_three_distinct(pts):
             raise GeometryError(f"loops[{i}] has fewer than three distinct points")
         rings.append(pts)
     polys = [shapely.Polygon(r) for r in rings]
