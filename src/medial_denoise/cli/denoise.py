@@ -16,7 +16,6 @@ import click
 from ..result import DenoiseOptions
 from ._process import Failures, denoise_and_write, progress, show_progress, unique_name
 from .options import (
-    NonNegativeFloatType,
     PositiveFloatType,
     formats_option,
     out_dir_option,
@@ -49,7 +48,7 @@ logger = logging.getLogger("medial_denoise.cli")
 )
 @click.option(
     "--tolerance",
-    type=NonNegativeFloatType(),
+    type=PositiveFloatType(allow_zero=True),
     default=DenoiseOptions.tolerance,
     show_default=True,
     help=(

@@ -86,34 +86,22 @@ class ThresholdType(click.ParamType):
 
 
 class PositiveFloatType(click.ParamType):
-    """A finite number greater than zero."""
+    """A finite number greater than zero (or at least zero with ``allow_zero=True``)."""
 
     name = "number"
 
+    def __init__(self, *, allow_zero=False):
+        self.allow_zero = allow_zero
+
     def convert(self, value, param, ctx):
-        """Convert the text to a float, failing unless it is finite and positive."""
+        """Convert the text to a float, failing unless it is finite and in range."""
         if isinstance(value, float):
             number = value if math.isfinite(value) else None
         else:
             number = _finite_float(str(value).strip())
-        if number is None or number <= 0:
-            self.fail(f"{value!r} is not a number greater than 0", param, ctx)
-        return number
-
-
-class NonNegativeFloatType(click.ParamType):
-    """A finite number of at least zero."""
-
-    name = "number"
-
-    def convert(self, value, param, ctx):
-        """Convert the text to a float, failing unless it is finite and not negative."""
-        if isinstance(value, float):
-            number = value if math.isfinite(value) else None
-        else:
-            number = _finite_float(str(value).strip())
-        if number is None or number < 0:
-            self.fail(f"{value!r} is not a number of 0 or more", param, ctx)
+        if number is None or number < 0 or (number == 0 and not self.allow_zero):
+            bound = "of 0 or more" if self.allow_zero else "greater than 0"
+            self.fail(f"{value!r} is not a number {bound}", param, ctx)
         return number
 
 
