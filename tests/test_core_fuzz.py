@@ -39,6 +39,15 @@ def test_random_masks(seed, threshold):
         assert not (mask & ~res.mask).any()
 
 
+@pytest.mark.parametrize("seed", range(60))
+def test_every_circle_contains_its_triangle(seed):
+    # The reconstruction (triangles plus caps) is the union of the circles only if so.
+    axis = md.build_axis(random_mask(seed))
+    corners = axis.samples[axis.triangles]  # (N, 3, 2)
+    d = np.hypot(*(corners - axis.centers[:, None, :]).transpose(2, 0, 1))
+    assert (d <= axis.radii[:, None] * (1 + 1e-9) + 1e-9).all()
+
+
 @pytest.mark.parametrize("seed", range(40))
 def test_random_polygons(seed):
     rng = np.random.default_rng(seed)

@@ -12,9 +12,9 @@ Degenerate triangles, which pixel contours produce in numbers:
 
 - *flat* triangles (zero area up to rounding, from collinear samples) are not nodes; each is
   merged into the triangle across its longest edge so that the graph stays connected;
-- a *sliver* is an interior triangle whose circumcentre lies outside the object (an obtuse
-  triangle along a nearly straight boundary, whose circle is huge and mostly outside): its
-  circle is replaced by the triangle's smallest enclosing circle, centred on its longest edge;
+- a *sliver* is an obtuse interior triangle whose circumcentre lies outside the object (along
+  a nearly straight boundary its circle is huge and mostly outside): its circle is replaced by
+  the triangle's smallest enclosing circle, centred on its longest edge;
 - coincident circumcentres give zero-length segments, whose gradient is 0.
 """
 
@@ -203,8 +203,12 @@ def _object_triangles(loops, offset):
     # Direct neighbours for reconstruction: flats and exterior triangles are no neighbour.
     nbn = np.where(nb >= 0, node_of[np.maximum(nb, 0)], -1)[nodes]
     centers, radii = _circles(P[nodes])
-    outside = ~shapely.contains_xy(poly, centers[:, 0], centers[:, 1])
-    clipped = outside
+    # Only an obtuse triangle's circle can be much larger than the triangle; an acute one's
+    # circumradius is at most its longest edge over sqrt(3), and its smallest enclosing
+    # circle is the circumcircle itself.
+    l2 = L2[nodes]
+    obtuse = 2 * l2.max(axis=1) > l2.sum(axis=1)
+    clipped = obtuse & ~shapely.contains_xy(poly, centers[:, 0], centers[:, 1])
     if clipped.any():
         cc, rr = _enclosing_circles(P[nodes[clipped]])
         centers[clipped] = cc
