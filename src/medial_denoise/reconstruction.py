@@ -168,9 +168,8 @@ def _draw_unprocessed(out, axis):
             out[rr, cc] = True
 
 
-def _cap_polygons(centers, radii, a, b, c, tolerance):
-    """Polygons of the caps beyond chords ``ab``, inscribed in their circles within tolerance."""
-    n = _outward(a, b, c)
+def _cap_polygons(centers, radii, a, b, n, tolerance):
+    """Polygons of the caps beyond chords ``ab`` (outward normals `n`), within tolerance."""
     pa = np.arctan2(a[:, 1] - centers[:, 1], a[:, 0] - centers[:, 0])
     pb = np.arctan2(b[:, 1] - centers[:, 1], b[:, 0] - centers[:, 0])
     pn = np.arctan2(n[:, 1], n[:, 0])
@@ -235,7 +234,7 @@ def reconstruct_geometry(axis, selection=None, *, tolerance=None):
                     axis.radii[node[big]],
                     a[big],
                     b[big],
-                    c[big],
+                    n[big],
                     tol[big],
                 )
             )

@@ -17,6 +17,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ._arrays import read_only
+
 __all__ = ["DenoiseOptions", "DenoiseResult", "STATUS_NAMES", "PRUNED", "KEPT", "RESTORED"]
 
 PRUNED, KEPT, RESTORED = 0, 1, 2
@@ -76,14 +78,6 @@ class DenoiseOptions:
             "tolerance": self.tolerance,
             "circle_tolerance": self.circle_tolerance,
         }
-
-
-def _frozen(a):
-    a = np.asarray(a)
-    if a.flags.writeable:
-        a = a.copy() if not a.flags.owndata else a
-        a.flags.writeable = False
-    return a
 
 
 @dataclass(frozen=True, eq=False)
@@ -184,9 +178,9 @@ class DenoiseResult:
             "roots",
             "neighbors",
         ):
-            object.__setattr__(self, name, _frozen(getattr(self, name)))
+            object.__setattr__(self, name, read_only(getattr(self, name), copy=False))
         if self.mask is not None:
-            object.__setattr__(self, "mask", _frozen(self.mask))
+            object.__setattr__(self, "mask", read_only(self.mask, copy=False))
 
     def __repr__(self):
         counts = np.bincount(self.status, minlength=3)

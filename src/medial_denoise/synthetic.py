@@ -40,6 +40,7 @@ from shapely import affinity
 from shapely.geometry import MultiPolygon, Point, Polygon, box
 from shapely.geometry.polygon import orient
 
+from ._arrays import read_only
 from .errors import EmptyInputError, GeometryError, InputError, InputTypeError
 
 __all__ = [
@@ -62,12 +63,6 @@ SHAPE_NAMES = ("star", "pencil", "leaf", "animal", "rectangle", "holes", "neck")
 #: Protrusion kinds accepted by :func:`add_protrusions`.
 PROTRUSION_KINDS = ("triangle", "spike", "bump")
 _BASE_RATIO = {"triangle": 1.0, "spike": 1.0 / 3.0, "bump": 1.5}
-
-
-def _frozen(a):
-    a = np.array(a, copy=True)
-    a.flags.writeable = False
-    return a
 
 
 @dataclass(frozen=True, eq=False)
@@ -121,7 +116,7 @@ class SyntheticShape:
             "corners",
             "corner_angles",
         ):
-            object.__setattr__(self, name, _frozen(getattr(self, name)))
+            object.__setattr__(self, name, read_only(getattr(self, name)))
 
     @property
     def shape(self):

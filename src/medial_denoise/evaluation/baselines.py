@@ -19,6 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._arrays import read_only
 from ..errors import InputError
 
 __all__ = [
@@ -33,12 +34,6 @@ __all__ = [
 
 METHODS = ("skeletonize", "medial_axis")
 _MAX_OFFSETS = 4_000_000  # points x disc offsets handled at once by the reconstruction
-
-
-def _read_only(a):
-    a = np.array(a, copy=True)
-    a.flags.writeable = False
-    return a
 
 
 @dataclass(frozen=True, eq=False)
@@ -72,7 +67,7 @@ class BaselineResult:
 
     def __post_init__(self):
         for name in ("skeleton", "distance", "mask", "end_centers", "end_radii"):
-            object.__setattr__(self, name, _read_only(getattr(self, name)))
+            object.__setattr__(self, name, read_only(getattr(self, name)))
 
 
 def length_for_threshold(threshold, area):
