@@ -159,7 +159,6 @@ def test_subprocess_limits_kill_the_child(limits, status):
 
 
 def test_quick_machinery_on_tiny_sizes():
-    pytest.importorskip("medial_denoise.denoise")
     plan = run.build_plan(TINY)
     assert {sp["method"] for _, sp, _ in plan} == {
         "floor",
@@ -201,7 +200,6 @@ def test_quick_machinery_on_tiny_sizes():
 
 
 def test_polygon_outputs_are_sane():
-    pytest.importorskip("medial_denoise.denoise")
     poly, spacing = inputs.noisy_polygon(2000, rng=1)
     out = methods.ours_geometry((poly, spacing), _stage)
     assert 0.9 < out["area_ratio"] < 1.01  # noise removed, shape kept
