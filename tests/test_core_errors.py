@@ -35,7 +35,6 @@ SQUARE = np.pad(np.ones((10, 10), bool), 5)
         (SQUARE, {"threshold": 1.5}, md.ThresholdError, "1.5"),
         (SQUARE, {"threshold_area": -5}, md.ThresholdError, "-5"),
         (SQUARE, {"threshold": float("nan")}, md.ThresholdError, "finite"),
-        (SQUARE, {}, md.ThresholdError, "no pruning threshold"),
         (SQUARE, {"threshold": 0.1, "threshold_area": 3}, md.ThresholdError, "not both"),
         (SQUARE, {"threshold": 0.1, "spacing": 0}, md.InputError, "spacing=0"),
         (SQUARE, {"threshold": 0.1, "connectivity": 4}, md.InputError, "connectivity=4"),
@@ -52,3 +51,9 @@ def test_errors_share_one_base_and_are_value_errors():
     assert issubclass(md.ThresholdError, md.MedialDenoiseError)
     assert issubclass(md.ThresholdError, ValueError)
     assert issubclass(md.InputTypeError, TypeError)
+
+
+def test_default_threshold_is_the_command_lines():
+    res = md.denoise(SQUARE)
+    assert res.options.threshold == md.DEFAULT_THRESHOLD == 0.005
+    assert res == md.denoise(SQUARE, threshold=0.005)

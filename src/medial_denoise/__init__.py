@@ -20,30 +20,38 @@ from .denoise import denoise
 from .errors import (
     EmptyInputError,
     GeometryError,
+    GeometryRepairWarning,
     InputError,
     InputTypeError,
+    InternalError,
     MedialDenoiseError,
+    MissingDependencyError,
     ReadError,
     ThresholdError,
 )
+from .options import DEFAULT_THRESHOLD, DenoiseOptions
 from .pruning import prune
 from .reconstruction import reconstruct_geometry, reconstruct_mask
 from .restoration import restore_features
-from .result import KEPT, PRUNED, RESTORED, STATUS_NAMES, DenoiseOptions, DenoiseResult
+from .result import KEPT, PRUNED, RESTORED, STATUS_NAMES, DenoiseResult
 
 __version__ = "0.1.0"
 
 __all__ = [
     "Axis",
     "Boundary",
+    "DEFAULT_THRESHOLD",
     "DenoiseOptions",
     "DenoiseResult",
     "EmptyInputError",
     "GeometryError",
+    "GeometryRepairWarning",
     "InputError",
     "InputTypeError",
+    "InternalError",
     "KEPT",
     "MedialDenoiseError",
+    "MissingDependencyError",
     "PRUNED",
     "RESTORED",
     "ReadError",

@@ -2,7 +2,7 @@
 
 import numpy as np
 
-__all__ = ["read_only"]
+__all__ = ["read_only", "freeze_arrays"]
 
 
 def read_only(a, *, copy=True):
@@ -18,3 +18,14 @@ def read_only(a, *, copy=True):
             a = a.copy()
         a.flags.writeable = False
     return a
+
+
+def freeze_arrays(obj):
+    """Make every ndarray attribute of a (frozen) dataclass instance read-only, in place.
+
+    Arrays that own their data are frozen as they are; views are copied first, so that no
+    array the caller still holds becomes read-only behind their back.
+    """
+    for name, value in vars(obj).items():
+        if isinstance(value, np.ndarray):
+            object.__setattr__(obj, name, read_only(value, copy=False))

@@ -8,6 +8,8 @@ a pointer to an ancestor ``2**k`` steps up and an aggregate over the nodes skipp
 
 import numpy as np
 
+from .errors import InternalError
+
 __all__ = [
     "children_csr",
     "depths",
@@ -85,7 +87,7 @@ def preorder_sizes(parents):
     post[rev[::-1]] = np.arange(n)
     size = post - position + depths(parents) + 1
     if size.min(initial=1) < 1 or size[parents < 0].sum() != n:  # pragma: no cover
-        raise RuntimeError("depth-first orders are inconsistent; scipy changed child order")
+        raise InternalError("depth-first orders are inconsistent; scipy changed child order")
     return pre, position, size
 
 

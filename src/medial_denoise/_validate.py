@@ -13,6 +13,8 @@ __all__ = [
     "check_nonnegative",
     "check_thresholds",
     "check_points",
+    "check_axis",
+    "check_selection",
 ]
 
 
@@ -92,3 +94,23 @@ def check_points(name, points):
         bad = int(np.flatnonzero(~np.isfinite(arr).all(axis=1))[0])
         raise InputError(f"{name} has a NaN or infinite coordinate at row {bad}: {arr[bad]}")
     return arr
+
+
+def check_axis(axis):
+    """Return `axis` if it is an :class:`~medial_denoise.Axis`, else raise InputTypeError."""
+    from .axis import Axis
+
+    if not isinstance(axis, Axis):
+        raise InputTypeError(f"axis must be an Axis from build_axis, got {type(axis).__name__}")
+    return axis
+
+
+def check_selection(name, selection, n):
+    """Return `selection` as an (n,) bool array, or raise InputError naming `name`."""
+    try:
+        sel = np.asarray(selection, dtype=bool)
+    except (TypeError, ValueError) as exc:
+        raise InputTypeError(f"{name} must be an ({n},) array of bool: {exc}") from None
+    if sel.shape != (n,):
+        raise InputError(f"{name} must have shape ({n},), got {sel.shape}")
+    return sel

@@ -25,6 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 import shapely
 
+from ._arrays import freeze_arrays
 from ._tree import preorder_sizes, subtree_sums
 from .boundary import Boundary, sample_boundary
 
@@ -98,6 +99,13 @@ class Axis:
     preorder: np.ndarray
     position: np.ndarray
     sizes: np.ndarray
+
+    def __post_init__(self):
+        freeze_arrays(self)
+
+    def __setstate__(self, state):
+        self.__dict__.update(state)
+        freeze_arrays(self)
 
     @property
     def n_nodes(self):

@@ -20,16 +20,18 @@ import shapely
 
 from ._contours import mask_contours
 from ._validate import check_choice, check_points, check_positive
-from .errors import EmptyInputError, GeometryError, InputError, InputTypeError
+from .errors import (
+    EmptyInputError,
+    GeometryError,
+    GeometryRepairWarning,
+    InputError,
+    InputTypeError,
+)
 
 __all__ = ["Boundary", "GeometryRepairWarning", "sample_boundary", "resample_loop"]
 
 #: Default spacing for geometries, as a fraction of ``sqrt(object area)``.
 GEOMETRY_SPACING_FRACTION = 0.01
-
-
-class GeometryRepairWarning(UserWarning):
-    """An invalid input geometry was repaired with ``shapely.make_valid`` before sampling."""
 
 
 @dataclass(frozen=True, eq=False)

@@ -1,16 +1,15 @@
 """The whole pipeline in one call: sample, build the axis, prune, restore, reconstruct."""
 
-import numpy as np
-
-from ._validate import check_choice, check_nonnegative, check_positive, check_thresholds
 from .axis import build_axis
 from .boundary import sample_boundary
-from .pruning import object_thresholds, prune
-from .reconstruction import reconstruct_geometry, reconstruct_mask
-from .restoration import restore_features
-from .result import KEPT, PRUNED, RESTORED, DenoiseOptions, DenoiseResult
+from .options import DenoiseOptions
+from .pruning import _object_thresholds, _prune
+from .restoration import _restore
+from .result import DenoiseResult
 
 __all__ = ["denoise"]
+
+_D = DenoiseOptions
 
 
 def denoise(
@@ -18,13 +17,13 @@ def denoise(
     *,
     threshold=None,
     threshold_area=None,
-    restore=True,
-    spacing=None,
-    connectivity=2,
-    direction="stretch",
-    gradient="segment",
-    tolerance=0.2,
-    circle_tolerance=None,
+    restore=_D.restore,
+    spacing=_D.spacing,
+    connectivity=_D.connectivity,
+    direction=_D.direction,
+    gradient=_D.gradient,
+    tolerance=_D.tolerance,
+    circle_tolerance=_D.circle_tolerance,
 ):
     """Denoise the medial axis and the outline of a shape (Tam & Heidrich, ECCV 2002).
 
@@ -35,10 +34,11 @@ def denoise(
         geometry, or explicit boundary loops (see :func:`sample_boundary`). Not modified.
     threshold : float, optional
         Pruning threshold as a fraction of each object's own area, in [0, 1): ``0.005``
-        prunes every subtree smaller than 0.5 % of its object. ``0`` keeps the whole axis.
+        (the default when neither threshold is given, as on the command line) prunes every
+        subtree smaller than 0.5 % of its object. ``0`` keeps the whole axis.
     threshold_area : float, optional
         Pruning threshold as an absolute area in input units squared (pixels for masks).
-        Give exactly one of `threshold` and `threshold_area`.
+        Give at most one of `threshold` and `threshold_area`.
     restore : bool, optional
         Restore sharp features after pruning (default). False gives prune-only.
     spacing : float, optional
@@ -66,7 +66,7 @@ def denoise(
     Raises
     ------
     ThresholdError
-        If neither or both thresholds are given, or one is out of range.
+        If both thresholds are given, or one is out of range.
     EmptyInputError, InputError, InputTypeError, GeometryError
         If the input is unusable; the message names the problem.
 
@@ -85,66 +85,21 @@ def denoise(
     >>> bool(res.mask[30, 54]), bool(res.mask[30, 30])
     (False, True)
     """
-    threshold, threshold_area = check_thresholds(threshold, threshold_area)
-    check_choice("direction", direction, ("stretch", "segment"))
-    check_choice("gradient", gradient, ("segment", "stretch"))
-    check_choice("restore", restore, (True, False))
-    tolerance = check_nonnegative("tolerance", tolerance)
-    if circle_tolerance is not None:
-        circle_tolerance = check_positive("circle_tolerance", circle_tolerance)
     options = DenoiseOptions(
         threshold=threshold,
         threshold_area=threshold_area,
-        restore=bool(restore),
-        spacing=None if spacing is None else check_positive("spacing", spacing),
+        restore=restore,
+        spacing=spacing,
         connectivity=connectivity,
         direction=direction,
         gradient=gradient,
         tolerance=tolerance,
         circle_tolerance=circle_tolerance,
     )
-    boundary = sample_boundary(shape, spacing=spacing, connectivity=connectivity)
+    boundary = sample_boundary(shape, spacing=options.spacing, connectivity=connectivity)
     axis = build_axis(boundary)
-    kept = prune(axis, threshold=threshold, threshold_area=threshold_area)
-    restored = np.zeros_like(kept)
-    if restore:
-        restored = restore_features(
-            axis, kept, direction=direction, gradient=gradient, tolerance=tolerance
-        )
-    status = np.full(axis.n_nodes, PRUNED, dtype=np.uint8)
-    status[kept] = KEPT
-    status[restored] = RESTORED
-    selection = status != PRUNED
-    mask = None
-    if boundary.kind == "mask":
-        mask = reconstruct_mask(axis, selection)
-
-    def geometry(result):
-        return reconstruct_geometry(axis, selection, tolerance=circle_tolerance)
-
-    return DenoiseResult(
-        centers=axis.centers,
-        radii=axis.radii,
-        triangle_areas=axis.triangle_areas,
-        subtree_areas=axis.subtree_areas,
-        parents=axis.parents,
-        objects=axis.objects,
-        status=status,
-        gradients=axis.gradients,
-        protected=axis.protected,
-        triangles=axis.triangles,
-        samples=axis.samples,
-        sample_objects=axis.sample_objects,
-        loops=boundary.loops,
-        object_areas=axis.object_areas,
-        object_thresholds=object_thresholds(
-            axis, threshold=threshold, threshold_area=threshold_area
-        ),
-        object_spacings=boundary.spacings,
-        roots=axis.roots,
-        unprocessed=axis.unprocessed,
-        mask=mask,
-        options=options,
-        neighbors=axis.neighbors,
-        _geometry_factory=geometry,
-    )
+    kept = _prune(axis, _object_thresholds(axis, options.threshold, options.threshold_area))
+    restored = None
+    if options.restore:
+        restored = _restore(axis, kept, options.direction, options.gradient, options.tolerance)
+    return DenoiseResult.from_stages(axis, kept, restored, options)

@@ -14,6 +14,9 @@ __all__ = [
     "GeometryError",
     "ThresholdError",
     "ReadError",
+    "MissingDependencyError",
+    "InternalError",
+    "GeometryRepairWarning",
 ]
 
 
@@ -43,3 +46,15 @@ class ThresholdError(InputError):
 
 class ReadError(MedialDenoiseError):
     """A file could not be read or does not hold a shape in a supported format."""
+
+
+class MissingDependencyError(MedialDenoiseError, ImportError):
+    """An optional dependency needed by the function called is not installed."""
+
+
+class InternalError(MedialDenoiseError, RuntimeError):
+    """An internal consistency check failed: a bug in medial-denoise or in a dependency."""
+
+
+class GeometryRepairWarning(UserWarning):
+    """An invalid input geometry was repaired with ``shapely.make_valid`` before sampling."""

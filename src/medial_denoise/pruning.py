@@ -7,8 +7,7 @@ below the threshold removes whole subtrees and never disconnects the axis. Prote
 
 import numpy as np
 
-from ._validate import check_thresholds
-from .axis import Axis
+from ._validate import check_axis, check_thresholds
 
 __all__ = ["prune", "object_thresholds"]
 
@@ -28,7 +27,12 @@ def object_thresholds(axis, *, threshold=None, threshold_area=None):
     -------
     (K,) ndarray of float
     """
-    threshold, threshold_area = check_thresholds(threshold, threshold_area)
+    check_axis(axis)
+    return _object_thresholds(axis, *check_thresholds(threshold, threshold_area))
+
+
+def _object_thresholds(axis, threshold, threshold_area):
+    """Kernel of :func:`object_thresholds` for checked values."""
     if threshold is not None:
         return threshold * np.asarray(axis.object_areas, dtype=np.float64)
     return np.full(len(axis.object_areas), threshold_area)
@@ -63,9 +67,12 @@ def prune(axis, *, threshold=None, threshold_area=None):
     >>> bool(kept.all()), bool(prune(axis, threshold=0.0).all())
     (False, True)
     """
-    if not isinstance(axis, Axis):
-        raise TypeError(f"axis must be an Axis from build_axis, got {type(axis).__name__}")
     per_object = object_thresholds(axis, threshold=threshold, threshold_area=threshold_area)
+    return _prune(axis, per_object)
+
+
+def _prune(axis, per_object):
+    """Kernel of :func:`prune`: `per_object` is the absolute threshold of each object."""
     keep = axis.subtree_areas >= per_object[axis.objects]
     keep |= axis.protected
     keep |= axis.parents < 0

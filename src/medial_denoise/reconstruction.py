@@ -11,21 +11,17 @@ treated as free on both sides, which adds caps but never misses one.
 import numpy as np
 import shapely
 
-from ._validate import check_positive
-from .axis import Axis
+from ._validate import check_axis, check_positive, check_selection
+from .errors import InputError
 
 __all__ = ["reconstruct_mask", "reconstruct_geometry", "free_edges"]
 
 
 def _selection(axis, selection):
-    if not isinstance(axis, Axis):
-        raise TypeError(f"axis must be an Axis from build_axis, got {type(axis).__name__}")
+    check_axis(axis)
     if selection is None:
         return np.ones(axis.n_nodes, dtype=bool)
-    sel = np.asarray(selection, dtype=bool)
-    if sel.shape != (axis.n_nodes,):
-        raise ValueError(f"selection must have shape ({axis.n_nodes},), got {sel.shape}")
-    return sel
+    return check_selection("selection", selection, axis.n_nodes)
 
 
 def free_edges(axis, selection):
@@ -91,7 +87,12 @@ def reconstruct_mask(axis, selection=None, *, image_shape=None):
     sel = _selection(axis, selection)
     shape = image_shape or axis.boundary.image_shape
     if shape is None:
-        raise ValueError("image_shape is required for an axis built from a geometry")
+        raise InputError("image_shape is required for an axis built from a geometry")
+    return _mask(axis, sel, shape)
+
+
+def _mask(axis, sel, shape):
+    """Kernel of :func:`reconstruct_mask` for a checked selection and shape ``(H, W)``."""
     H, W = (int(s) for s in shape)
     marker = np.zeros((H, W), dtype=bool)
     node, edge, bnd = free_edges(axis, sel)
@@ -206,6 +207,11 @@ def reconstruct_geometry(axis, selection=None, *, tolerance=None):
     sel = _selection(axis, selection)
     if tolerance is not None:
         tolerance = check_positive("tolerance", tolerance)
+    return _geometry(axis, sel, tolerance)
+
+
+def _geometry(axis, sel, tolerance):
+    """Kernel of :func:`reconstruct_geometry` for a checked selection and tolerance."""
     nodes = np.flatnonzero(sel)
     parts = []
     if len(nodes):

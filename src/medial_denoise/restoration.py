@@ -23,8 +23,8 @@ zero-length ones).
 import numpy as np
 
 from ._tree import chain_tops, path_max_scaled
-from ._validate import check_choice, check_nonnegative
-from .axis import Axis
+from ._validate import check_axis, check_choice, check_nonnegative, check_selection
+from .options import DIRECTIONS, GRADIENTS, DenoiseOptions
 
 __all__ = ["restore_features", "end_node_gmax", "axial_gradients"]
 
@@ -92,7 +92,7 @@ def _branch_scales(axis, kept, direction):
     return scales
 
 
-def axial_gradients(axis, *, gradient="segment"):
+def axial_gradients(axis, *, gradient=DenoiseOptions.gradient):
     """Axial gradient of every node's incoming segment, per segment or over a stretch.
 
     With ``gradient='stretch'`` the gradient at a node is measured from the first ancestor at
@@ -105,7 +105,12 @@ def axial_gradients(axis, *, gradient="segment"):
     (N,) ndarray of float
         0 at roots.
     """
-    check_choice("gradient", gradient, ("stretch", "segment"))
+    check_axis(axis)
+    return _axial_gradients(axis, check_choice("gradient", gradient, GRADIENTS))
+
+
+def _axial_gradients(axis, gradient):
+    """Kernel of :func:`axial_gradients` for a checked `gradient`."""
     if gradient == "segment":
         return np.asarray(axis.gradients, dtype=np.float64)
     out = np.zeros(axis.n_nodes)
@@ -119,7 +124,9 @@ def axial_gradients(axis, *, gradient="segment"):
     return out
 
 
-def end_node_gmax(axis, kept, *, direction="stretch", gradient="segment"):
+def end_node_gmax(
+    axis, kept, *, direction=DenoiseOptions.direction, gradient=DenoiseOptions.gradient
+):
     """``gmax`` of every kept node along its root path (see the module docstring).
 
     Returns
@@ -127,8 +134,15 @@ def end_node_gmax(axis, kept, *, direction="stretch", gradient="segment"):
     (N,) ndarray of float
         ``gmax`` for kept nodes; 0 for others.
     """
-    check_choice("direction", direction, ("stretch", "segment"))
-    g = axial_gradients(axis, gradient=gradient) if isinstance(gradient, str) else gradient
+    check_axis(axis)
+    kept = check_selection("kept", kept, axis.n_nodes)
+    check_choice("direction", direction, DIRECTIONS)
+    check_choice("gradient", gradient, GRADIENTS)
+    return _gmax(axis, kept, direction, _axial_gradients(axis, gradient))
+
+
+def _gmax(axis, kept, direction, g):
+    """Kernel of :func:`end_node_gmax`: `g` holds the gradient of every node's segment."""
     scales = _branch_scales(axis, kept, direction)
     par = np.where(kept, axis.parents, -1)
     values = np.where(kept & (axis.parents >= 0), np.abs(g), 0.0)
@@ -136,7 +150,14 @@ def end_node_gmax(axis, kept, *, direction="stretch", gradient="segment"):
     return np.where(kept, g, 0.0)
 
 
-def restore_features(axis, kept, *, direction="stretch", gradient="segment", tolerance=0.2):
+def restore_features(
+    axis,
+    kept,
+    *,
+    direction=DenoiseOptions.direction,
+    gradient=DenoiseOptions.gradient,
+    tolerance=DenoiseOptions.tolerance,
+):
     """Select the pruned nodes that feature restoration brings back.
 
     Parameters
@@ -178,15 +199,19 @@ def restore_features(axis, kept, *, direction="stretch", gradient="segment", tol
     >>> bool((restored & kept).any())
     False
     """
-    if not isinstance(axis, Axis):
-        raise TypeError(f"axis must be an Axis from build_axis, got {type(axis).__name__}")
-    kept = np.asarray(kept, dtype=bool)
-    if kept.shape != (axis.n_nodes,):
-        raise ValueError(f"kept must have shape ({axis.n_nodes},), got {kept.shape}")
+    check_axis(axis)
+    kept = check_selection("kept", kept, axis.n_nodes)
+    check_choice("direction", direction, DIRECTIONS)
+    check_choice("gradient", gradient, GRADIENTS)
     tolerance = check_nonnegative("tolerance", tolerance)
+    return _restore(axis, kept, direction, gradient, tolerance)
+
+
+def _restore(axis, kept, direction, gradient, tolerance):
+    """Kernel of :func:`restore_features` for checked arguments."""
     n = axis.n_nodes
-    g = axial_gradients(axis, gradient=gradient)
-    gmax = end_node_gmax(axis, kept, direction=direction, gradient=g)
+    g = _axial_gradients(axis, gradient)
+    gmax = _gmax(axis, kept, direction, g)
     total_kids = axis.children_counts()
     end = kept & (axis.children_counts(kept) == 0) & (total_kids > 0)
     # Smoothest child of every node (ties: lowest id).

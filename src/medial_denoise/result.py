@@ -13,11 +13,15 @@ the set of nodes that are kept or restored; it is what the reconstruction is mad
 from __future__ import annotations
 
 import functools
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
-from ._arrays import read_only
+from ._arrays import freeze_arrays
+from ._validate import check_axis, check_selection
+from .axis import Axis
+from .errors import InputTypeError, MissingDependencyError
+from .options import DenoiseOptions
 
 __all__ = ["DenoiseOptions", "DenoiseResult", "STATUS_NAMES", "PRUNED", "KEPT", "RESTORED"]
 
@@ -26,161 +30,206 @@ PRUNED, KEPT, RESTORED = 0, 1, 2
 STATUS_NAMES = ("pruned", "kept", "restored")
 
 
-@dataclass(frozen=True)
-class DenoiseOptions:
-    """The options a result was computed with (see :func:`medial_denoise.denoise`).
+def _from_axis(name, doc, source="axis"):
+    """A read-only property that reads `name` from the result's axis (or its boundary)."""
 
-    Attributes
-    ----------
-    threshold : float or None
-        Pruning threshold as a fraction of each object's area, or None.
-    threshold_area : float or None
-        Pruning threshold as an absolute area in input units squared, or None.
-        Exactly one of `threshold` and `threshold_area` is set.
-    restore : bool
-        Whether feature restoration ran after pruning.
-    spacing : float or None
-        Boundary sample spacing asked for; None means the default (1 pixel for masks,
-        ``sqrt(area) / 100`` of each object for geometries).
-    connectivity : {1, 2}
-        Mask connectivity of the objects (1: edge contacts only, 2: diagonal contacts too).
-    direction : {'stretch', 'segment'}
-        How branch angles are measured during restoration.
-    gradient : {'segment', 'stretch'}
-        How restoration gradients are measured: single segments or over a stretch.
-    tolerance : float
-        Slack added to the largest gradient during restoration (0 is the paper's rule).
-    circle_tolerance : float or None
-        Largest distance between a circle and its polygon in the output geometry; None means
-        ``spacing / 10``.
-    """
+    def get(self):
+        owner = self.axis if source == "axis" else self.axis.boundary
+        return getattr(owner, name)
 
-    threshold: float | None = None
-    threshold_area: float | None = None
-    restore: bool = True
-    spacing: float | None = None
-    connectivity: int = 2
-    direction: str = "stretch"
-    gradient: str = "segment"
-    tolerance: float = 0.2
-    circle_tolerance: float | None = None
-
-    def as_dict(self):
-        """Return the options as a plain JSON-serialisable dict."""
-        return {
-            "threshold": self.threshold,
-            "threshold_area": self.threshold_area,
-            "restore": self.restore,
-            "spacing": self.spacing,
-            "connectivity": self.connectivity,
-            "direction": self.direction,
-            "gradient": self.gradient,
-            "tolerance": self.tolerance,
-            "circle_tolerance": self.circle_tolerance,
-        }
+    get.__name__ = name
+    get.__doc__ = doc
+    return property(get)
 
 
 @dataclass(frozen=True, eq=False)
 class DenoiseResult:
     """The denoised medial axis and shape of one input.
 
-    All arrays are read-only. Node arrays have length ``N``; object arrays length ``K``.
+    A result is the unpruned :class:`~medial_denoise.Axis`, the status of each of its nodes
+    and the options used; everything else is read from these. Make one with
+    :func:`medial_denoise.denoise`, or from stages called one by one with
+    :meth:`from_stages`. All arrays are read-only. Node arrays have length ``N``; object
+    arrays length ``K``. Results pickle, and compare equal when their axis, status and
+    options are equal.
 
     Attributes
     ----------
-    centers : (N, 2) ndarray of float
-        Circle centres ``(x, y)``.
-    radii : (N,) ndarray of float
-        Circle radii.
-    triangle_areas : (N,) ndarray of float
-        Area of each node's Delaunay triangle.
-    subtree_areas : (N,) ndarray of float
-        Significance: summed triangle area of the node's subtree in the unpruned tree.
-    parents : (N,) ndarray of int
-        Parent node id in the traversal tree, -1 at a root.
-    objects : (N,) ndarray of int
-        Object index of each node.
+    axis : Axis
+        The unpruned axis (which holds the sampled boundary, ``axis.boundary``).
     status : (N,) ndarray of uint8
         ``PRUNED`` (0), ``KEPT`` (1) or ``RESTORED`` (2); names in ``STATUS_NAMES``.
-    gradients : (N,) ndarray of float
-        Axial gradient ``(r_node - r_parent) / |x_node - x_parent|`` of the segment from the
-        parent to the node; 0 at roots and on zero-length segments.
-    protected : (N,) ndarray of bool
-        Nodes on a cycle around a hole, or on the path from the root to one: never pruned.
-    triangles : (N, 3) ndarray of int
-        Each node's triangle as indices into `samples`.
-    samples : (S, 2) ndarray of float
-        All boundary samples ``(x, y)``.
-    sample_objects : (S,) ndarray of int
-        Object index of each sample.
-    loops : tuple of tuple of (M, 2) ndarray
-        Per object, its sampled boundary loops: the outer loop first, then the holes.
-    object_areas : (K,) ndarray of float
-        Area of each object (of its sampled boundary polygon).
-    object_thresholds : (K,) ndarray of float
-        The absolute area threshold applied to each object.
-    object_spacings : (K,) ndarray of float
-        The boundary sample spacing used for each object.
-    roots : (K,) ndarray of int
-        Root node (largest circle) of each object; -1 for an object kept as it is.
-    unprocessed : tuple of int
-        Objects too small to triangulate, kept unchanged in the reconstruction.
-    mask : (H, W) ndarray of bool or None
-        For mask input, the reconstruction on the input grid: a pixel is set exactly when its
-        centre lies in a circle of the kept axis. None for geometry input.
     options : DenoiseOptions
         The options used.
-    neighbors : (N, 3) ndarray of int
-        For each node, the nodes of the triangles across its three edges (edge ``i`` is
-        opposite vertex ``i``), or -1 where there is none (boundary, exterior, degenerate).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import medial_denoise as md
+    >>> mask = np.zeros((40, 60), dtype=bool)
+    >>> mask[10:30, 5:55] = True
+    >>> axis = md.build_axis(mask)
+    >>> kept = md.prune(axis, threshold=0.01)
+    >>> restored = md.restore_features(axis, kept)
+    >>> res = md.DenoiseResult.from_stages(axis, kept, restored, threshold=0.01)
+    >>> bool((res.mask == md.denoise(mask, threshold=0.01).mask).all())
+    True
     """
 
-    centers: np.ndarray
-    radii: np.ndarray
-    triangle_areas: np.ndarray
-    subtree_areas: np.ndarray
-    parents: np.ndarray
-    objects: np.ndarray
+    axis: Axis
     status: np.ndarray
-    gradients: np.ndarray
-    protected: np.ndarray
-    triangles: np.ndarray
-    samples: np.ndarray
-    sample_objects: np.ndarray
-    loops: tuple
-    object_areas: np.ndarray
-    object_thresholds: np.ndarray
-    object_spacings: np.ndarray
-    roots: np.ndarray
-    unprocessed: tuple
-    mask: np.ndarray | None
     options: DenoiseOptions
-    neighbors: np.ndarray
-    _geometry_factory: object = field(default=None, repr=False)
 
     def __post_init__(self):
-        for name in (
-            "centers",
-            "radii",
-            "triangle_areas",
-            "subtree_areas",
-            "parents",
-            "objects",
-            "status",
-            "gradients",
-            "protected",
-            "triangles",
-            "samples",
-            "sample_objects",
-            "object_areas",
-            "object_thresholds",
-            "object_spacings",
-            "roots",
-            "neighbors",
-        ):
-            object.__setattr__(self, name, read_only(getattr(self, name), copy=False))
-        if self.mask is not None:
-            object.__setattr__(self, "mask", read_only(self.mask, copy=False))
+        check_axis(self.axis)
+        if not isinstance(self.options, DenoiseOptions):
+            raise InputTypeError(
+                f"options must be a DenoiseOptions, got {type(self.options).__name__}"
+            )
+        status = np.asarray(self.status)
+        if status.shape != (self.axis.n_nodes,) or not np.isin(status, (0, 1, 2)).all():
+            raise InputTypeError(
+                f"status must be an ({self.axis.n_nodes},) array of PRUNED, KEPT or RESTORED"
+            )
+        object.__setattr__(self, "status", status.astype(np.uint8, copy=False))
+        freeze_arrays(self)
+
+    def __setstate__(self, state):
+        self.__dict__.update(state)
+        freeze_arrays(self)
+
+    @classmethod
+    def from_stages(cls, axis, kept, restored=None, options=None, **kwargs):
+        """Build a result from stages called one by one.
+
+        Parameters
+        ----------
+        axis : Axis
+            The unpruned axis, from :func:`~medial_denoise.build_axis`.
+        kept : (N,) array_like of bool
+            Nodes that survived pruning, from :func:`~medial_denoise.prune`.
+        restored : (N,) array_like of bool, optional
+            Nodes brought back by :func:`~medial_denoise.restore_features` (none if omitted);
+            restored nodes that were also kept count as kept.
+        options : DenoiseOptions, optional
+            The options the stages were called with; else made from `kwargs` (the keyword
+            options of :func:`~medial_denoise.denoise`), so that the result records them.
+
+        Returns
+        -------
+        DenoiseResult
+        """
+        check_axis(axis)
+        kept = check_selection("kept", kept, axis.n_nodes)
+        status = np.full(axis.n_nodes, PRUNED, dtype=np.uint8)
+        if restored is not None:
+            restored = check_selection("restored", restored, axis.n_nodes)
+            status[restored] = RESTORED
+        status[kept] = KEPT
+        if options is None:
+            options = DenoiseOptions(**kwargs)
+        elif kwargs:
+            raise InputTypeError("give either options= or keyword options, not both")
+        return cls(axis=axis, status=status, options=options)
+
+    def __eq__(self, other):
+        if not isinstance(other, DenoiseResult):
+            return NotImplemented
+        a, b = self.axis, other.axis
+        return (
+            self.options == other.options
+            and np.array_equal(self.status, other.status)
+            and a.boundary.kind == b.boundary.kind
+            and a.boundary.image_shape == b.boundary.image_shape
+            and a.unprocessed == b.unprocessed
+            and all(np.array_equal(getattr(a, name), getattr(b, name)) for name in _AXIS_ARRAYS)
+        )
+
+    __hash__ = None
+
+    centers = _from_axis("centers", "(N, 2) ndarray of float: Circle centres ``(x, y)``.")
+    radii = _from_axis("radii", "(N,) ndarray of float: Circle radii.")
+    triangle_areas = _from_axis(
+        "triangle_areas", "(N,) ndarray of float: Area of each node's Delaunay triangle."
+    )
+    subtree_areas = _from_axis(
+        "subtree_areas",
+        "(N,) ndarray of float: Significance: summed triangle area of the node's subtree in "
+        "the unpruned tree.",
+    )
+    parents = _from_axis(
+        "parents", "(N,) ndarray of int: Parent node id in the traversal tree, -1 at a root."
+    )
+    objects = _from_axis("objects", "(N,) ndarray of int: Object index of each node.")
+    gradients = _from_axis(
+        "gradients",
+        "(N,) ndarray of float: Axial gradient ``(r_node - r_parent) / |x_node - x_parent|`` "
+        "of the segment from the parent to the node; 0 at roots and on zero-length segments.",
+    )
+    protected = _from_axis(
+        "protected",
+        "(N,) ndarray of bool: Nodes on a cycle around a hole, or on the path from the root "
+        "to one: never pruned.",
+    )
+    triangles = _from_axis(
+        "triangles", "(N, 3) ndarray of int: Each node's triangle as indices into `samples`."
+    )
+    neighbors = _from_axis(
+        "neighbors",
+        "(N, 3) ndarray of int: For each node, the nodes of the triangles across its three "
+        "edges (edge ``i`` is opposite vertex ``i``), or -1 where there is none.",
+    )
+    samples = _from_axis("samples", "(S, 2) ndarray of float: All boundary samples ``(x, y)``.")
+    sample_objects = _from_axis(
+        "sample_objects", "(S,) ndarray of int: Object index of each sample."
+    )
+    object_areas = _from_axis(
+        "object_areas", "(K,) ndarray of float: Area of each object's sampled polygon."
+    )
+    roots = _from_axis(
+        "roots",
+        "(K,) ndarray of int: Root node (largest circle) of each object; -1 for an object "
+        "kept as it is.",
+    )
+    unprocessed = _from_axis(
+        "unprocessed",
+        "tuple of int: Objects too small to triangulate, kept unchanged in the reconstruction.",
+    )
+    loops = _from_axis(
+        "loops",
+        "tuple of tuple of (M, 2) ndarray: Per object, its sampled boundary loops: the outer "
+        "loop first, then the holes.",
+        source="boundary",
+    )
+    object_spacings = _from_axis(
+        "spacings",
+        "(K,) ndarray of float: The boundary sample spacing used for each object.",
+        source="boundary",
+    )
+
+    @functools.cached_property
+    def object_thresholds(self):
+        """(K,) ndarray of float: The absolute area threshold applied to each object."""
+        from .pruning import _object_thresholds
+
+        t = _object_thresholds(self.axis, self.options.threshold, self.options.threshold_area)
+        t.flags.writeable = False
+        return t
+
+    @functools.cached_property
+    def mask(self):
+        """(H, W) ndarray of bool or None: The reconstruction on the input grid.
+
+        For mask input, a pixel is set exactly when its centre lies in a circle of the kept
+        axis. None for geometry input. Computed on first access.
+        """
+        if self.axis.boundary.kind != "mask":
+            return None
+        from .reconstruction import _mask
+
+        m = _mask(self.axis, self.kept, self.axis.boundary.image_shape)
+        m.flags.writeable = False
+        return m
 
     def __repr__(self):
         counts = np.bincount(self.status, minlength=3)
@@ -211,7 +260,9 @@ class DenoiseResult:
         Circles are polygonised so that no point of a circle is farther than
         ``options.circle_tolerance`` from the polygon. Computed on first access.
         """
-        return self._geometry_factory(self)
+        from .reconstruction import _geometry
+
+        return _geometry(self.axis, self.kept, self.options.circle_tolerance)
 
     def segments(self, *, kept_only=True):
         """Return the axial segments as ``(child, parent)`` node id pairs.
@@ -275,7 +326,7 @@ class DenoiseResult:
         try:
             import networkx as nx
         except ImportError as exc:  # pragma: no cover - depends on the environment
-            raise ImportError(
+            raise MissingDependencyError(
                 "to_networkx needs networkx: pip install 'medial-denoise[graph]'"
             ) from exc
         g = nx.Graph()
@@ -295,3 +346,22 @@ class DenoiseResult:
         for (c, p), ln in zip(seg.tolist(), lengths.tolist(), strict=True):
             g.add_edge(p, c, gradient=float(self.gradients[c]), length=ln)
         return g
+
+
+_AXIS_ARRAYS = (
+    "samples",
+    "sample_objects",
+    "triangles",
+    "neighbors",
+    "centers",
+    "radii",
+    "clipped",
+    "triangle_areas",
+    "objects",
+    "parents",
+    "gradients",
+    "subtree_areas",
+    "protected",
+    "roots",
+    "object_areas",
+)

@@ -13,7 +13,8 @@ import logging
 
 import click
 
-from ..result import DenoiseOptions
+from ..io.read_image import FOREGROUNDS
+from ..options import CONNECTIVITIES, DenoiseOptions
 from ._process import Failures, denoise_and_write, progress, show_progress, unique_name
 from .options import (
     PositiveFloatType,
@@ -58,15 +59,15 @@ logger = logging.getLogger("medial_denoise.cli")
 )
 @click.option(
     "--connectivity",
-    type=click.Choice(["1", "2"]),
-    default="2",
+    type=click.Choice([str(c) for c in CONNECTIVITIES]),
+    default=str(DenoiseOptions.connectivity),
     show_default=True,
     help="Image objects: 2 joins diagonally touching pixels, 1 only edge neighbours.",
 )
 @click.option(
     "--foreground",
-    type=click.Choice(["auto", "white", "black"]),
-    default="auto",
+    type=click.Choice(FOREGROUNDS),
+    default=FOREGROUNDS[0],
     show_default=True,
     help="Which pixels of an image are the object.",
 )

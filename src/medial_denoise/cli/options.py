@@ -16,6 +16,10 @@ from dataclasses import dataclass
 
 import click
 
+from .._validate import check_thresholds
+from ..errors import ThresholdError
+from ..options import DEFAULT_THRESHOLD as _DEFAULT_FRACTION
+
 __all__ = [
     "DEFAULT_THRESHOLD",
     "FormatsType",
@@ -27,8 +31,8 @@ __all__ = [
     "threshold_option",
 ]
 
-#: The default pruning threshold of the command line.
-DEFAULT_THRESHOLD = "0.5%"
+#: The default pruning threshold of the command line: the library's, as a percentage.
+DEFAULT_THRESHOLD = f"{_DEFAULT_FRACTION * 100:g}%"
 
 
 @dataclass(frozen=True)
@@ -78,11 +82,14 @@ class ThresholdType(click.ParamType):
             self.fail(
                 f"{value!r} is not a percentage (like 0.5%) or an area (like 12)", param, ctx
             )
-        if number < 0:
-            self.fail(f"{value!r} is negative; a threshold must be 0 or more", param, ctx)
-        if relative and number >= 100:
+        threshold = Threshold(number / 100 if relative else number, relative)
+        try:  # the library decides what is in range; the message speaks the CLI's units
+            check_thresholds(*((number / 100, None) if relative else (None, number)))
+        except ThresholdError:
+            if number < 0:
+                self.fail(f"{value!r} is negative; a threshold must be 0 or more", param, ctx)
             self.fail(f"{value!r} is not less than 100% of the object's area", param, ctx)
-        return Threshold(number / 100 if relative else number, relative)
+        return threshold
 
 
 class PositiveFloatType(click.ParamType):

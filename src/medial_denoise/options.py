@@ -1,0 +1,101 @@
+"""The options of :func:`medial_denoise.denoise`: their defaults and their checks, in one place.
+
+:class:`DenoiseOptions` is the single source of the defaults: the pipeline functions, the
+result and the command line read them from here. Constructing one checks every value once;
+the stages called inside :func:`~medial_denoise.denoise` then trust them.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+from ._validate import check_choice, check_nonnegative, check_positive, check_thresholds
+
+__all__ = ["CONNECTIVITIES", "DEFAULT_THRESHOLD", "DIRECTIONS", "GRADIENTS", "DenoiseOptions"]
+
+#: Default pruning threshold: a fraction of each object's area (0.5 %).
+DEFAULT_THRESHOLD = 0.005
+#: Mask connectivities: 1 joins edge neighbours only, 2 diagonal neighbours too.
+CONNECTIVITIES = (1, 2)
+#: How branch angles are measured during restoration.
+DIRECTIONS = ("stretch", "segment")
+#: How restoration gradients are measured.
+GRADIENTS = ("segment", "stretch")
+
+
+@dataclass(frozen=True)
+class DenoiseOptions:
+    """The options a result is computed with (see :func:`medial_denoise.denoise`).
+
+    Every value is checked when the options are made; a bad one raises an
+    :class:`~medial_denoise.InputError` (a :class:`~medial_denoise.ThresholdError` for the
+    thresholds) that names it.
+
+    Attributes
+    ----------
+    threshold : float or None
+        Pruning threshold as a fraction of each object's area, in [0, 1). When neither
+        threshold is given it is ``DEFAULT_THRESHOLD`` (0.005, i.e. 0.5 %).
+    threshold_area : float or None
+        Pruning threshold as an absolute area in input units squared, >= 0.
+        Exactly one of `threshold` and `threshold_area` is set.
+    restore : bool
+        Whether feature restoration runs after pruning.
+    spacing : float or None
+        Boundary sample spacing asked for; None means the default (1 pixel for masks,
+        ``sqrt(area) / 100`` of each object for geometries).
+    connectivity : {1, 2}
+        Mask connectivity of the objects (1: edge contacts only, 2: diagonal contacts too).
+    direction : {'stretch', 'segment'}
+        How branch angles are measured during restoration.
+    gradient : {'segment', 'stretch'}
+        How restoration gradients are measured: single segments or over a stretch.
+    tolerance : float
+        Slack added to the largest gradient during restoration (0 is the paper's rule).
+    circle_tolerance : float or None
+        Largest distance between a circle and its polygon in the output geometry; None means
+        ``spacing / 10``.
+
+    Examples
+    --------
+    >>> DenoiseOptions().threshold
+    0.005
+    >>> DenoiseOptions(threshold_area=25).threshold is None
+    True
+    """
+
+    threshold: float | None = None
+    threshold_area: float | None = None
+    restore: bool = True
+    spacing: float | None = None
+    connectivity: int = 2
+    direction: str = "stretch"
+    gradient: str = "segment"
+    tolerance: float = 0.2
+    circle_tolerance: float | None = None
+
+    def __post_init__(self):
+        threshold, threshold_area = self.threshold, self.threshold_area
+        if threshold is None and threshold_area is None:
+            threshold = DEFAULT_THRESHOLD
+        threshold, threshold_area = check_thresholds(threshold, threshold_area)
+        check_choice("restore", self.restore, (True, False))
+        check_choice("connectivity", self.connectivity, CONNECTIVITIES)
+        check_choice("direction", self.direction, DIRECTIONS)
+        check_choice("gradient", self.gradient, GRADIENTS)
+        checked = {
+            "threshold": threshold,
+            "threshold_area": threshold_area,
+            "restore": bool(self.restore),
+            "tolerance": check_nonnegative("tolerance", self.tolerance),
+        }
+        for name in ("spacing", "circle_tolerance"):
+            value = getattr(self, name)
+            checked[name] = None if value is None else check_positive(name, value)
+        for name, value in checked.items():
+            object.__setattr__(self, name, value)
+
+    def as_dict(self):
+        """Return the options as a plain JSON-serialisable dict."""
+        return dataclasses.asdict(self)
