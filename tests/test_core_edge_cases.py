@@ -72,8 +72,9 @@ def two_sizes():
 )
 @pytest.mark.parametrize("threshold", [0.0, 0.01])
 def test_edge_case_masks_reconstruct_every_object(make, threshold):
+    # With speck and pinhole removal off, every object and hole survives any threshold.
     mask = make()
-    res = md.denoise(mask, threshold=threshold)
+    res = md.denoise(mask, threshold=threshold, remove_specks=False, fill_holes=False)
     assert res.mask.shape == mask.shape
     # Every input object is still there, and nothing appears far from the input.
     from scipy import ndimage
@@ -90,7 +91,7 @@ def test_edge_case_masks_reconstruct_every_object(make, threshold):
 
 
 def test_holes_go_to_the_object_around_them():
-    res = md.denoise(objects_with_holes_and_island(), threshold=0.01)
+    res = md.denoise(objects_with_holes_and_island(), threshold=0.01, fill_holes=False)
     assert sorted(len(lp) for lp in res.loops) == [2, 2, 2]
     from scipy import ndimage
 
@@ -102,18 +103,31 @@ def test_one_pixel_line_reconstruction_is_the_line():
     np.testing.assert_array_equal(res.mask, line())
 
 
-def test_tiny_hole_survives_pruning():
-    res = md.denoise(tiny_hole(), threshold=0.05)
+def test_tiny_hole_survives_pruning_unless_filled():
+    res = md.denoise(tiny_hole(), threshold=0.05, fill_holes=False)
     assert not res.mask[15, 15]
     assert res.protected.any()
+    filled = md.denoise(tiny_hole(), threshold=0.05)
+    assert filled.mask[15, 15] and not filled.protected.any()
+    assert filled.removed.holes.tolist() == [1]
+    assert filled.object_summary()[0]["holes_filled"] == 1
+    # A hole at or above the threshold stays (areas are those of the sampled loops).
+    ratio = filled.removed.hole_area[0] / filled.object_areas[0]
+    assert not md.denoise(tiny_hole(), threshold=0.9 * ratio).mask[15, 15]
+    assert md.denoise(tiny_hole(), threshold=1.1 * ratio).mask[15, 15]
 
 
 def test_small_object_is_pruned_relative_to_its_own_area():
-    res = md.denoise(two_sizes(), threshold=0.01)
+    res = md.denoise(two_sizes(), threshold=0.01, remove_specks=False)
     summary = res.object_summary()
     assert summary[1]["area"] < 0.001 * summary[0]["area"]
     assert summary[1]["threshold_area"] == pytest.approx(0.01 * summary[1]["area"])
     assert res.mask[100, 180]
+    # By default the pixel beside the big object is a speck and is dropped.
+    dropped = md.denoise(two_sizes(), threshold=0.01)
+    assert dropped.n_objects == 1 and not dropped.mask[100, 180]
+    assert dropped.removed.specks == 1
+    assert dropped.removed.speck_area == pytest.approx(summary[1]["area"])
 
 
 def test_polygon_with_collinear_vertices():
@@ -127,7 +141,7 @@ def test_polygon_with_collinear_vertices():
 def test_explicit_loops_with_a_hole():
     outer = np.array([[0, 0], [20, 0], [20, 20], [0, 20]], float)
     hole = np.array([[8, 8], [12, 8], [12, 12], [8, 12]], float)
-    res = md.denoise([outer, hole], threshold=0.05, spacing=0.5)
+    res = md.denoise([outer, hole], threshold=0.01, spacing=0.5)
     assert res.n_objects == 1 and len(res.loops[0]) == 2
     assert res.geometry.contains(shapely.Point(2, 2))
     assert not res.geometry.contains(shapely.Point(10, 10))

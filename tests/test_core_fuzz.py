@@ -30,7 +30,8 @@ def test_random_masks(seed, threshold):
     mask = random_mask(seed)
     res = md.denoise(mask, threshold=threshold, connectivity=1 + seed % 2)
     assert np.isfinite(res.radii).all() and np.isfinite(res.centers).all()
-    near = ndimage.binary_dilation(mask, structure=np.ones((3, 3)))
+    # Nothing appears far from the input with its filled pinholes.
+    near = ndimage.binary_dilation(ndimage.binary_fill_holes(mask), structure=np.ones((3, 3)))
     assert not (res.mask & ~near).any()
     kept_objects = set(res.objects[res.kept].tolist()) | set(res.unprocessed)
     assert kept_objects == set(range(res.n_objects))

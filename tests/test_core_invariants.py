@@ -73,7 +73,7 @@ def test_pruning_is_monotone_in_the_threshold(name):
 @pytest.mark.parametrize("threshold", [0.0, 0.01, 0.05])
 def test_objects_with_holes_keep_their_holes(threshold):
     mask = MASKS["holes"]
-    res = md.denoise(mask, threshold=threshold)
+    res = md.denoise(mask, threshold=threshold, fill_holes=False)
     holes_in = ndimage.label(~mask)[1] - 1
     holes_out = ndimage.label(~res.mask)[1] - 1
     assert holes_in >= 2 and holes_out == holes_in

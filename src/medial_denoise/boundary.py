@@ -54,6 +54,9 @@ class Boundary:
     pixels : tuple of (2, P) ndarray of int or None
         For mask input, the ``(rows, cols)`` of each object's pixels is kept only for objects
         too small to sample (others hold None); None for geometry input.
+    removed : medial_denoise.specks.Removed or None
+        What :func:`medial_denoise.specks.remove_specks` took out (specks and filled holes),
+        or None if it was not applied.
     """
 
     loops: tuple
@@ -62,6 +65,7 @@ class Boundary:
     image_shape: tuple | None
     kind: str
     pixels: tuple | None = None
+    removed: object = None
 
     @property
     def n_objects(self):

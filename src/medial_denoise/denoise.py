@@ -6,6 +6,7 @@ from .options import DenoiseOptions
 from .pruning import _object_thresholds, _prune
 from .restoration import _restore
 from .result import DenoiseResult
+from .specks import _remove
 
 __all__ = ["denoise"]
 
@@ -24,6 +25,8 @@ def denoise(
     gradient=_D.gradient,
     tolerance=_D.tolerance,
     circle_tolerance=_D.circle_tolerance,
+    remove_specks=_D.remove_specks,
+    fill_holes=_D.fill_holes,
 ):
     """Denoise the medial axis and the outline of a shape (Tam & Heidrich, ECCV 2002).
 
@@ -58,6 +61,13 @@ def denoise(
     circle_tolerance : float, optional
         Largest distance between a circle and its polygon in ``result.geometry``; default a
         tenth of the spacing.
+    remove_specks : bool, optional
+        Drop objects below the threshold as noise (default): with a relative threshold,
+        objects smaller than `threshold` times the largest object's area. Pruning alone
+        keeps every object's root circle.
+    fill_holes : bool, optional
+        Fill holes below the threshold (default): smaller than `threshold` times the area of
+        the object around them. Pruning alone never removes a hole.
 
     Returns
     -------
@@ -95,8 +105,18 @@ def denoise(
         gradient=gradient,
         tolerance=tolerance,
         circle_tolerance=circle_tolerance,
+        remove_specks=remove_specks,
+        fill_holes=fill_holes,
     )
     boundary = sample_boundary(shape, spacing=options.spacing, connectivity=connectivity)
+    if options.remove_specks or options.fill_holes:
+        boundary = _remove(
+            boundary,
+            options.threshold,
+            options.threshold_area,
+            options.remove_specks,
+            options.fill_holes,
+        )
     axis = build_axis(boundary)
     kept = _prune(axis, _object_thresholds(axis, options.threshold, options.threshold_area))
     restored = None

@@ -56,6 +56,10 @@ class DenoiseOptions:
     circle_tolerance : float or None
         Largest distance between a circle and its polygon in the output geometry; None means
         ``spacing / 10``.
+    remove_specks : bool
+        Drop objects smaller than the threshold (relative: of the largest object) as noise.
+    fill_holes : bool
+        Fill holes smaller than the threshold (relative: of the object around them).
 
     Examples
     --------
@@ -74,13 +78,16 @@ class DenoiseOptions:
     gradient: str = "segment"
     tolerance: float = 0.2
     circle_tolerance: float | None = None
+    remove_specks: bool = True
+    fill_holes: bool = True
 
     def __post_init__(self):
         threshold, threshold_area = self.threshold, self.threshold_area
         if threshold is None and threshold_area is None:
             threshold = DEFAULT_THRESHOLD
         threshold, threshold_area = check_thresholds(threshold, threshold_area)
-        check_choice("restore", self.restore, (True, False))
+        for name in ("restore", "remove_specks", "fill_holes"):
+            check_choice(name, getattr(self, name), (True, False))
         check_choice("connectivity", self.connectivity, CONNECTIVITIES)
         check_choice("direction", self.direction, DIRECTIONS)
         check_choice("gradient", self.gradient, GRADIENTS)
@@ -88,6 +95,8 @@ class DenoiseOptions:
             "threshold": threshold,
             "threshold_area": threshold_area,
             "restore": bool(self.restore),
+            "remove_specks": bool(self.remove_specks),
+            "fill_holes": bool(self.fill_holes),
             "tolerance": check_nonnegative("tolerance", self.tolerance),
         }
         for name in ("spacing", "circle_tolerance"):

@@ -295,27 +295,47 @@ class DenoiseResult:
         sel = self.kept if kept_only else np.ones(len(self.parents), dtype=bool)
         return split_branches(self.parents, sel)
 
-    def object_summary(self):
-        """Return per-object summary figures as a list of dicts (JSON-serialisable)."""
-        out = []
-        for k in range(self.n_objects):
-            on = self.objects == k
-            st = self.status[on]
-            out.append(
-                {
-                    "object": k,
-                    "area": float(self.object_areas[k]),
-                    "threshold_area": float(self.object_thresholds[k]),
-                    "spacing": float(self.object_spacings[k]),
-                    "root": int(self.roots[k]),
-                    "nodes": int(on.sum()),
-                    "kept": int((st == KEPT).sum()),
-                    "restored": int((st == RESTORED).sum()),
-                    "pruned": int((st == PRUNED).sum()),
-                    "unprocessed": k in self.unprocessed,
-                }
+    @property
+    def removed(self):
+        """Removed: The specks dropped and the holes filled before the axis was built."""
+        from .specks import Removed
+
+        rec = self.axis.boundary.removed
+        if rec is None:
+            rec = Removed(
+                holes=np.zeros(self.n_objects, np.int64), hole_area=np.zeros(self.n_objects)
             )
-        return out
+        return rec
+
+    def object_summary(self):
+        """Return per-object summary figures as a list of dicts (JSON-serialisable).
+
+        Each holds ``object``, ``area``, ``threshold_area``, ``spacing``, ``root``, ``nodes``,
+        ``kept``, ``restored``, ``pruned``, ``unprocessed``, and ``holes_filled`` and
+        ``hole_area_filled`` (the object's holes filled as pinholes).
+        """
+        k_count = self.n_objects
+        counts = np.zeros((3, k_count), dtype=np.int64)
+        np.add.at(counts, (self.status, self.objects), 1)
+        removed = self.removed
+        unprocessed = set(self.unprocessed)
+        return [
+            {
+                "object": k,
+                "area": float(self.object_areas[k]),
+                "threshold_area": float(self.object_thresholds[k]),
+                "spacing": float(self.object_spacings[k]),
+                "root": int(self.roots[k]),
+                "nodes": int(counts[:, k].sum()),
+                "kept": int(counts[KEPT, k]),
+                "restored": int(counts[RESTORED, k]),
+                "pruned": int(counts[PRUNED, k]),
+                "unprocessed": k in unprocessed,
+                "holes_filled": int(removed.holes[k]),
+                "hole_area_filled": float(removed.hole_area[k]),
+            }
+            for k in range(k_count)
+        ]
 
     def to_networkx(self, *, kept_only=True):
         """Return the axis as a ``networkx.Graph`` (networkx is imported here, lazily).
