@@ -222,7 +222,7 @@ def test_tolerance_and_connectivity_reach_the_library(png, tmp_path):
     options = read_axis(out / "rect.axis.json")["options"]
     assert options["tolerance"] == 0.0 and options["connectivity"] == 1
     assert invoke("denoise", png, "-o", out, "-f", "axis").exit_code == 0
-    assert read_axis(out / "rect.axis.json")["options"]["tolerance"] == 0.2
+    assert read_axis(out / "rect.axis.json")["options"]["tolerance"] == md.DenoiseOptions.tolerance
 
 
 @pytest.mark.parametrize(

@@ -75,18 +75,46 @@ def test_paper_rule_is_selectable_and_never_restores_more_than_with_slack():
     s, _ = case("rectangle_one_side", 1)
     axis = md.build_axis(s.noisy_mask)
     kept = md.prune(axis, threshold=0.01)
-    paper = md.restore_features(axis, kept, tolerance=0.0, direction="segment")
-    slack = md.restore_features(axis, kept, tolerance=0.1, direction="segment")
+    paper = md.restore_features(axis, kept, restoration="paper")
+    exact = md.restore_features(
+        axis, kept, restoration="segment", tolerance=0.0, direction="segment"
+    )
+    np.testing.assert_array_equal(paper, exact)
+    slack = md.restore_features(axis, kept, restoration="segment", tolerance=0.1)
     assert not (paper & ~slack).any()
     assert slack.sum() > paper.sum()
     assert not (paper & kept).any()
 
 
-def test_restoration_only_regrows_single_chains_from_end_nodes():
+@pytest.mark.parametrize("name", ["star", "rectangle_one_side", "leaf", "holes"])
+@pytest.mark.parametrize("chains", ["ends", "all"])
+def test_average_rule_is_monotone_in_tolerance_and_never_grows(name, chains):
+    s, _ = case(name, 3)
+    axis = md.build_axis(s.noisy_mask)
+    kept = md.prune(axis, threshold=0.005)
+    previous = np.zeros(axis.n_nodes, bool)
+    for tol in (0.0, 0.1, 0.2, 0.5):
+        restored = md.restore_features(axis, kept, tolerance=tol, chains=chains)
+        assert not (restored & kept).any()
+        assert not (previous & ~restored).any()
+        previous = restored
+        # Climb from every restored node to the kept node its chain hangs from.
+        r = np.flatnonzero(restored)
+        anchor = axis.parents[r]
+        while (~kept[anchor]).any():
+            up = ~kept[anchor]
+            assert restored[anchor[up]].all()  # chains are connected to their anchor
+            anchor[up] = axis.parents[anchor[up]]
+        spacing = axis.boundary.spacings[0]
+        assert (axis.radii[r] <= axis.radii[anchor] + spacing + 1e-9).all()
+
+
+@pytest.mark.parametrize("restoration", ["average", "segment"])
+def test_restoration_only_regrows_single_chains_from_end_nodes(restoration):
     s, _ = case("star", 2)
     axis = md.build_axis(s.noisy_mask)
     kept = md.prune(axis, threshold=0.01)
-    restored = md.restore_features(axis, kept)
+    restored = md.restore_features(axis, kept, restoration=restoration)
     sel = kept | restored
     # Every restored node hangs from a kept or restored parent, and no restored node has
     # two restored children (a chain, not a subtree).

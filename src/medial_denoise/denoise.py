@@ -24,6 +24,9 @@ def denoise(
     direction=_D.direction,
     gradient=_D.gradient,
     tolerance=_D.tolerance,
+    restoration=_D.restoration,
+    chains=_D.chains,
+    follow=_D.follow,
     circle_tolerance=_D.circle_tolerance,
     remove_specks=_D.remove_specks,
     fill_holes=_D.fill_holes,
@@ -56,8 +59,18 @@ def denoise(
         Restoration gradients of single segments (default, as in the paper) or measured over
         about two sample spacings of axis.
     tolerance : float, optional
-        Slack added to the largest gradient during restoration (default 0.2, which reaches
+        Slack added to the largest gradient during restoration (default 0.1, which reaches
         corners that single-segment gradient jitter stops short of); 0 is the paper's rule.
+    restoration : {'average', 'segment', 'paper'}, optional
+        How a regrown chain is tested: on the gradient averaged from its end node, stopping
+        where circles grow again (default), or segment by segment as in the paper;
+        ``'paper'`` is the paper's rule exactly (segment test, ``direction='segment'``,
+        ``tolerance=0``).
+    chains : {'ends', 'all'}, optional
+        Regrow chains from end nodes only (default, as in the paper) or from every kept node
+        with a pruned child.
+    follow : {'smooth', 'heavy'}, optional
+        Chains follow the smoothest child (default, as in the paper) or the heaviest.
     circle_tolerance : float, optional
         Largest distance between a circle and its polygon in ``result.geometry``; default a
         tenth of the spacing.
@@ -104,6 +117,9 @@ def denoise(
         direction=direction,
         gradient=gradient,
         tolerance=tolerance,
+        restoration=restoration,
+        chains=chains,
+        follow=follow,
         circle_tolerance=circle_tolerance,
         remove_specks=remove_specks,
         fill_holes=fill_holes,
@@ -121,5 +137,5 @@ def denoise(
     kept = _prune(axis, _object_thresholds(axis, options.threshold, options.threshold_area))
     restored = None
     if options.restore:
-        restored = _restore(axis, kept, options.direction, options.gradient, options.tolerance)
+        restored = _restore(axis, kept, options)
     return DenoiseResult.from_stages(axis, kept, restored, options)

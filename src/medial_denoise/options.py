@@ -12,7 +12,16 @@ from dataclasses import dataclass
 
 from ._validate import check_choice, check_nonnegative, check_positive, check_thresholds
 
-__all__ = ["CONNECTIVITIES", "DEFAULT_THRESHOLD", "DIRECTIONS", "GRADIENTS", "DenoiseOptions"]
+__all__ = [
+    "CHAINS",
+    "CONNECTIVITIES",
+    "DEFAULT_THRESHOLD",
+    "DIRECTIONS",
+    "FOLLOWS",
+    "GRADIENTS",
+    "RESTORATIONS",
+    "DenoiseOptions",
+]
 
 #: Default pruning threshold: a fraction of each object's area (0.5 %).
 DEFAULT_THRESHOLD = 0.005
@@ -22,6 +31,12 @@ CONNECTIVITIES = (1, 2)
 DIRECTIONS = ("stretch", "segment")
 #: How restoration gradients are measured.
 GRADIENTS = ("segment", "stretch")
+#: How a candidate chain is tested during restoration ('paper' fixes the paper's settings).
+RESTORATIONS = ("average", "segment", "paper")
+#: Which kept nodes chains are regrown from.
+CHAINS = ("ends", "all")
+#: Which child a chain follows.
+FOLLOWS = ("smooth", "heavy")
 
 
 @dataclass(frozen=True)
@@ -53,6 +68,17 @@ class DenoiseOptions:
         How restoration gradients are measured: single segments or over a stretch.
     tolerance : float
         Slack added to the largest gradient during restoration (0 is the paper's rule).
+    restoration : {'average', 'segment', 'paper'}
+        How a chain is tested: the gradient averaged from its anchor, with growing radii
+        rejected (default), or each segment on its own as in the paper. ``'paper'`` is the
+        paper's rule exactly: it stands for ``restoration='segment'``,
+        ``direction='segment'``, ``tolerance=0`` (whatever they were given as), and is
+        recorded as those.
+    chains : {'ends', 'all'}
+        Regrow chains from the end nodes of the pruned axis only (default, the paper), or
+        from every kept node with a pruned child (side branches and second corners too).
+    follow : {'smooth', 'heavy'}
+        The child a chain follows: the smoothest (default, the paper) or the heaviest.
     circle_tolerance : float or None
         Largest distance between a circle and its polygon in the output geometry; None means
         ``spacing / 10``.
@@ -76,7 +102,10 @@ class DenoiseOptions:
     connectivity: int = 2
     direction: str = "stretch"
     gradient: str = "segment"
-    tolerance: float = 0.2
+    tolerance: float = 0.1
+    restoration: str = "average"
+    chains: str = "ends"
+    follow: str = "smooth"
     circle_tolerance: float | None = None
     remove_specks: bool = True
     fill_holes: bool = True
@@ -91,13 +120,21 @@ class DenoiseOptions:
         check_choice("connectivity", self.connectivity, CONNECTIVITIES)
         check_choice("direction", self.direction, DIRECTIONS)
         check_choice("gradient", self.gradient, GRADIENTS)
+        check_choice("restoration", self.restoration, RESTORATIONS)
+        check_choice("chains", self.chains, CHAINS)
+        check_choice("follow", self.follow, FOLLOWS)
+        tolerance = check_nonnegative("tolerance", self.tolerance)
+        if self.restoration == "paper":  # overrides direction and tolerance
+            object.__setattr__(self, "restoration", "segment")
+            object.__setattr__(self, "direction", "segment")
+            tolerance = 0.0
         checked = {
             "threshold": threshold,
             "threshold_area": threshold_area,
             "restore": bool(self.restore),
             "remove_specks": bool(self.remove_specks),
             "fill_holes": bool(self.fill_holes),
-            "tolerance": check_nonnegative("tolerance", self.tolerance),
+            "tolerance": tolerance,
         }
         for name in ("spacing", "circle_tolerance"):
             value = getattr(self, name)

@@ -9,9 +9,14 @@ Terms, on the tree of an :class:`~medial_denoise.axis.Axis` and a selection of k
   ``theta`` (degrees) is the angle between the path's incoming and outgoing directions;
 - the *smoothest child* of a node is its child whose segment has the smallest ``|g|``.
 
-From each restorable end node, the chain of smoothest children is restored while each
-segment has ``g >= 0`` or ``|g| <= gmax + tolerance``; the chain stops at the first segment
-that fails. ``gmax`` is not updated along the chain.
+The paper's rule (``restoration='segment'``): from each restorable end node, the chain of
+smoothest children is restored while each segment has ``g >= 0`` or
+``|g| <= gmax + tolerance``; the chain stops at the first segment that fails. ``gmax`` is not
+updated along the chain. The default, ``restoration='average'``, tests each chain node on the
+gradient averaged from the end node instead, ``(r_e - r_v) / |c_v - c_e|``, which single
+segments' jitter does not reach, and stops where the circles grow again (a chain whose
+circles grow is entering a bulge, not a tip). ``chains='all'`` regrows from every kept node
+with a pruned child, not just from end nodes. The rules are stated in :mod:`._chains`.
 
 Directions at branch nodes are measured over a *stretch* of the axis (``direction='stretch'``,
 default): from the node to the first node along the path at least one local radius away
@@ -22,8 +27,9 @@ zero-length ones).
 
 import numpy as np
 
-from ._tree import chain_tops, path_max_scaled
-from ._validate import check_axis, check_choice, check_nonnegative, check_selection
+from ._chains import best_child, restore_chains
+from ._tree import path_max_scaled
+from ._validate import check_axis, check_choice, check_selection
 from .options import DIRECTIONS, GRADIENTS, DenoiseOptions
 
 __all__ = ["restore_features", "end_node_gmax", "axial_gradients"]
@@ -31,21 +37,10 @@ __all__ = ["restore_features", "end_node_gmax", "axial_gradients"]
 _MAX_WALK = 4096
 
 
-def _best_child(parents, child, key):
-    """For each node, its child (among `child`) of smallest `key`, lowest id on ties; else -1."""
-    best = -np.ones(len(parents), dtype=np.int64)
-    if len(child):
-        c = child[np.lexsort((child, key[child], parents[child]))]
-        p = parents[c]
-        first = np.concatenate([[True], p[1:] != p[:-1]])
-        best[p[first]] = c[first]
-    return best
-
-
 def _heaviest_child(axis, selection):
     """For each node, its selected child of largest subtree area (-1 if none)."""
     child = np.flatnonzero((axis.parents >= 0) & selection)
-    return _best_child(axis.parents, child, -axis.subtree_areas)
+    return best_child(axis.parents, child, -axis.subtree_areas)
 
 
 def _walk(axis, start, anchor, step, min_dist):
@@ -157,6 +152,9 @@ def restore_features(
     direction=DenoiseOptions.direction,
     gradient=DenoiseOptions.gradient,
     tolerance=DenoiseOptions.tolerance,
+    restoration=DenoiseOptions.restoration,
+    chains=DenoiseOptions.chains,
+    follow=DenoiseOptions.follow,
 ):
     """Select the pruned nodes that feature restoration brings back.
 
@@ -173,9 +171,16 @@ def restore_features(
         Gradients of single segments, as in the paper, or measured over about two sample
         spacings of axis (see :func:`axial_gradients`).
     tolerance : float, optional
-        Slack added to ``gmax`` when testing a segment (default 0.2); 0 is the paper's
+        Slack added to ``gmax`` when testing a chain (default 0.1); 0 is the paper's
         rule. Single-segment gradients on pixel data jitter, so the exact rule often stops a
         few segments short of a sharp corner.
+    restoration : {'average', 'segment', 'paper'}, optional
+        The chain test (module docstring); ``'paper'`` is the paper's rule with its own
+        direction and tolerance (see :class:`~medial_denoise.DenoiseOptions`).
+    chains : {'ends', 'all'}, optional
+        Regrow from end nodes only (default) or from every kept node with a pruned child.
+    follow : {'smooth', 'heavy'}, optional
+        Follow the smoothest child (default) or the heaviest.
 
     Returns
     -------
@@ -201,28 +206,28 @@ def restore_features(
     """
     check_axis(axis)
     kept = check_selection("kept", kept, axis.n_nodes)
-    check_choice("direction", direction, DIRECTIONS)
-    check_choice("gradient", gradient, GRADIENTS)
-    tolerance = check_nonnegative("tolerance", tolerance)
-    return _restore(axis, kept, direction, gradient, tolerance)
+    opts = DenoiseOptions(
+        direction=direction,
+        gradient=gradient,
+        tolerance=tolerance,
+        restoration=restoration,
+        chains=chains,
+        follow=follow,
+    )
+    return _restore(axis, kept, opts)
 
 
-def _restore(axis, kept, direction, gradient, tolerance):
-    """Kernel of :func:`restore_features` for checked arguments."""
-    n = axis.n_nodes
-    g = _axial_gradients(axis, gradient)
-    gmax = _gmax(axis, kept, direction, g)
-    total_kids = axis.children_counts()
-    end = kept & (axis.children_counts(kept) == 0) & (total_kids > 0)
-    # Smoothest child of every node (ties: lowest id).
-    smooth = _best_child(axis.parents, np.flatnonzero(axis.parents >= 0), np.abs(g))
-    # A pruned node links to its parent when it is the parent's smoothest child.
-    link = np.arange(n)
-    pruned = np.flatnonzero(~kept)
-    on_chain = pruned[
-        (axis.parents[pruned] >= 0) & (smooth[np.maximum(axis.parents[pruned], 0)] == pruned)
-    ]
-    link[on_chain] = axis.parents[on_chain]
-    badness = np.where(kept, 0.0, np.maximum(0.0, -g))
-    top, worst = chain_tops(link, badness)
-    return ~kept & end[top] & (worst <= gmax[top] + tolerance)
+def _restore(axis, kept, options):
+    """Kernel of :func:`restore_features`: the restoration settings of checked `options`."""
+    g = _axial_gradients(axis, options.gradient)
+    gmax = _gmax(axis, kept, options.direction, g)
+    return restore_chains(
+        axis,
+        kept,
+        gmax,
+        g,
+        chain=options.follow,
+        test=options.restoration,
+        starts=options.chains,
+        tolerance=options.tolerance,
+    )

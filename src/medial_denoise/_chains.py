@@ -1,0 +1,113 @@
+"""Restoration variants beyond the paper's single greedy chain (see :mod:`.restoration`).
+
+Terms, on the tree of an axis and a selection of kept nodes:
+
+- a *pruned subtree* hangs from a kept node ``e`` (its *anchor*) through one pruned child;
+- its *chain* starts at that child and follows, at each node, the child chosen by the
+  ``chain`` rule: ``'smooth'`` (smallest ``|g|``, the paper's) or ``'heavy'`` (largest
+  subtree area, i.e. the path that goes deepest into the pruned part);
+- a chain node ``v`` *passes* the ``'average'`` test when the circles have not grown,
+  ``r_v <= r_e + h`` (``h`` the sample spacing), and the gradient averaged from the anchor,
+  ``(r_e - r_v) / |c_v - c_e|``, is at most ``gmax_e + tolerance``; nodes closer than two
+  spacings to the anchor are tested on growth only. The ``'segment'`` test is the paper's:
+  each segment has ``g >= 0`` or ``|g| <= gmax_e + tolerance``.
+- a chain is restored up to its first failing node.
+
+``starts='ends'`` regrows chains only from the end nodes of the pruned axis (the paper);
+``'all'`` from every kept node, so pruned side branches (claws, toes, the second corner
+under one end node) are candidates too, each tested on its own.
+"""
+
+import numpy as np
+
+from ._tree import chain_tops
+
+__all__ = ["best_child", "restore_chains"]
+
+
+def best_child(parents, candidates, key):
+    """For each node, its child among `candidates` of smallest `key` (lowest id on ties), else -1.
+
+    Examples
+    --------
+    >>> parents = np.array([-1, 0, 0, 1])
+    >>> best_child(parents, np.array([1, 2, 3]), np.array([0.0, 2.0, 1.0, 5.0])).tolist()
+    [2, 3, -1, -1]
+    """
+    best = -np.ones(len(parents), dtype=np.int64)
+    if len(candidates):
+        c = candidates[np.lexsort((candidates, key[candidates], parents[candidates]))]
+        p = parents[c]
+        first = np.concatenate([[True], p[1:] != p[:-1]])
+        best[p[first]] = c[first]
+    return best
+
+
+def restore_chains(
+    axis,
+    kept,
+    gmax,
+    g,
+    *,
+    chain="smooth",
+    test="average",
+    starts="ends",
+    tolerance=0.1,
+):
+    """Select the pruned nodes restored by the chain rule (module docstring); vectorised.
+
+    Parameters
+    ----------
+    axis : Axis
+    kept : (N,) ndarray of bool
+        Nodes that survived pruning.
+    gmax : (N,) ndarray of float
+        ``gmax`` of every kept node.
+    g : (N,) ndarray of float
+        Gradient of every node's incoming segment.
+
+    Returns
+    -------
+    (N,) ndarray of bool
+    """
+    n = axis.n_nodes
+    par = axis.parents
+    pruned = ~kept
+    has_par = par >= 0
+    safe_par = np.maximum(par, 0)
+    cand = np.flatnonzero(pruned & has_par)
+    key = np.abs(g) if chain == "smooth" else -axis.subtree_areas
+    chosen = best_child(par, cand, key)
+    # Anchors: kept nodes chains may start from.
+    total_kids = axis.children_counts()
+    if starts == "ends":
+        anchor_ok = kept & (axis.children_counts(kept) == 0) & (total_kids > 0)
+    else:
+        anchor_ok = kept & (total_kids > axis.children_counts(kept))
+    # Links: a pruned node links to its parent when it is the parent's chosen child; the
+    # first pruned node under a kept anchor links to it if the anchor allows a chain there.
+    link = np.arange(n)
+    under_kept = pruned & has_par & kept[safe_par]
+    if starts == "ends":
+        first = under_kept & (chosen[safe_par] == np.arange(n))
+    else:
+        first = under_kept
+    deep = pruned & has_par & pruned[safe_par] & (chosen[safe_par] == np.arange(n))
+    link[first | deep] = par[first | deep]
+    top, _ = chain_tops(link, np.zeros(n))
+    on = pruned & kept[top] & anchor_ok[top] & (top != np.arange(n))
+    spacing = axis.boundary.spacings[axis.objects]
+    c, r = axis.centers, axis.radii
+    e = top
+    d = np.hypot(*(c - c[e]).T)
+    limit = gmax[e] + tolerance
+    if test == "average":
+        near = d < 2.0 * spacing
+        with np.errstate(invalid="ignore", divide="ignore"):
+            slope = np.where(near, 0.0, (r[e] - r) / np.where(near, 1.0, d))
+        fail = (r > r[e] + spacing) | (slope > limit)
+    else:
+        fail = (g < 0) & (np.abs(g) > limit)
+    bad = np.where(on, fail.astype(np.float64), 0.0)
+    _, worst = chain_tops(link, bad)
+    return on & (worst == 0)
