@@ -71,6 +71,10 @@ class Axis:
         Summed triangle area of each node's subtree.
     protected : (N,) ndarray of bool
         Nodes on a cycle around a hole or on the path from the root to one.
+    cycle_edges : (C, 2) ndarray of int
+        The graph edges the traversal tree does not use, as node id pairs ``(a, b)`` with
+        ``a < b``, sorted: each closes one cycle around a hole. The axis as a graph is the
+        tree (``parents``) plus these edges.
     roots : (K,) ndarray of int
         Root of each object's tree, -1 for an object that could not be triangulated.
     object_areas : (K,) ndarray of float
@@ -93,6 +97,7 @@ class Axis:
     gradients: np.ndarray
     subtree_areas: np.ndarray
     protected: np.ndarray
+    cycle_edges: np.ndarray
     roots: np.ndarray
     object_areas: np.ndarray
     unprocessed: tuple
@@ -310,7 +315,7 @@ def _assemble(boundary, parts, sample_parts, sample_obj, object_areas, unprocess
     roots = -np.ones(len(parts), dtype=np.int64)
     for (k, _), s, m in zip(good, starts, sizes, strict=False):
         roots[k] = s + int(np.argmax(radii[s : s + m]))
-    parents, gradients, protected, (order, position, size) = _traverse(
+    parents, gradients, protected, (order, position, size), cycle_edges = _traverse(
         n, edges, roots[roots >= 0], centers, radii
     )
     subtree = subtree_sums(areas, order, position, size)
@@ -330,6 +335,7 @@ def _assemble(boundary, parts, sample_parts, sample_obj, object_areas, unprocess
         gradients=gradients,
         subtree_areas=subtree,
         protected=protected,
+        cycle_edges=cycle_edges,
         roots=roots,
         object_areas=object_areas,
         unprocessed=tuple(unprocessed),
@@ -372,8 +378,10 @@ def _traverse(n, edges, roots, centers, radii):
     if len(edges):
         e0, e1 = edges[:, 0], edges[:, 1]
         tree = (parents[e0] == e1) | (parents[e1] == e0)
+    # Each cycle edge is listed once per direction (and again through merged flats).
+    cycle = np.unique(np.sort(edges[~tree], axis=1), axis=0).reshape(-1, 2).astype(np.int64)
     marks = np.zeros(n)
-    marks[edges[~tree].ravel()] = 1.0
+    marks[cycle.ravel()] = 1.0
     orders = preorder_sizes(parents)
     protected = subtree_sums(marks, *orders) > 0
-    return parents, gradients, protected, orders
+    return parents, gradients, protected, orders, cycle

@@ -265,12 +265,14 @@ class DenoiseResult:
         return _geometry(self.axis, self.kept, self.options.circle_tolerance)
 
     def segments(self, *, kept_only=True):
-        """Return the axial segments as ``(child, parent)`` node id pairs.
+        """Return the segments of the traversal tree as ``(child, parent)`` node id pairs.
+
+        The tree leaves out one edge per hole; :meth:`edges` gives the whole axis graph.
 
         Parameters
         ----------
         kept_only : bool, optional
-            Only segments whose both ends are on the kept axis (default), else all.
+            Only segments whose child is on the kept axis (default), else all.
 
         Returns
         -------
@@ -281,19 +283,62 @@ class DenoiseResult:
             child = child[self.kept[child]]
         return np.column_stack([child, self.parents[child]])
 
+    def edges(self, *, kept_only=True):
+        """Return the edges of the axis graph: the tree segments, then the cycle edges.
+
+        The axis of an object with ``h`` holes has ``h`` independent cycles; the traversal
+        tree breaks each one at an edge of ``axis.cycle_edges``, which this adds back.
+
+        Parameters
+        ----------
+        kept_only : bool, optional
+            Only edges whose both ends are on the kept axis (default), else all.
+
+        Returns
+        -------
+        (E, 2) ndarray of int
+            ``(child, parent)`` for the tree segments (as :meth:`segments`, by child id),
+            followed by the cycle edges ``(a, b)``, ``a < b``, in ``axis.cycle_edges`` order.
+
+        Examples
+        --------
+        >>> import medial_denoise as md
+        >>> from medial_denoise.samples import load_sample
+        >>> res = md.denoise(load_sample("holes"))
+        >>> len(res.edges()) - len(res.segments()), len(res.axis.cycle_edges)
+        (2, 2)
+        """
+        from ._graph import axis_edges
+
+        edges, _ = axis_edges(
+            self.parents, self.axis.cycle_edges, self.kept if kept_only else None
+        )
+        return edges
+
     def branches(self, *, kept_only=True):
-        """Split the (kept) axis into branches between branch, end and root nodes.
+        """Split the (kept) axis graph into branches between junctions, end nodes and roots.
 
         Returns
         -------
         list of (L,) ndarray of int
-            Node ids of each branch, from the end nearer the root outwards. Each branch
-            starts at the root or a branch node and ends at an end node or a branch node.
+            Node ids of each branch. A branch starts at its end nearer the root (lower
+            tree depth, then lower id) and runs through nodes with exactly two neighbours
+            to an end node, a junction (three or more neighbours) or a root. Every edge of
+            :meth:`edges` is in exactly one branch, so the branches close a loop around
+            each hole; a loop with no junction on it is one branch whose first and last
+            node are the same. A selected node without neighbours is a branch of one node.
+            Branches are ordered by their second node; single nodes come last, by id.
         """
-        from ._tree import split_branches
+        from ._graph import split_graph_branches
+        from ._tree import depths
 
         sel = self.kept if kept_only else np.ones(len(self.parents), dtype=bool)
-        return split_branches(self.parents, sel)
+        return split_graph_branches(
+            self.edges(kept_only=kept_only),
+            sel,
+            stops=self.parents < 0,
+            depth=depths(self.parents),
+        )
 
     @property
     def removed(self):
@@ -341,7 +386,10 @@ class DenoiseResult:
         """Return the axis as a ``networkx.Graph`` (networkx is imported here, lazily).
 
         Nodes carry ``x``, ``y``, ``radius``, ``object`` and ``status``; edges carry
-        ``gradient`` and ``length``.
+        ``gradient``, ``length`` and ``cycle``. The graph is :meth:`edges`: the tree
+        segments (``cycle=False``, ``gradient`` from the parent to the child) and the edges
+        that close a cycle around a hole (``cycle=True``, ``gradient`` from the lower id
+        to the higher), so ``networkx.cycle_basis`` finds one cycle per hole.
         """
         try:
             import networkx as nx
@@ -349,6 +397,8 @@ class DenoiseResult:
             raise MissingDependencyError(
                 "to_networkx needs networkx: pip install 'medial-denoise[graph]'"
             ) from exc
+        from ._graph import axis_edges, edge_gradients
+
         g = nx.Graph()
         ids = np.flatnonzero(self.kept) if kept_only else np.arange(len(self.radii))
         names = self.status_names
@@ -361,10 +411,18 @@ class DenoiseResult:
                 object=int(self.objects[i]),
                 status=str(names[i]),
             )
-        seg = self.segments(kept_only=kept_only)
-        lengths = np.hypot(*(self.centers[seg[:, 0]] - self.centers[seg[:, 1]]).T)
-        for (c, p), ln in zip(seg.tolist(), lengths.tolist(), strict=True):
-            g.add_edge(p, c, gradient=float(self.gradients[c]), length=ln)
+        edges, is_cycle = axis_edges(
+            self.parents, self.axis.cycle_edges, self.kept if kept_only else None
+        )
+        lengths = np.hypot(*(self.centers[edges[:, 0]] - self.centers[edges[:, 1]]).T)
+        gradients = np.where(
+            is_cycle,
+            edge_gradients(self.centers, self.radii, edges),
+            self.gradients[edges[:, 0]],
+        )
+        columns = (edges.tolist(), lengths.tolist(), gradients.tolist(), is_cycle.tolist())
+        for (a, b), ln, gr, cyc in zip(*columns, strict=True):
+            g.add_edge(b, a, gradient=gr, length=ln, cycle=cyc)
         return g
 
 
@@ -382,6 +440,7 @@ _AXIS_ARRAYS = (
     "gradients",
     "subtree_areas",
     "protected",
+    "cycle_edges",
     "roots",
     "object_areas",
 )
