@@ -6,7 +6,6 @@ from medial_denoise._tree import (
     depths,
     path_max_scaled,
     preorder_sizes,
-    split_branches,
     subtree_sums,
 )
 
@@ -67,15 +66,3 @@ def test_chain_tops_follows_links_and_takes_max():
     top, vmax = chain_tops(link, vals)
     assert top.tolist() == [0, 0, 0, 3, 0, 5]
     assert vmax.tolist() == [0.0, 5.0, 5.0, 7.0, 5.0, 3.0]
-
-
-@pytest.mark.parametrize("seed", range(10))
-def test_split_branches_covers_every_segment_once(seed):
-    par = random_forest(50, seed)
-    branches = split_branches(par, np.ones(50, bool))
-    segs = {(int(b[i + 1]), int(b[i])) for b in branches for i in range(len(b) - 1)}
-    expected = {(v, int(par[v])) for v in range(50) if par[v] >= 0}
-    assert segs == expected
-    assert sum(len(b) - 1 for b in branches) == len(expected)
-    for b in branches:
-        assert all(par[b[i + 1]] == b[i] for i in range(len(b) - 1))

@@ -10,6 +10,7 @@ import pytest
 import shapely
 
 import medial_denoise as md
+from conftest import hole_points
 from medial_denoise.errors import InputError
 from medial_denoise.io import (
     FORMATS,
@@ -142,7 +143,7 @@ def test_axis_json_nodes_match_the_result(tmp_path, mask_case):
     shape, res = mask_case
     (path,) = write_outputs(res, shape, tmp_path, formats=("axis",))
     doc = strict_json(path)
-    assert doc["schema"] == "medial-denoise/axis/1"
+    assert doc["schema"] == "medial-denoise/axis/2"
     assert doc["coordinates"] == "image" and doc["image_shape"] == list(res.mask.shape)
     assert doc["raster_transform"] is None and doc["source"] == "blob.npy"
     assert doc["options"] == res.options.as_dict() and doc["options"]["threshold"] == 0.005
@@ -175,7 +176,7 @@ def test_axis_json_writes_non_finite_numbers_as_null(mask_case):
     grads[3] = np.inf
     fake = type("R", (), {})()
     for name in ("radii", "centers", "parents", "status", "objects", "subtree_areas",
-                 "protected", "mask", "options", "object_summary"):  # fmt: skip
+                 "protected", "mask", "options", "object_summary", "edges", "axis"):  # fmt: skip
         setattr(fake, name, getattr(res, name))
     fake.gradients = grads
     doc = axis_to_json(fake)
@@ -282,6 +283,59 @@ def test_geojson_carries_input_properties_into_the_shape_feature(geom_case):
     assert feature["properties"]["area"] == pytest.approx(res.geometry.area)
 
 
+# --- the axis as a graph: loops around holes in the JSON and the GeoJSON -------------------
+
+
+def assert_one_ring_per_hole(doc, shape):
+    axes = [f["geometry"] for f in doc["features"] if f["properties"]["kind"] == "axis"]
+    lines = [shapely.geometry.shape(g) for g in axes if g["type"] == "LineString"]
+    rings = shapely.get_parts(shapely.polygonize(lines))
+    points = hole_points(shape)
+    assert len(rings) == len(points)
+    inside = np.array([[ring.contains(pt) for pt in points] for ring in rings]).reshape(
+        len(rings), len(points)
+    )
+    assert (inside.sum(axis=0) == 1).all() and (inside.sum(axis=1) == 1).all()
+
+
+@pytest.mark.parametrize("case", ["mask_case", "geom_case"])
+def test_axis_json_edges_round_trip(tmp_path, request, case):
+    shape, res = request.getfixturevalue(case)
+    (path,) = write_outputs(res, shape, tmp_path, formats=("axis",))
+    doc = strict_json(path)
+    np.testing.assert_array_equal(doc["edges"], res.edges(kept_only=False))
+    np.testing.assert_array_equal(np.reshape(doc["cycle_edges"], (-1, 2)), res.axis.cycle_edges)
+    tree = [[n["id"], n["parent"]] for n in doc["nodes"] if n["parent"] is not None]
+    assert doc["edges"] == tree + doc["cycle_edges"]
+    # From the file alone: the kept graph has one independent cycle per hole of the input.
+    import networkx as nx
+
+    kept = {n["id"] for n in doc["nodes"] if n["status"] != "pruned"}
+    g = nx.Graph([e for e in doc["edges"] if set(e) <= kept])
+    assert len(doc["cycle_edges"]) == len(nx.cycle_basis(g)) == len(hole_points(shape.data)) == 1
+
+
+@pytest.mark.parametrize("threshold", [0.0, 0.005])
+@pytest.mark.parametrize("case", ["mask_case", "geom_case", "holes_case"])
+def test_geojson_lines_close_a_ring_around_each_hole(request, case, threshold):
+    if case == "holes_case":
+        from medial_denoise.samples import load_sample
+
+        data = load_sample("holes")
+    else:
+        data = request.getfixturevalue(case)[0].data
+    res = md.denoise(data, threshold=threshold)
+    assert_one_ring_per_hole(axis_to_geojson(res), data)
+
+
+def test_geojson_lines_close_a_ring_around_each_lake_island(lakes_path):
+    shapes = [s for s in read_inputs(lakes_path) if len(s.data.interiors)]
+    assert len(shapes) >= 20  # 20 lakes hold 53 islands in the 1:50m file
+    for shape in shapes:
+        res = md.denoise(shape.data, threshold=0.0)  # at 0 every hole is kept
+        assert_one_ring_per_hole(axis_to_geojson(res), shape.data)
+
+
 # --- SVG ----------------------------------------------------------------------------------
 
 
@@ -294,7 +348,8 @@ def test_svg_is_valid_xml_with_title_and_axis_by_status(tmp_path, request, case)
     assert root.find(f"{SVG}title").text == f"{shape.name}: medial-denoise"
     paths = {p.get("id"): p for p in root.iter(f"{SVG}path")}
     assert set(paths) == {"reconstruction", "input", "axis-pruned", "axis-kept", "axis-restored"}
-    seg = res.segments(kept_only=False)
+    seg = res.edges(kept_only=False)  # the tree segments and the edges closing the loops
+    assert len(seg) > len(res.segments(kept_only=False))
     for code, name in enumerate(("pruned", "kept", "restored")):
         d = paths[f"axis-{name}"].get("d")
         assert d.count("M") == np.count_nonzero(res.status[seg[:, 0]] == code)

@@ -62,6 +62,18 @@ def test_plot_axis_draws_each_status(mask_result, show):
     assert sum(expected.values()) > 0
 
 
+@pytest.mark.parametrize("threshold", [0.0, 0.005])
+def test_plot_axis_draws_the_edges_that_close_the_loops(threshold):
+    from medial_denoise.samples import load_sample
+
+    res = md.denoise(load_sample("holes"), threshold=threshold)
+    fig, ax = plt.subplots()
+    counts = segment_counts(plot_axis(res, ax=ax))
+    assert sum(counts.values()) == len(res.segments(kept_only=False)) + 2  # two holes
+    loops = res.axis.cycle_edges
+    assert len(loops) == 2 and (res.status[loops] == md.KEPT).all()  # drawn as kept
+
+
 def test_plot_axis_default_axes_and_image_orientation(mask_result, geom_result):
     ax = plot_axis(mask_result)
     assert ax is plt.gca()

@@ -17,7 +17,6 @@ __all__ = [
     "subtree_sums",
     "path_max_scaled",
     "chain_tops",
-    "split_branches",
 ]
 
 
@@ -139,34 +138,3 @@ def chain_tops(link, values):
             return top, vmax
         vmax = np.maximum(vmax, vmax[top])
         top = nxt
-
-
-def split_branches(parents, selection):
-    """Split the selected sub-forest into branches between roots, branch and end nodes.
-
-    Returns
-    -------
-    list of (L,) ndarray of int
-        Each branch from the end nearer the root outwards; it starts at a root or a node
-        with several children and runs to an end node or the next such node. A selected
-        root with no selected child is a branch of one node.
-    """
-    n = len(parents)
-    sel = np.asarray(selection, dtype=bool)
-    par = np.where(sel & (parents >= 0), parents, -1)
-    nkids = np.bincount(par[par >= 0], minlength=n)
-    stop = (par < 0) | (nkids != 1)  # nodes at which a branch starts
-    ids = np.flatnonzero(sel & (par >= 0))
-    link = np.arange(n)
-    inner = ids[~stop[par[ids]]]
-    link[inner] = par[inner]
-    top, _ = chain_tops(link, np.zeros(n))
-    d = depths(par)
-    order = ids[np.lexsort((d[ids], top[ids]))]
-    if len(order) == 0:
-        return [np.array([r]) for r in np.flatnonzero(sel & (par < 0))]
-    cuts = np.flatnonzero(np.diff(top[order])) + 1
-    out = [np.concatenate([[par[c[0]]], c]) for c in np.split(order, cuts)]
-    lone = np.flatnonzero(sel & (par < 0) & (nkids == 0))
-    out.extend(np.array([r]) for r in lone)
-    return out

@@ -168,7 +168,7 @@ def plot_axis(
         background = _loops_geometry(result)
     if background is not None:
         _draw_region(ax, background, _REGION)
-    seg = result.segments(kept_only=False)
+    seg = result.edges(kept_only=False)  # tree segments, then cycle edges
     names = result.status_names[seg[:, 0]] if len(seg) else np.array([], dtype=str)
     zorder = {"pruned": 1, "kept": 2, "restored": 2.5}
     for name in _STATUSES:

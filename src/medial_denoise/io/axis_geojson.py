@@ -2,12 +2,17 @@
 
 The ``STEM.axis.geojson`` file, what a GIS user loads. Its features are:
 
-* one ``LineString`` per branch of the kept axis (:meth:`DenoiseResult.branches`), through
-  the branch's circle centres from the end nearer the root outwards, with properties
-  ``kind: "axis"``, ``object``, ``branch`` (index), ``nodes`` (node ids, as in
-  ``STEM.axis.json``), ``status`` (per vertex: ``"kept"`` or ``"restored"``), ``radius`` (per
-  vertex, input units) and ``width_mean``, ``width_min``, ``width_max`` (width = 2 * radius,
-  over the vertices). An object whose kept axis is a single node gives a ``Point`` instead;
+* one ``LineString`` per branch of the kept axis graph (:meth:`DenoiseResult.branches`),
+  through the branch's circle centres from the end nearer the root outwards; the branches
+  meet end to end and close a ring around each hole (a ring with no junction on it is one
+  closed ``LineString``), so ``shapely.polygonize`` of the lines gives one polygon per hole
+  the axis goes around. (Where samples are cocircular, two circle centres can differ by
+  rounding only and a ring touch itself at that scale; node the lines first, with
+  ``shapely.node``, if ``polygonize`` drops a ring.) Properties: ``kind: "axis"``,
+  ``object``, ``branch`` (index), ``nodes`` (node ids, as in ``STEM.axis.json``), ``status``
+  (per vertex: ``"kept"`` or ``"restored"``), ``radius`` (per vertex, input units) and
+  ``width_mean``, ``width_min``, ``width_max`` (width = 2 * radius, over the vertices). An
+  object whose kept axis is a single node gives a ``Point`` instead;
 * one feature with ``kind: "shape"``: the reconstructed shape (:attr:`DenoiseResult.geometry`)
   as a ``Polygon`` or ``MultiPolygon`` (outer rings counter-clockwise, holes clockwise, in the
   coordinate numbers), with ``area`` and the input's properties (which the ``kind`` and

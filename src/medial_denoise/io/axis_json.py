@@ -1,9 +1,9 @@
 """The axis of a result as plain JSON: the ``STEM.axis.json`` schema.
 
-Schema ``medial-denoise/axis/1``; the top level is an object::
+Schema ``medial-denoise/axis/2``; the top level is an object::
 
     {
-      "schema": "medial-denoise/axis/1",
+      "schema": "medial-denoise/axis/2",
       "generator": "medial-denoise 0.1.0",
       "source": "in/pencil-1.gif",       # the input path, or null
       "coordinates": "image",             # or "geometry"
@@ -12,6 +12,8 @@ Schema ``medial-denoise/axis/1``; the top level is an object::
       "options": {...},                   # DenoiseOptions.as_dict(): the options used
       "objects": [...],                   # DenoiseResult.object_summary(), one per object
       "nodes": [...],                     # one per axis node, in id order
+      "edges": [[a, b], ...],             # every edge of the axis graph: tree, then cycle edges
+      "cycle_edges": [[a, b], ...],       # the edges that close a cycle around a hole
       "properties": {...}                 # the GeoJSON feature's properties, else {}
     }
 
@@ -25,6 +27,13 @@ from the parent, ``(r - r_parent) / |c - c_parent|`` (0 at roots); ``subtree_are
 node's significance, the summed triangle area of its subtree before pruning; ``protected``
 whether the node lies on a cycle around a hole (or on the path from the root to one) and so
 is never pruned. The kept axis is the nodes whose status is not ``"pruned"``.
+
+The axis is a graph, not a tree: ``edges`` lists every edge as a pair of node ids, first the
+segments of the traversal tree as ``[child, parent]`` (by child id, the ``parent`` members
+again), then the edges the tree does not use, as ``[a, b]`` with ``a < b``, sorted. Those
+last edges are repeated in ``cycle_edges``: each closes one cycle around a hole, so an
+object with ``h`` holes has ``h`` of them. The kept axis graph is the edges whose both ends
+are not ``"pruned"``. Schema 1 had no ``edges`` nor ``cycle_edges`` (its axis was the tree).
 
 ``coordinates`` is ``"image"`` for a mask input: ``x`` is the column and ``y`` the row, pixel
 centres at integers, origin at the top-left pixel, ``y`` pointing down. It is ``"geometry"``
@@ -41,7 +50,7 @@ import numpy as np
 __all__ = ["AXIS_SCHEMA", "axis_to_json", "coordinate_system", "json_list"]
 
 #: The value of the ``schema`` member.
-AXIS_SCHEMA = "medial-denoise/axis/1"
+AXIS_SCHEMA = "medial-denoise/axis/2"
 
 
 def coordinate_system(result):
@@ -119,5 +128,7 @@ def axis_to_json(result, *, properties=None, source=None, raster_transform=None)
         "options": result.options.as_dict(),
         "objects": result.object_summary(),
         "nodes": nodes,
+        "edges": result.edges(kept_only=False).tolist(),
+        "cycle_edges": result.axis.cycle_edges.tolist(),
         "properties": dict(properties or {}),
     }

@@ -125,7 +125,7 @@ def axis_to_svg(result, *, title=None, size=800):
         f'stroke-dasharray="4 3" {common} d="{_ring_path([tr(r) for r in loops], fmt)}">'
         "<title>input outline</title></path>"
     )
-    seg = result.segments(kept_only=False)
+    seg = result.edges(kept_only=False)  # tree segments, then cycle edges
     child_status = result.status_names[seg[:, 0]] if len(seg) else np.array([], dtype=str)
     widths = {"pruned": 1.0, "kept": 1.5, "restored": 2.0}
     for name, colour in STATUS_COLORS.items():
