@@ -57,11 +57,14 @@ def test_cases_have_the_holes_they_are_built_with(case):
 def test_networkx_has_one_independent_cycle_per_hole(case, threshold):
     shape, holes, res0 = case
     res = res0 if threshold == 0 else md.denoise(shape, threshold=threshold)
+    kept = len(hole_points(shape, threshold))  # holes smaller than the threshold are filled
+    if threshold < 0.05:
+        assert kept == holes  # all of them here; at 0.05 the 14 x 14 square holes go
     g = res.to_networkx()
-    assert len(nx.cycle_basis(g)) == holes
-    assert g.number_of_edges() - g.number_of_nodes() + nx.number_connected_components(g) == holes
-    assert sum(c for _, _, c in g.edges(data="cycle")) == holes
-    assert len(res.axis.cycle_edges) == holes
+    assert len(nx.cycle_basis(g)) == kept
+    assert g.number_of_edges() - g.number_of_nodes() + nx.number_connected_components(g) == kept
+    assert sum(c for _, _, c in g.edges(data="cycle")) == kept
+    assert len(res.axis.cycle_edges) == kept
 
 
 def branch_lines(res):

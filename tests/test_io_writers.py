@@ -286,11 +286,11 @@ def test_geojson_carries_input_properties_into_the_shape_feature(geom_case):
 # --- the axis as a graph: loops around holes in the JSON and the GeoJSON -------------------
 
 
-def assert_one_ring_per_hole(doc, shape):
+def assert_one_ring_per_hole(doc, shape, threshold=0.0):
     axes = [f["geometry"] for f in doc["features"] if f["properties"]["kind"] == "axis"]
     lines = [shapely.geometry.shape(g) for g in axes if g["type"] == "LineString"]
     rings = shapely.get_parts(shapely.polygonize(lines))
-    points = hole_points(shape)
+    points = hole_points(shape, threshold)
     assert len(rings) == len(points)
     inside = np.array([[ring.contains(pt) for pt in points] for ring in rings]).reshape(
         len(rings), len(points)
@@ -325,7 +325,7 @@ def test_geojson_lines_close_a_ring_around_each_hole(request, case, threshold):
     else:
         data = request.getfixturevalue(case)[0].data
     res = md.denoise(data, threshold=threshold)
-    assert_one_ring_per_hole(axis_to_geojson(res), data)
+    assert_one_ring_per_hole(axis_to_geojson(res), data, threshold)
 
 
 def test_geojson_lines_close_a_ring_around_each_lake_island(lakes_path):
