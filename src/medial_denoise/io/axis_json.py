@@ -32,8 +32,9 @@ The axis is a graph, not a tree: ``edges`` lists every edge as a pair of node id
 segments of the traversal tree as ``[child, parent]`` (by child id, the ``parent`` members
 again), then the edges the tree does not use, as ``[a, b]`` with ``a < b``, sorted. Those
 last edges are repeated in ``cycle_edges``: each closes one cycle around a hole, so an
-object with ``h`` holes has ``h`` of them. The kept axis graph is the edges whose both ends
-are not ``"pruned"``. Schema 1 had no ``edges`` nor ``cycle_edges`` (its axis was the tree).
+object with ``h`` holes (those left after pinholes below the threshold are filled) has ``h``
+of them. The kept axis graph is the edges whose both ends are not ``"pruned"``. Schema 1
+had no ``edges`` nor ``cycle_edges`` (its axis was the tree).
 
 ``coordinates`` is ``"image"`` for a mask input: ``x`` is the column and ``y`` the row, pixel
 centres at integers, origin at the top-left pixel, ``y`` pointing down. It is ``"geometry"``
