@@ -14,6 +14,7 @@ import sys
 
 import click
 
+from .batch import batch_command
 from .demo import demo_command
 from .denoise import denoise_command
 
@@ -109,3 +110,4 @@ def main(ctx, verbose, quiet):
 
 main.add_command(denoise_command)
 main.add_command(demo_command)
+main.add_command(batch_command)

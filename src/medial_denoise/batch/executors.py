@@ -1,0 +1,144 @@
+"""Run one function over many items: in process, in a local process pool, or on Dask.
+
+:func:`execute` yields each item with its *outcome* as soon as it is done; the outcome's
+``result()`` returns the function's value or raises its exception (with the worker's
+traceback chained), so the caller handles failures one item at a time and the others go on.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import multiprocessing
+import os
+
+from ..errors import MedialDenoiseError
+
+__all__ = ["SchedulerError", "default_jobs", "execute"]
+
+
+class SchedulerError(MedialDenoiseError, RuntimeError):
+    """The Dask scheduler cannot be used (dask missing, or no scheduler at that address)."""
+
+
+def default_jobs():
+    """The number of cores this process may run on (at least 1)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # pragma: no cover - not on Linux
+        return max(1, os.cpu_count() or 1)
+
+
+class _Outcome:
+    """What an in-process call gave: its value, or the exception it raised."""
+
+    def __init__(self, fn, item):
+        try:
+            self._value, self._error = fn(item), None
+        except Exception as exc:
+            self._value, self._error = None, exc
+
+    def result(self):
+        if self._error is not None:
+            raise self._error
+        return self._value
+
+
+def execute(fn, items, *, jobs=1, scheduler=None, retries=1):
+    """Call ``fn(item)`` for every item and yield ``(item, outcome)`` as each one ends.
+
+    Parameters
+    ----------
+    fn : callable
+        A picklable function of one argument (a module-level function or a
+        :func:`functools.partial` of one) when it runs in other processes.
+    items : sequence
+        Picklable arguments.
+    jobs : int, optional
+        1 (default): one after another in this process. More: a pool of that many local
+        worker processes (started with ``forkserver``), with at most ``4 * jobs`` items
+        in flight.
+    scheduler : str, optional
+        Address of a Dask distributed scheduler (``tcp://host:port``): the items run on its
+        workers and `jobs` is ignored. Needs ``dask[distributed]``, imported only then.
+    retries : int, optional
+        Local pool only: how many times an item is run again after a worker process died
+        under it (killed, out of memory); the pool is restarted. Dask retries by itself.
+
+    Yields
+    ------
+    item : object
+        An item of `items`.
+    outcome : object
+        Its ``result()`` returns ``fn(item)`` or raises what it raised.
+
+    Raises
+    ------
+    SchedulerError
+        When dask is not installed or the scheduler cannot be reached.
+
+    Examples
+    --------
+    >>> sorted(o.result() for _, o in execute(abs, [-2, 1, -3]))
+    [1, 2, 3]
+    """
+    if scheduler is not None:
+        yield from _dask(fn, items, scheduler)
+    elif jobs <= 1:
+        for item in items:
+            yield item, _Outcome(fn, item)
+    else:
+        yield from _pool(fn, items, jobs, retries)
+
+
+def _pool(fn, items, jobs, retries):
+    context = multiprocessing.get_context("forkserver")
+    queue = list(reversed(list(enumerate(items))))  # (index, item), next one last
+    tries = {}
+    while queue:
+        pool = cf.ProcessPoolExecutor(max_workers=jobs, mp_context=context)
+        pending = {}
+        broken = False
+        try:
+            while queue or pending:
+                while queue and len(pending) < 4 * jobs and not broken:
+                    index, item = queue.pop()
+                    try:
+                        pending[pool.submit(fn, item)] = (index, item)
+                    except cf.process.BrokenProcessPool:
+                        queue.append((index, item))
+                        broken = True
+                if not pending:
+                    break
+                done, _ = cf.wait(pending, return_when=cf.FIRST_COMPLETED)
+                for future in done:
+                    index, item = pending.pop(future)
+                    if isinstance(future.exception(), cf.process.BrokenProcessPool):
+                        broken = True
+                        tries[index] = tries.get(index, 0) + 1
+                        if tries[index] <= retries:
+                            queue.append((index, item))  # run it again in a new pool
+                            continue
+                    yield item, future
+        finally:
+            pool.shutdown(wait=not broken, cancel_futures=True)
+        if not broken:
+            break
+
+
+def _dask(fn, items, scheduler):
+    try:
+        from distributed import Client, as_completed
+    except ImportError:
+        raise SchedulerError(
+            "--scheduler needs dask: pip install 'medial-denoise[dask]'"
+        ) from None
+    try:
+        client = Client(scheduler, timeout="10s", set_as_default=False)
+    except (OSError, TimeoutError) as exc:
+        raise SchedulerError(f"cannot reach the Dask scheduler at {scheduler}: {exc}") from exc
+    with client:
+        futures = client.map(fn, items, pure=False)
+        index = {f.key: i for i, f in enumerate(futures)}
+        for future in as_completed(futures):
+            yield items[index[future.key]], future
+            future.release()

@@ -1,0 +1,328 @@
+"""Tasks of a batch: what to denoise, expanded from files, folders and globs.
+
+A *task* is one shape: an image, a ``.npy`` array or a WKT file (read by the worker that
+runs it), or one feature of a GeoJSON file (read once, when the tasks are collected, and
+shipped to the worker with the task). Its *digest* is the SHA-256 of its content (the
+file's bytes; for a feature, its WKB, properties and name), so that a rerun can tell whether
+it changed.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import glob
+import hashlib
+import json
+import os
+import pathlib
+import time
+from dataclasses import dataclass, field
+
+from ..errors import ReadError
+
+__all__ = ["BatchOptions", "Task", "collect_tasks", "expand_inputs", "run_task"]
+
+_GLOB_CHARS = frozenset("*?[")
+
+
+@dataclass(frozen=True)
+class Task:
+    """One shape to denoise.
+
+    Attributes
+    ----------
+    input : str
+        The input file's path.
+    shape_id : str
+        The feature's id (or index) in a GeoJSON ``FeatureCollection``; ``''`` for a file
+        that holds one shape.
+    name : str
+        The output stem (see :attr:`medial_denoise.io.InputShape.name`).
+    digest : str
+        SHA-256 (hex) of the content; ``''`` when the file could not be read.
+    shape : medial_denoise.io.InputShape or None
+        The shape, when it was read already (GeoJSON features); None when the worker reads
+        `input` itself.
+    """
+
+    input: str
+    shape_id: str
+    name: str
+    digest: str
+    shape: object = field(default=None, repr=False, compare=False)
+
+    @property
+    def key(self):
+        """The identity ``(input, shape_id)`` of the task in the manifest (tuple of str)."""
+        return (self.input, self.shape_id)
+
+    @property
+    def label(self):
+        """str: How messages name the task: the path, and ``[name]`` for a feature."""
+        return f"{self.input} [{self.name}]" if self.shape_id else self.input
+
+
+@dataclass(frozen=True)
+class BatchOptions:
+    """What every task of a batch is run with.
+
+    Attributes
+    ----------
+    out_dir : str
+        The output folder.
+    denoise_kwargs : dict
+        Keyword arguments of :func:`medial_denoise.denoise`.
+    formats : tuple of str
+        Output formats, out of :data:`medial_denoise.io.FORMATS`.
+    foreground : {'auto', 'white', 'black'}
+        Which pixels of an image are the object.
+    """
+
+    out_dir: str
+    denoise_kwargs: dict = field(default_factory=dict)
+    formats: tuple = ("mask", "axis", "geojson", "svg", "figure")
+    foreground: str = "auto"
+
+    def task_hash(self, task):
+        """Return the SHA-256 (hex) of the options, the output name and `task`'s content.
+
+        Two runs of a task with equal hashes write the same files.
+
+        Examples
+        --------
+        >>> opts = BatchOptions("out", {"threshold": 0.005})
+        >>> t = Task("a.png", "", "a", "0" * 64)
+        >>> opts.task_hash(t) == BatchOptions("out", {"threshold": 0.01}).task_hash(t)
+        False
+        """
+        from .. import __version__
+
+        record = {
+            "generator": __version__,
+            "denoise": self.denoise_kwargs,
+            "formats": list(self.formats),
+            "foreground": self.foreground,
+            "name": task.name,
+            "content": task.digest,
+        }
+        text = json.dumps(record, sort_keys=True, default=repr)
+        return hashlib.sha256(text.encode()).hexdigest()
+
+
+def _reader_extensions():
+    from ..io._sniff import EXTENSIONS
+
+    return frozenset(EXTENSIONS)
+
+
+def _folder_files(folder, exclude):
+    """Files under `folder` (recursively) with a reader's extension, sorted; no hidden ones."""
+    extensions = _reader_extensions()
+    out = []
+    for root, dirs, files in os.walk(folder):
+        here = pathlib.Path(root)
+        dirs[:] = sorted(
+            d for d in dirs if not d.startswith(".") and (here / d).resolve() not in exclude
+        )
+        for f in sorted(files):
+            if not f.startswith(".") and pathlib.Path(f).suffix.lower() in extensions:
+                out.append(str(here / f))
+    return out
+
+
+def expand_inputs(inputs, *, exclude=(), on_error=None):
+    """Expand files, folders and glob patterns into a list of file paths.
+
+    Parameters
+    ----------
+    inputs : sequence of str
+        Paths of files (kept as given, even when missing: reading them reports the problem),
+        folders (every file below them with a reader's extension, recursively, in sorted
+        order, hidden files and folders left out) and glob patterns (``*``, ``?``, ``[...]``
+        and ``**``; a pattern is expanded only when no file has that very name).
+    exclude : sequence of path-like, optional
+        Folders not to descend into (the output folder, whose files would be read back).
+    on_error : callable, optional
+        Called as ``on_error(pattern, exc)`` for a pattern that matches nothing, while the
+        :class:`~medial_denoise.errors.ReadError` is being handled; by default it is raised.
+
+    Returns
+    -------
+    list of str
+        Each path once, in the order met.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> d = pathlib.Path(tempfile.mkdtemp())
+    >>> for name in ("b.png", "a.gif", "notes.md"):
+    ...     _ = (d / name).write_bytes(b"")
+    >>> [pathlib.Path(p).name for p in expand_inputs([str(d)])]
+    ['a.gif', 'b.png']
+    """
+    exclude = {pathlib.Path(p).resolve() for p in exclude}
+    seen, out = set(), []
+
+    def add(path):
+        if path not in seen:
+            seen.add(path)
+            out.append(path)
+
+    for text in inputs:
+        text = os.fspath(text)
+        if os.path.isdir(text):
+            matches = [text]
+        elif os.path.exists(text) or not (_GLOB_CHARS & set(text)):
+            matches = [text]
+        else:
+            matches = sorted(glob.glob(text, recursive=True))
+            if not matches:
+                try:
+                    raise ReadError(f"{text}: no file matches this pattern")
+                except ReadError as exc:
+                    if on_error is None:
+                        raise
+                    on_error(text, exc)
+        for m in matches:
+            if os.path.isdir(m):
+                for f in _folder_files(m, exclude):
+                    add(str(pathlib.Path(f)))
+            else:
+                add(str(pathlib.Path(m)))
+    return out
+
+
+def _file_digest(path):
+    h = hashlib.sha256()
+    try:
+        with open(path, "rb") as fh:
+            for block in iter(lambda: fh.read(1 << 20), b""):
+                h.update(block)
+    except OSError:
+        return ""
+    return h.hexdigest()
+
+
+def _is_vector(path):
+    from ..io._sniff import decide_kind
+
+    try:
+        with open(path, "rb") as fh:
+            head = fh.read(512)
+        return bool(head) and decide_kind(pathlib.Path(path), head) == "geojson"
+    except (OSError, ReadError):
+        return False  # the worker's read_inputs reports the problem
+
+
+def _feature_digest(shape):
+    import shapely
+
+    h = hashlib.sha256(shapely.to_wkb(shape.data))
+    h.update(json.dumps(shape.properties, sort_keys=True, default=repr).encode())
+    h.update(shape.name.encode())
+    return h.hexdigest()
+
+
+def collect_tasks(paths, *, foreground="auto", on_error=None):
+    """Make the tasks of a list of files: one per file, one per feature of a GeoJSON file.
+
+    GeoJSON files are read here (their features travel with the tasks); other files are
+    only hashed, and read by the worker that runs the task.
+
+    Parameters
+    ----------
+    paths : sequence of str
+        File paths, as returned by :func:`expand_inputs`.
+    foreground : {'auto', 'white', 'black'}, optional
+        Passed to :func:`medial_denoise.io.read_inputs` (checked here).
+    on_error : callable, optional
+        Called as ``on_error(path, exc)`` while the exception of a GeoJSON file that cannot
+        be read is being handled; by default it is raised.
+
+    Returns
+    -------
+    list of Task
+        In the order of `paths`, features in file order. Output names are the readers'
+        stems and may repeat; make them unique before running.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> d = pathlib.Path(tempfile.mkdtemp())
+    >>> _ = (d / "square.wkt").write_text("POLYGON ((0 0, 4 0, 4 4, 0 4, 0 0))")
+    >>> [(t.name, t.shape_id) for t in collect_tasks([str(d / "square.wkt")])]
+    [('square', '')]
+    """
+    from ..io import read_inputs
+    from ..io.read_image import _check_foreground
+
+    _check_foreground(foreground)
+    tasks = []
+    for path in paths:
+        stem = pathlib.Path(path).stem
+        if not _is_vector(path):
+            tasks.append(Task(path, "", stem, _file_digest(path)))
+            continue
+        try:
+            shapes = read_inputs(path, foreground=foreground)
+        except Exception as exc:
+            if on_error is None:
+                raise
+            on_error(path, exc)
+            continue
+        for shape in shapes:
+            shape_id = shape.name[len(stem) + 1 :] if shape.name != stem else ""
+            tasks.append(Task(path, shape_id, shape.name, _feature_digest(shape), shape))
+    return tasks
+
+
+def run_task(task, *, options):
+    """Denoise one task and write its outputs, all or nothing (the worker's side).
+
+    The files are the same, byte for byte, as those ``medial-denoise denoise`` writes for
+    the same shape, name and options.
+
+    Parameters
+    ----------
+    task : Task
+        The shape; read from ``task.input`` unless ``task.shape`` is set.
+    options : BatchOptions
+        Options, formats and output folder.
+
+    Returns
+    -------
+    dict
+        ``seconds`` (float), ``nodes``, ``kept``, ``restored``, ``pruned`` (int: node
+        counts) and ``outputs`` (list of str: the file names written in ``options.out_dir``).
+
+    Raises
+    ------
+    MedialDenoiseError, OSError
+        When the input cannot be read, denoised or its outputs written.
+    """
+    import numpy as np
+
+    from ..denoise import denoise
+    from ..io import read_inputs, write_outputs
+    from ..result import KEPT, PRUNED, RESTORED
+
+    start = time.perf_counter()
+    shape = task.shape
+    if shape is None:
+        shapes = read_inputs(task.input, foreground=options.foreground)
+        if len(shapes) != 1:
+            raise ReadError(f"{task.input}: holds {len(shapes)} shapes, expected one")
+        shape = shapes[0]
+    if shape.name != task.name:
+        shape = dataclasses.replace(shape, name=task.name)
+    result = denoise(shape.data, **options.denoise_kwargs)
+    written = write_outputs(result, shape, options.out_dir, formats=options.formats)
+    counts = np.bincount(result.status, minlength=3)
+    return {
+        "seconds": time.perf_counter() - start,
+        "nodes": int(len(result.status)),
+        "kept": int(counts[KEPT]),
+        "restored": int(counts[RESTORED]),
+        "pruned": int(counts[PRUNED]),
+        "outputs": [p.name for p in written],
+    }
