@@ -347,23 +347,29 @@ def test_manifest_row_parse_rejects_cut_rows():
     assert ManifestRow.parse(values[:3] + ["done"] + values[4:]) is None
 
 
-@pytest.mark.xfail(
-    strict=True, reason="DenoiseResult holds a local closure until the lead's change lands"
-)
-def test_result_round_trips_through_pickle():
+_NODE_ARRAYS = (
+    "centers radii triangle_areas subtree_areas parents objects status gradients protected "
+    "triangles neighbors samples sample_objects object_areas roots object_spacings "
+    "object_thresholds"
+).split()
+
+
+@pytest.mark.parametrize("kind", ["mask", "geometry"])
+def test_result_round_trips_through_pickle(kind):
     mask = _square(48, 24, 5) > 0
-    res = md.denoise(mask, threshold=0.01)
+    shape = mask if kind == "mask" else shapely.box(0, 0, 6, 2).union(shapely.box(5, 0, 6, 5))
+    res = md.denoise(shape, threshold=0.01)
     back = pickle.loads(pickle.dumps(res))
-    n_arrays = 0
-    for f in dataclasses.fields(res):
-        a, b = getattr(res, f.name), getattr(back, f.name)
-        if isinstance(a, np.ndarray):
-            n_arrays += 1
-            assert a.dtype == b.dtype and np.array_equal(a, b), f.name
-    assert n_arrays >= 15
+    assert back == res
+    for name in _NODE_ARRAYS:
+        a, b = getattr(res, name), getattr(back, name)
+        assert a.dtype == b.dtype and np.array_equal(a, b), name
+        assert b.flags.writeable == a.flags.writeable, name  # read-only stays read-only
     assert back.options == res.options
     assert back.unprocessed == res.unprocessed
     assert len(back.loops) == len(res.loops)
     for lx, ly in zip(res.loops, back.loops, strict=True):
         assert all(np.array_equal(x, y) for x, y in zip(lx, ly, strict=True))
+    if kind == "mask":
+        assert np.array_equal(back.mask, res.mask)
     assert shapely.to_wkb(back.geometry) == shapely.to_wkb(res.geometry)
