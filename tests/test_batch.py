@@ -373,3 +373,51 @@ def test_result_round_trips_through_pickle(kind):
     if kind == "mask":
         assert np.array_equal(back.mask, res.mask)
     assert shapely.to_wkb(back.geometry) == shapely.to_wkb(res.geometry)
+
+
+@pytest.fixture(scope="module")
+def dask_scheduler():
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(
+        n_workers=2,
+        threads_per_worker=1,
+        processes=True,
+        host="127.0.0.1",
+        dashboard_address=None,
+    ) as cluster:
+        yield cluster.scheduler_address
+
+
+def test_dask_writes_the_same_bytes_as_denoise(inputs, denoise_files, tmp_path, dask_scheduler):
+    out = tmp_path / "dask"
+    res = invoke(
+        "batch", *all_inputs(inputs), "-o", out, "--scheduler", dask_scheduler, "-f", FORMATS,
+        "-t", "1%",
+    )  # fmt: skip
+    assert res.exit_code == 0, res.stderr
+    assert files_of(out) == denoise_files
+    assert "8 ok, 0 skipped, 0 failed" in res.stdout
+
+
+def test_dask_failures_are_isolated_too(inputs, tmp_path, dask_scheduler):
+    write_png(inputs / "empty.png", np.zeros((20, 20), dtype=np.uint8))
+    out = tmp_path / "dask"
+    res = invoke("batch", inputs, "-o", out, "--scheduler", dask_scheduler, "-f", "axis")
+    assert res.exit_code == 1
+    (line,) = res.stderr.splitlines()
+    assert line.startswith(f"medial-denoise: error: {inputs / 'empty.png'}: ")
+    assert "no object" in line
+    assert "8 ok, 0 skipped, 1 failed" in res.stdout
+
+
+def test_an_unreachable_scheduler_is_one_line(tmp_path, inputs):
+    pytest.importorskip("distributed")
+    import dask
+
+    with dask.config.set({"distributed.comm.timeouts.connect": "1s"}):
+        res = invoke(
+            "batch", inputs / "m0.png", "-o", tmp_path / "o", "--scheduler", "tcp://127.0.0.1:9"
+        )
+    assert res.exit_code == 1
+    assert len(res.stderr.splitlines()) == 1, res.stderr
+    assert "cannot reach the Dask scheduler at tcp://127.0.0.1:9" in res.stderr

@@ -60,6 +60,8 @@ def execute(fn, items, *, jobs=1, scheduler=None, retries=1):
     scheduler : str, optional
         Address of a Dask distributed scheduler (``tcp://host:port``): the items run on its
         workers and `jobs` is ignored. Needs ``dask[distributed]``, imported only then.
+        Connecting gives up after dask's ``distributed.comm.timeouts.connect`` (30 s by
+        default; ``DASK_DISTRIBUTED__COMM__TIMEOUTS__CONNECT=5s`` sets it).
     retries : int, optional
         Local pool only: how many times an item is run again after a worker process died
         under it (killed, out of memory); the pool is restarted. Dask retries by itself.
@@ -127,13 +129,15 @@ def _pool(fn, items, jobs, retries):
 
 def _dask(fn, items, scheduler):
     try:
+        import dask
         from distributed import Client, as_completed
     except ImportError:
         raise SchedulerError(
             "--scheduler needs dask: pip install 'medial-denoise[dask]'"
         ) from None
     try:
-        client = Client(scheduler, timeout="10s", set_as_default=False)
+        timeout = dask.config.get("distributed.comm.timeouts.connect")
+        client = Client(scheduler, timeout=timeout)
     except (OSError, TimeoutError) as exc:
         raise SchedulerError(f"cannot reach the Dask scheduler at {scheduler}: {exc}") from exc
     with client:
