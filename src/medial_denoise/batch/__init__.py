@@ -11,7 +11,7 @@ objects on several workers.
 
 from .executors import execute
 from .manifest import MANIFEST_NAME, Manifest, ManifestRow
-from .split import denoise_split, merge_results, split_by_object
+from .split import denoise_split, merge_axes, split_by_object
 from .tasks import BatchOptions, Task, collect_tasks, expand_inputs, run_task
 
 __all__ = [
@@ -24,7 +24,7 @@ __all__ = [
     "denoise_split",
     "execute",
     "expand_inputs",
-    "merge_results",
+    "merge_axes",
     "run_task",
     "split_by_object",
 ]

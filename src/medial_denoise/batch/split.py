@@ -1,11 +1,196 @@
-"""Denoise one large mask by groups of objects on several workers (placeholder)."""
+"""Denoise one input with many objects on several workers: split by object, then merge.
 
-__all__ = ["denoise_split", "merge_results", "split_by_object"]
+Objects are independent in :func:`medial_denoise.denoise`: each is triangulated and
+traversed on its own, and the arrays of an axis are those of its objects one after another.
+So the boundary is sampled once (here, in the calling process), cut into *parts* of
+consecutive objects, the axis of each part is built on a worker (the costly stage), and the
+parts' axes are concatenated again (node, sample and object ids shifted by the sizes of the
+parts before). Subtree areas are prefix sums over the whole preorder, so their last bits
+depend on the objects before; they are summed again over the merged axis, and the cheap
+pruning and restoration run on it here. The result equals the one-process result (``==``,
+every array the same), because the object order is the boundary's order in both.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+__all__ = ["denoise_split", "merge_axes", "split_by_object"]
 
 
-def split_by_object(*args, **kwargs):  # pragma: no cover - filled in below
-    """Not yet."""
-    raise NotImplementedError
+def split_by_object(boundary, *, parts):
+    """Cut a sampled boundary into up to `parts` boundaries of consecutive objects.
+
+    The cuts balance the number of boundary samples (the cost of a part grows with it).
+
+    Parameters
+    ----------
+    boundary : medial_denoise.Boundary
+        From :func:`medial_denoise.sample_boundary`.
+    parts : int
+        How many parts at most (>= 1); never more than the number of objects.
+
+    Returns
+    -------
+    list of medial_denoise.Boundary
+        Their objects, in order, are those of `boundary`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import medial_denoise as md
+    >>> mask = np.zeros((20, 40), dtype=bool)
+    >>> mask[5:15, 3:12] = mask[5:15, 15:24] = mask[5:15, 28:37] = True
+    >>> [b.n_objects for b in split_by_object(md.sample_boundary(mask), parts=2)]
+    [2, 1]
+    """
+    from ..errors import InputError
+
+    if int(parts) != parts or parts < 1:
+        raise InputError(f"parts must be an integer of 1 or more, got {parts!r}")
+    k = boundary.n_objects
+    cost = np.array([sum(len(loop) for loop in obj) for obj in boundary.loops], dtype=float)
+    cum = np.cumsum(cost)
+    targets = cum[-1] * np.arange(1, min(int(parts), k)) / min(int(parts), k)
+    cuts = np.unique(np.concatenate([[0], np.searchsorted(cum, targets) + 1, [k]]))
+    cuts = cuts[(cuts >= 0) & (cuts <= k)]
+    out = []
+    for a, b in zip(cuts[:-1], cuts[1:], strict=True):
+        out.append(
+            dataclasses.replace(
+                boundary,
+                loops=boundary.loops[a:b],
+                spacings=boundary.spacings[a:b],
+                polygons=boundary.polygons[a:b],
+                pixels=None if boundary.pixels is None else boundary.pixels[a:b],
+            )
+        )
+    return out
 
 
-denoise_split = merge_results = split_by_object
+def _shift(a, by):
+    """`a` + `by`, keeping -1 (none) as it is."""
+    return np.where(a >= 0, a + by, a)
+
+
+def merge_axes(axes, boundary):
+    """Concatenate the axes of consecutive parts of `boundary` into the axis of the whole.
+
+    Parameters
+    ----------
+    axes : sequence of medial_denoise.Axis
+        ``build_axis(part)`` for each part of ``split_by_object(boundary, ...)``, in order.
+    boundary : medial_denoise.Boundary
+        The whole boundary.
+
+    Returns
+    -------
+    medial_denoise.Axis
+        Equal, array for array, to ``build_axis(boundary)``.
+    """
+    from .._tree import subtree_sums
+    from ..axis import Axis
+
+    nodes = np.cumsum([0] + [a.n_nodes for a in axes])[:-1]
+    samples = np.cumsum([0] + [len(a.samples) for a in axes])[:-1]
+    objects = np.cumsum([0] + [len(a.roots) for a in axes])[:-1]
+
+    def cat(name, shift=None):
+        arrays = [getattr(a, name) for a in axes]
+        if shift is not None:
+            arrays = [_shift(x, s) for x, s in zip(arrays, shift, strict=True)]
+        return np.concatenate(arrays)
+
+    axis = Axis(
+        boundary=boundary,
+        samples=cat("samples"),
+        sample_objects=cat("sample_objects", objects),
+        triangles=cat("triangles", samples),
+        neighbors=cat("neighbors", nodes),
+        centers=cat("centers"),
+        radii=cat("radii"),
+        clipped=cat("clipped"),
+        triangle_areas=cat("triangle_areas"),
+        objects=cat("objects", objects),
+        parents=cat("parents", nodes),
+        gradients=cat("gradients"),
+        subtree_areas=subtree_sums(
+            cat("triangle_areas"), cat("preorder", nodes), cat("position", nodes), cat("sizes")
+        ),
+        protected=cat("protected"),
+        roots=cat("roots", nodes),
+        object_areas=cat("object_areas"),
+        unprocessed=tuple(
+            int(k + o) for a, o in zip(axes, objects, strict=True) for k in a.unprocessed
+        ),  # fmt: skip
+        preorder=cat("preorder", nodes),
+        position=cat("position", nodes),
+        sizes=cat("sizes"),
+    )
+    return axis
+
+
+def denoise_split(shape, *, jobs=2, scheduler=None, parts=None, **options):
+    """:func:`medial_denoise.denoise` of one input, its objects spread over workers.
+
+    Parameters
+    ----------
+    shape : (H, W) array_like or shapely.MultiPolygon
+        A mask with several objects, or a multi-polygon; see :func:`medial_denoise.denoise`.
+    jobs : int, optional
+        Local worker processes (1: in this process); see :func:`execute`.
+    scheduler : str, optional
+        A Dask scheduler's address instead.
+    parts : int, optional
+        How many parts to cut the objects into; default ``4 * jobs`` (for balance).
+    **options
+        The keyword options of :func:`medial_denoise.denoise`.
+
+    Returns
+    -------
+    DenoiseResult
+        Equal (``==``) to ``medial_denoise.denoise(shape, **options)``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import medial_denoise as md
+    >>> mask = np.zeros((20, 40), dtype=bool)
+    >>> mask[5:15, 3:12] = mask[5:15, 15:24] = mask[5:15, 28:37] = True
+    >>> denoise_split(mask, jobs=1, threshold=0.01) == md.denoise(mask, threshold=0.01)
+    True
+    """
+    from ..boundary import sample_boundary
+    from ..options import DenoiseOptions
+    from ..pruning import prune
+    from ..restoration import restore_features
+    from ..result import DenoiseResult
+    from .executors import execute
+
+    opts = DenoiseOptions(**options)
+    boundary = sample_boundary(shape, spacing=opts.spacing, connectivity=opts.connectivity)
+    pieces = split_by_object(boundary, parts=parts or 4 * max(1, jobs))
+    done = dict(
+        outcome.result()
+        for _, outcome in execute(
+            _part_axis, list(enumerate(pieces)), jobs=jobs, scheduler=scheduler
+        )  # fmt: skip
+    )
+    axis = merge_axes([done[i] for i in range(len(pieces))], boundary)
+    kept = prune(axis, threshold=opts.threshold, threshold_area=opts.threshold_area)
+    restored = None
+    if opts.restore:
+        restored = restore_features(
+            axis, kept, direction=opts.direction, gradient=opts.gradient, tolerance=opts.tolerance
+        )
+    return DenoiseResult.from_stages(axis, kept, restored, opts)
+
+
+def _part_axis(item):
+    """``(index, part)`` -> ``(index, build_axis(part))``: the worker's side."""
+    from ..axis import build_axis
+
+    index, part = item
+    return index, build_axis(part)
