@@ -383,7 +383,7 @@ def dask_scheduler():
         threads_per_worker=1,
         processes=True,
         host="127.0.0.1",
-        dashboard_address=None,
+        dashboard_address="127.0.0.1:0",  # None still asks for port 8787
     ) as cluster:
         yield cluster.scheduler_address
 

@@ -2,13 +2,14 @@
 
 Objects are independent in :func:`medial_denoise.denoise`: each is triangulated and
 traversed on its own, and the arrays of an axis are those of its objects one after another.
-So the boundary is sampled once (here, in the calling process), cut into *parts* of
-consecutive objects, the axis of each part is built on a worker (the costly stage), and the
-parts' axes are concatenated again (node, sample and object ids shifted by the sizes of the
-parts before). Subtree areas are prefix sums over the whole preorder, so their last bits
-depend on the objects before; they are summed again over the merged axis, and the cheap
-pruning and restoration run on it here. The result equals the one-process result (``==``,
-every array the same), because the object order is the boundary's order in both.
+So the boundary is sampled (and cleared of specks) once, in the calling process, cut into
+*parts* of consecutive objects, the axis of each part is built on a worker (the costly
+stage), and the parts' axes are concatenated again (node, sample and object ids shifted by
+the sizes of the parts before). Subtree areas are prefix sums over the whole preorder, so
+their last bits depend on the objects before; they are summed again over the merged axis,
+and the cheap pruning and restoration run on it here. The result equals the one-process
+result (``==``, every array the same), because the object order is the boundary's order in
+both.
 """
 
 from __future__ import annotations
@@ -65,6 +66,7 @@ def split_by_object(boundary, *, parts):
                 spacings=boundary.spacings[a:b],
                 polygons=boundary.polygons[a:b],
                 pixels=None if boundary.pixels is None else boundary.pixels[a:b],
+                removed=None,  # what speck removal took out is the whole boundary's record
             )
         )
     return out
@@ -167,10 +169,19 @@ def denoise_split(shape, *, jobs=2, scheduler=None, parts=None, **options):
     from ..pruning import prune
     from ..restoration import restore_features
     from ..result import DenoiseResult
+    from ..specks import remove_specks
     from .executors import execute
 
     opts = DenoiseOptions(**options)
     boundary = sample_boundary(shape, spacing=opts.spacing, connectivity=opts.connectivity)
+    if opts.remove_specks or opts.fill_holes:  # compares objects with each other: here
+        boundary = remove_specks(
+            boundary,
+            threshold=opts.threshold,
+            threshold_area=opts.threshold_area,
+            specks=opts.remove_specks,
+            holes=opts.fill_holes,
+        )
     pieces = split_by_object(boundary, parts=parts or 4 * max(1, jobs))
     done = dict(
         outcome.result()
