@@ -139,7 +139,7 @@ def main(argv=None):
                 threads_per_worker=1,
                 processes=True,
                 host="127.0.0.1",
-                dashboard_address=None,
+                dashboard_address="127.0.0.1:0",
             )
         except ImportError:
             print("dask not installed: no Dask rows")
