@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 import shapely
 
+from ._arrays import freeze_arrays
 from ._contours import mask_contours
 from ._validate import check_choice, check_points, check_positive
 from .errors import (
@@ -66,6 +67,16 @@ class Boundary:
     kind: str
     pixels: tuple | None = None
     removed: object = None
+
+    def __post_init__(self):
+        freeze_arrays(self)
+        for obj in self.loops:
+            for ring in obj:
+                ring.flags.writeable = False
+
+    def __setstate__(self, state):
+        self.__dict__.update(state)
+        self.__post_init__()
 
     @property
     def n_objects(self):

@@ -122,6 +122,7 @@ def merge_axes(axes, boundary):
             cat("triangle_areas"), cat("preorder", nodes), cat("position", nodes), cat("sizes")
         ),
         protected=cat("protected"),
+        cycle_edges=cat("cycle_edges", nodes).reshape(-1, 2),
         roots=cat("roots", nodes),
         object_areas=cat("object_areas"),
         unprocessed=tuple(
@@ -167,7 +168,7 @@ def denoise_split(shape, *, jobs=2, scheduler=None, parts=None, **options):
     from ..boundary import sample_boundary
     from ..options import DenoiseOptions
     from ..pruning import prune
-    from ..restoration import restore_features
+    from ..restoration import _restore
     from ..result import DenoiseResult
     from ..specks import remove_specks
     from .executors import execute
@@ -193,9 +194,7 @@ def denoise_split(shape, *, jobs=2, scheduler=None, parts=None, **options):
     kept = prune(axis, threshold=opts.threshold, threshold_area=opts.threshold_area)
     restored = None
     if opts.restore:
-        restored = restore_features(
-            axis, kept, direction=opts.direction, gradient=opts.gradient, tolerance=opts.tolerance
-        )
+        restored = _restore(axis, kept, opts)
     return DenoiseResult.from_stages(axis, kept, restored, opts)
 
 
