@@ -176,7 +176,8 @@ def test_axis_json_writes_non_finite_numbers_as_null(mask_case):
     grads[3] = np.inf
     fake = type("R", (), {})()
     for name in ("radii", "centers", "parents", "status", "objects", "subtree_areas",
-                 "protected", "mask", "options", "object_summary", "edges", "axis"):  # fmt: skip
+                 "protected", "mask", "options", "object_summary", "edges", "axis",
+                 "removed"):  # fmt: skip
         setattr(fake, name, getattr(res, name))
     fake.gradients = grads
     doc = axis_to_json(fake)

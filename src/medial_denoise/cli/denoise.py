@@ -14,7 +14,7 @@ import logging
 import click
 
 from ..io.read_image import FOREGROUNDS
-from ..options import CONNECTIVITIES, DenoiseOptions
+from ..options import CHAINS, CONNECTIVITIES, RESTORATIONS, DenoiseOptions
 from ._process import Failures, denoise_and_write, progress, show_progress, unique_name
 from .options import (
     PositiveFloatType,
@@ -58,6 +58,38 @@ logger = logging.getLogger("medial_denoise.cli")
     ),
 )
 @click.option(
+    "--restoration",
+    type=click.Choice(RESTORATIONS),
+    default=DenoiseOptions.restoration,
+    show_default=True,
+    help=(
+        "How a regrown chain is tested: on the gradient averaged from its end node, stopping "
+        "where circles grow (average), segment by segment (segment), or the paper's rule "
+        "exactly (paper: segment test, tolerance 0)."
+    ),
+)
+@click.option(
+    "--chains",
+    type=click.Choice(CHAINS),
+    default=DenoiseOptions.chains,
+    show_default=True,
+    help="Regrow chains from end nodes only, or from every kept node with a pruned child.",
+)
+@click.option(
+    "--keep-specks",
+    "remove_specks",
+    flag_value=False,
+    default=True,
+    help="Keep objects smaller than the threshold (default: dropped as noise).",
+)
+@click.option(
+    "--keep-holes",
+    "fill_holes",
+    flag_value=False,
+    default=True,
+    help="Keep holes smaller than the threshold (default: filled as noise).",
+)
+@click.option(
     "--connectivity",
     type=click.Choice([str(c) for c in CONNECTIVITIES]),
     default=str(DenoiseOptions.connectivity),
@@ -75,7 +107,20 @@ logger = logging.getLogger("medial_denoise.cli")
 @formats_option()
 @click.pass_obj
 def denoise_command(
-    obj, inputs, threshold, restore, spacing, tolerance, connectivity, foreground, out_dir, formats
+    obj,
+    inputs,
+    threshold,
+    restore,
+    spacing,
+    tolerance,
+    restoration,
+    chains,
+    remove_specks,
+    fill_holes,
+    connectivity,
+    foreground,
+    out_dir,
+    formats,
 ):
     """Denoise the medial axis of each shape in INPUT... and write the outputs.
 
@@ -98,6 +143,10 @@ def denoise_command(
         restore=restore,
         spacing=spacing,
         tolerance=tolerance,
+        restoration=restoration,
+        chains=chains,
+        remove_specks=remove_specks,
+        fill_holes=fill_holes,
         connectivity=int(connectivity),
     )
     logger.info("options: %s", ", ".join(f"{k}={v!r}" for k, v in kwargs.items()))

@@ -11,6 +11,7 @@ Schema ``medial-denoise/axis/2``; the top level is an object::
       "raster_transform": {...},          # geometry input: the grid of STEM.mask.png, else null
       "options": {...},                   # DenoiseOptions.as_dict(): the options used
       "objects": [...],                   # DenoiseResult.object_summary(), one per object
+      "removed": {...},                   # specks dropped and holes filled (counts, areas)
       "nodes": [...],                     # one per axis node, in id order
       "edges": [[a, b], ...],             # every edge of the axis graph: tree, then cycle edges
       "cycle_edges": [[a, b], ...],       # the edges that close a cycle around a hole
@@ -128,6 +129,7 @@ def axis_to_json(result, *, properties=None, source=None, raster_transform=None)
         "raster_transform": raster_transform,
         "options": result.options.as_dict(),
         "objects": result.object_summary(),
+        "removed": result.removed.as_dict(),
         "nodes": nodes,
         "edges": result.edges(kept_only=False).tolist(),
         "cycle_edges": result.axis.cycle_edges.tolist(),
