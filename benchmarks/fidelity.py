@@ -11,14 +11,12 @@ shapes, and the shapes whose axis is not one tree per object.
 
 import argparse
 import time
-from pathlib import Path
 
 import numpy as np
-from PIL import Image
 
 import medial_denoise as md
-
-DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "mpeg7"
+from medial_bench.data import MPEG7 as DATA
+from medial_bench.data import load_gif
 
 
 def main():
@@ -30,8 +28,7 @@ def main():
         raise SystemExit(f"no MPEG-7 GIFs under {DATA}")
     scores, split, t0 = {}, [], time.perf_counter()
     for f in files:
-        with Image.open(f) as im:
-            mask = np.asarray(im.convert("L")) > 127
+        mask = load_gif(f)
         res = md.denoise(mask, threshold=0.0)
         scores[f.name] = (res.mask & mask).sum() / (res.mask | mask).sum()
         if (res.parents < 0).sum() != res.n_objects - len(res.unprocessed):

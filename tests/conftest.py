@@ -1,20 +1,8 @@
 """Shared fixtures: paths to the real shape data beside the repository."""
 
-from pathlib import Path
-
-import numpy as np
 import pytest
 
-SHARED_DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data"
-MPEG7 = SHARED_DATA / "mpeg7"
-LAKES = SHARED_DATA / "gis" / "ne_50m_lakes.geojson"
-
-
-def load_gif(path):
-    from PIL import Image
-
-    with Image.open(path) as im:
-        return np.asarray(im.convert("L")) > 127
+from medial_bench.data import LAKES, MPEG7
 
 
 @pytest.fixture(scope="session")

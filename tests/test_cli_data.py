@@ -12,14 +12,10 @@ import shapely
 from click.testing import CliRunner
 from PIL import Image
 
+from medial_bench.data import load_gif
 from medial_denoise.cli import main
 
 SUFFIXES = (".mask.png", ".axis.json", ".axis.geojson", ".svg", ".figure.png")
-
-
-def load_gif(path):
-    with Image.open(path) as im:
-        return np.asarray(im.convert("L")) > 127
 
 
 def runner():

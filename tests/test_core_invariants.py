@@ -6,7 +6,7 @@ import shapely
 from scipy import ndimage
 
 import medial_denoise as md
-from conftest import load_gif
+from medial_bench.data import load_gif
 from medial_denoise.synthetic import make_synthetic
 
 

@@ -1,4 +1,4 @@
-"""Run the docstring examples of every module of the installed package."""
+"""Run the docstring examples of every module of the package and of the benchmark support."""
 
 import doctest
 import importlib
@@ -6,9 +6,14 @@ import pkgutil
 
 import pytest
 
+import medial_bench
 import medial_denoise
 
-MODULES = sorted(m.name for m in pkgutil.walk_packages(medial_denoise.__path__, "medial_denoise."))
+MODULES = sorted(
+    m.name
+    for package in (medial_denoise, medial_bench)
+    for m in pkgutil.walk_packages(package.__path__, package.__name__ + ".")
+)
 
 
 @pytest.mark.parametrize("name", MODULES)

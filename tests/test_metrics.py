@@ -2,8 +2,7 @@ import numpy as np
 import pytest
 from shapely.geometry import Point, box
 
-from medial_denoise.errors import InputError
-from medial_denoise.evaluation import (
+from medial_bench import (
     axis_ends,
     end_branch_errors,
     hausdorff,
@@ -18,6 +17,7 @@ from medial_denoise.evaluation import (
     symmetric_difference_area,
     tip_reach,
 )
+from medial_denoise.errors import InputError
 from medial_denoise.synthetic import make_synthetic, rasterize
 
 

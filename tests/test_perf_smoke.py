@@ -5,18 +5,11 @@ expected work, and that a tiny run of the quick machinery yields a table with ev
 and positive ratios.
 """
 
-import sys
-from pathlib import Path
-
 import numpy as np
 import pytest
 import shapely
 
-BENCH = Path(__file__).resolve().parent.parent / "benchmarks"
-if str(BENCH) not in sys.path:
-    sys.path.insert(0, str(BENCH))
-
-from perf import inputs, measure, methods, report, run  # noqa: E402
+from perf import inputs, measure, methods, report, run
 
 TINY = {
     "name": "tiny",

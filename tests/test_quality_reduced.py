@@ -4,8 +4,7 @@ import numpy as np
 import pytest
 
 import medial_denoise as md
-from medial_denoise.evaluation import axis_ends, score, skeleton_baseline
-from medial_denoise.evaluation.baselines import length_for_threshold
+from medial_bench import axis_ends, length_for_threshold, score, skeleton_baseline
 from medial_denoise.synthetic import make_synthetic
 
 THRESHOLD = 0.005

@@ -4,18 +4,16 @@ import shapely
 from scipy import ndimage
 from shapely.geometry import Point, Polygon, box
 
+from medial_bench.ground_truth import detect_corners, mask_to_polygon, synthetic_from_mask
 from medial_denoise.errors import InputError, InputTypeError
 from medial_denoise.synthetic import (
     PROTRUSION_KINDS,
     SHAPE_NAMES,
     add_protrusions,
     clean_shape,
-    detect_corners,
     make_synthetic,
-    mask_to_polygon,
     rasterize,
     sharp_corners,
-    synthetic_from_mask,
 )
 
 

@@ -28,16 +28,23 @@ from pathlib import Path
 
 import numpy as np
 
-import medial_denoise as md
-from medial_denoise.errors import InputError
-from medial_denoise.evaluation import axis_ends, length_for_threshold, score
-from medial_denoise.evaluation.baselines import (
+if __package__ in (None, ""):  # run as a script: make ``medial_bench`` importable
+    sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+
+import medial_denoise as md  # noqa: E402
+from medial_bench import (  # noqa: E402
+    axis_ends,
+    length_for_threshold,
     prune_skeleton,
     reconstruct_from_skeleton,
+    score,
     skeleton_ends,
     skeletonize_mask,
+    synthetic_from_mask,
 )
-from medial_denoise.synthetic import SHAPE_NAMES, make_synthetic, synthetic_from_mask
+from medial_bench.data import MPEG7  # noqa: E402
+from medial_denoise.errors import InputError  # noqa: E402
+from medial_denoise.synthetic import SHAPE_NAMES, make_synthetic  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[1]
@@ -414,7 +421,7 @@ def update_benchmarks_md(section):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="few shapes; print, write nothing")
-    ap.add_argument("--data", default=str(ROOT.parent / "shared" / "data" / "mpeg7"))
+    ap.add_argument("--data", default=str(MPEG7))
     ap.add_argument("--per-class", type=int, default=3, help="MPEG-7 shapes per class")
     ap.add_argument("--sweep-per-class", type=int, default=1, help="of those, swept")
     ap.add_argument("--seeds", type=int, default=3, help="noise seeds per synthetic shape")
@@ -495,7 +502,7 @@ spike, bump) of height {NOISE_SCALE[0]:g}-{NOISE_SCALE[1]:g} x sqrt(area) (at le
 shape, away from the true corners. Tip shortfall: distance from a true corner to the
 reconstruction minus that of the clean mask; a corner is reached within {REACHED:g} px.
 IoU, Hausdorff and sym. diff. are medians over shapes; noise and protrusion fractions means;
-'unpruned' is the whole axis (threshold 0). Definitions: `medial_denoise.evaluation.metrics`.
+'unpruned' is the whole axis (threshold 0). Definitions: `benchmarks/medial_bench/metrics.py`.
 Synthetic: {len(SHAPE_NAMES)} shapes x {args.seeds} noise seeds at {args.resolution} px.{skipped}
 
 {tables.get("synthetic", "")}

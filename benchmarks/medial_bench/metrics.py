@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 import shapely
 
-from ..errors import InputError
+from medial_denoise.errors import InputError
 
 __all__ = [
     "EndBranchErrors",

@@ -19,8 +19,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._arrays import read_only
-from ..errors import InputError
+from medial_denoise._arrays import read_only
+from medial_denoise.errors import InputError
 
 __all__ = [
     "BaselineResult",

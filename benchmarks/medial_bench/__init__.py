@@ -1,9 +1,15 @@
-"""Measuring denoising quality: metrics against ground truth, and skeleton baselines.
+"""Benchmark and test support for medial-denoise: ground truth, metrics and skeleton peers.
 
-:mod:`~medial_denoise.evaluation.metrics` compares a reconstruction with the clean shape of a
-:class:`~medial_denoise.synthetic.SyntheticShape`; :mod:`~medial_denoise.evaluation.baselines`
+Not part of the installed package. Tests find it through pytest's ``pythonpath`` option
+(``benchmarks`` is on it); the benchmark scripts put ``benchmarks`` on ``sys.path`` themselves
+(see the README, "Benchmarks").
+
+:mod:`~medial_bench.ground_truth` turns a real silhouette into a noisy shape with its truth
+(outline, corners), :mod:`~medial_bench.metrics` compares a reconstruction with the clean
+shape of a :class:`~medial_denoise.synthetic.SyntheticShape`, :mod:`~medial_bench.baselines`
 holds the scikit-image/skan skeleton peers used by the quality benchmark (skan and
-scikit-image are imported only when a baseline runs).
+scikit-image are imported only when a baseline runs), and :mod:`~medial_bench.data` finds and
+reads the real data sets beside the repository.
 """
 
 from .baselines import (
@@ -15,6 +21,7 @@ from .baselines import (
     skeleton_ends,
     skeletonize_mask,
 )
+from .ground_truth import detect_corners, mask_to_polygon, synthetic_from_mask
 from .metrics import (
     EndBranchErrors,
     Scores,
@@ -34,10 +41,12 @@ __all__ = [
     "EndBranchErrors",
     "Scores",
     "axis_ends",
+    "detect_corners",
     "end_branch_errors",
     "hausdorff",
     "iou",
     "length_for_threshold",
+    "mask_to_polygon",
     "noise_remaining",
     "protrusions_remaining",
     "prune_skeleton",
@@ -47,5 +56,6 @@ __all__ = [
     "skeleton_ends",
     "skeletonize_mask",
     "symmetric_difference_area",
+    "synthetic_from_mask",
     "tip_reach",
 ]
