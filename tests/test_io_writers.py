@@ -360,7 +360,7 @@ def test_formats_constant():
 
 @pytest.mark.parametrize("failing", ["render", "stage", "replace"])
 def test_failed_write_leaves_nothing_partial(tmp_path, mask_case, monkeypatch, failing):
-    import medial_denoise.io._atomic as atomic
+    import medial_denoise._atomic as atomic
     import medial_denoise.io.outputs as outputs
     import medial_denoise.io.svg as svg
 

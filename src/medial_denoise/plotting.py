@@ -302,7 +302,7 @@ def plot_figure(result, *, original=None, path=None, dpi=150, linewidth=0.8):
     if path is not None:
         import pathlib
 
-        from .io._atomic import write_bytes_atomic
+        from ._atomic import write_bytes_atomic
 
         path = pathlib.Path(path)
         fmt = path.suffix.lstrip(".").lower() or "png"

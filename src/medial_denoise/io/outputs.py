@@ -170,7 +170,7 @@ def write_outputs(result, shape, out_dir, *, formats=FORMATS):
     ordered = [f for f in FORMATS if f in paths]
     grid = _grid(result, shape) if {"mask", "axis"} & set(ordered) else None
     contents = {f: _render(f, result, shape, grid) for f in ordered}
-    from ._atomic import stage_bytes
+    from .._atomic import stage_bytes
 
     out = pathlib.Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)

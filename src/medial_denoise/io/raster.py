@@ -73,7 +73,7 @@ def write_mask_png(mask, path):
     pathlib.Path
         `path`.
     """
-    from ._atomic import write_bytes_atomic
+    from .._atomic import write_bytes_atomic
 
     return write_bytes_atomic(path, mask_png_bytes(mask))
 

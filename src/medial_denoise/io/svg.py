@@ -158,6 +158,6 @@ def write_svg(result, path, *, title=None, size=800):
     pathlib.Path
         `path`.
     """
-    from ._atomic import write_bytes_atomic
+    from .._atomic import write_bytes_atomic
 
     return write_bytes_atomic(path, axis_to_svg(result, title=title, size=size).encode())
