@@ -35,7 +35,21 @@ from .reconstruction import reconstruct_geometry, reconstruct_mask
 from .restoration import restore_features
 from .result import KEPT, PRUNED, RESTORED, STATUS_NAMES, DenoiseResult
 
-__version__ = "0.1.0"
+
+def __getattr__(name):
+    # The version is read from the installed package's metadata (pyproject.toml is its one
+    # source), on first use: importlib.metadata is not light enough to load on import.
+    if name == "__version__":
+        from importlib.metadata import PackageNotFoundError, version
+
+        try:
+            value = version("medial-denoise")
+        except PackageNotFoundError:  # running from a source tree that was never installed
+            value = "0+unknown"
+        globals()["__version__"] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
 
 __all__ = [
     "Axis",
