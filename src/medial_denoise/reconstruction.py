@@ -11,6 +11,7 @@ treated as free on both sides, which adds caps but never misses one.
 import numpy as np
 import shapely
 
+from ._raster import scanline_fill
 from ._validate import check_axis, check_positive, check_selection
 from .errors import InputError
 
@@ -97,35 +98,10 @@ def _mask(axis, sel, shape):
     marker = np.zeros((H, W), dtype=bool)
     node, edge, bnd = free_edges(axis, sel)
     a, b, c = _edge_points(axis, node, edge)
-    _scanline_fill(marker, a[bnd], b[bnd])
+    scanline_fill(marker, a[bnd], b[bnd])
     _draw_caps(marker, axis.centers[node], axis.radii[node], a, b, c)
     _draw_unprocessed(marker, axis)
     return marker
-
-
-def _scanline_fill(out, a, b):
-    """Even-odd fill, in place, of the region bounded by segments ``a -> b``.
-
-    `out` must be all False: crossings toggle it and a running XOR along each row fills it,
-    so no second image-sized array is needed.
-    """
-    H, W = out.shape
-    y0 = np.minimum(a[:, 1], b[:, 1])
-    y1 = np.maximum(a[:, 1], b[:, 1])
-    r0 = np.clip(np.ceil(y0), 0, H).astype(np.int64)
-    r1 = np.clip(np.ceil(y1), 0, H).astype(np.int64)
-    count = np.maximum(r1 - r0, 0)
-    seg = np.repeat(np.arange(len(a)), count)
-    rows = np.arange(count.sum()) - np.repeat(np.cumsum(count) - count, count) + r0[seg]
-    ax, ay, bx, by = a[seg, 0], a[seg, 1], b[seg, 0], b[seg, 1]
-    x = ax + (rows - ay) * (bx - ax) / (by - ay)
-    cols = np.clip(np.ceil(x), 0, W).astype(np.int64)
-    inside = cols < W
-    flat = rows[inside] * W + cols[inside]
-    ids, counts = np.unique(flat, return_counts=True)
-    flat_out = out.reshape(-1)
-    flat_out[ids[counts % 2 == 1]] = True
-    np.logical_xor.accumulate(out, axis=1, out=out)
 
 
 def _draw_caps(out, centers, radii, a, b, c):

@@ -41,6 +41,7 @@ from shapely.geometry import MultiPolygon, Point, Polygon, box
 from shapely.geometry.polygon import orient
 
 from ._arrays import read_only
+from ._raster import crossings, scanline_fill
 from .errors import EmptyInputError, InputError, InputTypeError
 
 __all__ = [
@@ -467,6 +468,33 @@ def add_protrusions(
 
 
 # --------------------------------------------------------------------------- rasters
+def _near_boundary(a, b, shape, near=1e-6):
+    """Pixels where the even-odd fill of edges ``a -> b`` may differ from the closed rule.
+
+    Those are the centres within `near` of a vertex, of a row crossing (the fill's rounding)
+    or on a horizontal edge: every centre on the boundary is one of them, since the fill
+    leaves out those on right and bottom edges.
+    """
+    h, w = shape
+    pts = np.concatenate([a, b])
+    on_grid = (np.abs(pts - np.rint(pts)) <= near).all(axis=1)
+    vr, vc = np.rint(pts[on_grid, 1]), np.rint(pts[on_grid, 0])
+    rows, x = crossings(a, b, h)
+    hit = np.abs(x - np.rint(x)) <= near
+    cr, cc = rows[hit], np.rint(x[hit])
+    flat = (a[:, 1] == b[:, 1]) & (np.abs(a[:, 1] - np.rint(a[:, 1])) <= near)
+    lo = np.ceil(np.minimum(a[flat, 0], b[flat, 0]) - near)
+    hi = np.floor(np.maximum(a[flat, 0], b[flat, 0]) + near)
+    count = np.maximum(hi - lo + 1, 0).astype(np.int64)
+    seg = np.repeat(np.arange(len(lo)), count)
+    hc = lo[seg] + np.arange(count.sum()) - np.repeat(np.cumsum(count) - count, count)
+    hr = np.rint(a[flat, 1])[seg]
+    r = np.concatenate([vr, cr, hr]).astype(np.int64)
+    c = np.concatenate([vc, cc, hc]).astype(np.int64)
+    keep = (r >= 0) & (r < h) & (c >= 0) & (c < w)
+    return r[keep], c[keep]
+
+
 def rasterize(geometry, shape):
     """Rasterise a geometry: a pixel is set when its centre is in it (interior or boundary).
 
@@ -480,6 +508,13 @@ def rasterize(geometry, shape):
     Returns
     -------
     (H, W) ndarray of bool
+
+    Notes
+    -----
+    A polygonal geometry is filled with the even-odd scan-line fill of
+    :mod:`medial_denoise._raster`; the centres that rule may get wrong (on or within 1e-6 of
+    the boundary) are then decided by ``shapely.intersects_xy``, as is every centre in the
+    bounds of any other geometry (an invalid polygon, a line, a point).
 
     Examples
     --------
@@ -496,9 +531,17 @@ def rasterize(geometry, shape):
     c1, r1 = min(int(np.floor(x1)), w - 1), min(int(np.floor(y1)), h - 1)
     if c1 < c0 or r1 < r0:
         return out
-    yy, xx = np.mgrid[r0 : r1 + 1, c0 : c1 + 1]
+    if isinstance(geometry, Polygon | MultiPolygon) and geometry.is_valid:
+        rings = shapely.get_rings(shapely.get_parts(geometry))
+        xy, ring = shapely.get_coordinates(rings, return_index=True)
+        edge = ring[:-1] == ring[1:]  # consecutive vertices of one ring
+        a, b = xy[:-1][edge], xy[1:][edge]
+        scanline_fill(out, a, b)
+        rows, cols = _near_boundary(a, b, (h, w))
+    else:
+        rows, cols = np.mgrid[r0 : r1 + 1, c0 : c1 + 1]
     shapely.prepare(geometry)
-    out[r0 : r1 + 1, c0 : c1 + 1] = shapely.intersects_xy(geometry, xx, yy)
+    out[rows, cols] = shapely.intersects_xy(geometry, cols, rows)
     return out
 
 

@@ -135,35 +135,26 @@ def rasterize_geometry(geometry, transform):
 
     Notes
     -----
-    A scan-line fill with the even-odd rule over all rings (outer or hole, of every part):
-    a pixel is inside when a ray from its centre crosses an odd number of edges, which for a
-    valid geometry is its interior. Edges are half-open in ``y``, so a centre exactly on a
-    vertex is counted once. The cost is proportional to the number of (edge, row) crossings,
-    not to the number of pixels times the number of vertices.
+    An even-odd scan-line fill (:func:`medial_denoise._raster.scanline_fill`) over the edges
+    of all rings (outer or hole, of every part): a pixel is inside when a ray from its centre
+    crosses an odd number of edges, which for a valid geometry is its interior. Edges are
+    half-open in ``y``, so a centre exactly on a vertex is counted once. The cost is
+    proportional to the number of (edge, row) crossings, not to the number of pixels times
+    the number of vertices.
     """
     import shapely
+
+    from .._raster import scanline_fill
 
     h, w = transform["shape"]
     s = transform["pixel_size"]
     x0, y0 = transform["origin"]
     rings = shapely.get_rings(shapely.get_parts(geometry))
-    toggles = np.zeros((h, w + 1), dtype=np.int32)
-    for ring in rings:
-        xy = shapely.get_coordinates(ring)
-        u = (xy[:, 0] - x0) / s - 0.5  # column coordinate: pixel c has its centre at u = c
-        v = (y0 - xy[:, 1]) / s - 0.5  # row coordinate
-        u1, v1, u2, v2 = u[:-1], v[:-1], u[1:], v[1:]
-        keep = v1 != v2
-        u1, v1, u2, v2 = u1[keep], v1[keep], u2[keep], v2[keep]
-        start = np.clip(np.ceil(np.minimum(v1, v2)), 0, h).astype(np.int64)
-        stop = np.clip(np.ceil(np.maximum(v1, v2)), 0, h).astype(np.int64)
-        counts = stop - start
-        edge = np.repeat(np.arange(len(counts)), counts)
-        if not len(edge):
-            continue
-        offsets = np.cumsum(counts) - counts
-        row = start[edge] + np.arange(len(edge)) - offsets[edge]
-        cross = u1[edge] + (row - v1[edge]) * (u2 - u1)[edge] / (v2 - v1)[edge]
-        col = np.clip(np.ceil(cross), 0, w).astype(np.int64)
-        np.add.at(toggles, (row, col), 1)
-    return (np.cumsum(toggles, axis=1)[:, :w] & 1).astype(bool)
+    xy, ring = shapely.get_coordinates(rings, return_index=True)
+    u = (xy[:, 0] - x0) / s - 0.5  # column coordinate: pixel c has its centre at u = c
+    v = (y0 - xy[:, 1]) / s - 0.5  # row coordinate
+    uv = np.column_stack([u, v])
+    edge = ring[:-1] == ring[1:]  # consecutive vertices of one ring
+    out = np.zeros((h, w), dtype=bool)
+    scanline_fill(out, uv[:-1][edge], uv[1:][edge])
+    return out
