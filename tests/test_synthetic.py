@@ -152,6 +152,19 @@ def test_rasterize_uses_pixel_centres():
     assert not rasterize(box(-9, -9, -1, -1), (4, 4)).any()
 
 
+@pytest.mark.parametrize("seed", range(6))
+def test_rasterize_counts_centres_on_the_boundary(seed):
+    # Vertices on the pixel grid and half-way between: many centres lie on edges and vertices.
+    rng = np.random.default_rng(seed)
+    parts = shapely.get_parts(shapely.make_valid(Polygon(rng.integers(0, 25, (9, 2)) / 2)))
+    poly = shapely.union_all([q for q in parts if isinstance(q, Polygon)])
+    assert not poly.is_empty
+    brute = np.array([[poly.covers(Point(c, r)) for c in range(15)] for r in range(14)])
+    on_edge = np.array([[poly.boundary.covers(Point(c, r)) for c in range(15)] for r in range(14)])
+    assert on_edge.any()
+    assert np.array_equal(rasterize(poly, (14, 15)), brute)
+
+
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_mask_outline_rasterises_back_to_the_mask(seed):
     rng = np.random.default_rng(seed)
