@@ -104,9 +104,20 @@ def _builtin_raises(path):
     """(line, name) of every ``raise Builtin(...)`` or ``raise Builtin`` in a source file."""
     names = {n for n in dir(builtins) if isinstance(getattr(builtins, n), type)}
     names = {n for n in names if issubclass(getattr(builtins, n), BaseException)}
+    tree = ast.parse(path.read_text(), str(path))
+    # A module-level __getattr__ must raise AttributeError for unknown names (PEP 562).
+    protocol = {
+        id(n)
+        for f in tree.body
+        if isinstance(f, ast.FunctionDef) and f.name == "__getattr__"
+        for n in ast.walk(f)
+        if isinstance(n, ast.Raise)
+        and isinstance(n.exc, ast.Call)
+        and getattr(n.exc.func, "id", None) == "AttributeError"
+    }
     found = []
-    for node in ast.walk(ast.parse(path.read_text(), str(path))):
-        if isinstance(node, ast.Raise) and node.exc is not None:
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Raise) and node.exc is not None and id(node) not in protocol:
             exc = node.exc.func if isinstance(node.exc, ast.Call) else node.exc
             if isinstance(exc, ast.Name) and exc.id in names:
                 found.append((node.lineno, exc.id))
