@@ -4,18 +4,16 @@ import shapely
 from scipy import ndimage
 from shapely.geometry import Point, Polygon, box
 
+from medial_bench.ground_truth import detect_corners, mask_to_polygon, synthetic_from_mask
 from medial_denoise.errors import InputError, InputTypeError
 from medial_denoise.synthetic import (
     PROTRUSION_KINDS,
     SHAPE_NAMES,
     add_protrusions,
     clean_shape,
-    detect_corners,
     make_synthetic,
-    mask_to_polygon,
     rasterize,
     sharp_corners,
-    synthetic_from_mask,
 )
 
 
@@ -152,6 +150,19 @@ def test_rasterize_uses_pixel_centres():
     brute = np.array([[tri.covers(Point(c, r)) for c in range(11)] for r in range(9)])
     assert np.array_equal(rasterize(tri, (9, 11)), brute)
     assert not rasterize(box(-9, -9, -1, -1), (4, 4)).any()
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_rasterize_counts_centres_on_the_boundary(seed):
+    # Vertices on the pixel grid and half-way between: many centres lie on edges and vertices.
+    rng = np.random.default_rng(seed)
+    parts = shapely.get_parts(shapely.make_valid(Polygon(rng.integers(0, 25, (9, 2)) / 2)))
+    poly = shapely.union_all([q for q in parts if isinstance(q, Polygon)])
+    assert not poly.is_empty
+    brute = np.array([[poly.covers(Point(c, r)) for c in range(15)] for r in range(14)])
+    on_edge = np.array([[poly.boundary.covers(Point(c, r)) for c in range(15)] for r in range(14)])
+    assert on_edge.any()
+    assert np.array_equal(rasterize(poly, (14, 15)), brute)
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
