@@ -6,7 +6,7 @@ import pytest
 import shapely
 
 import medial_denoise as md
-from conftest import hole_points
+from medial_bench.holes import hole_points
 from medial_denoise._graph import axis_edges, split_graph_branches
 from medial_denoise._tree import depths
 from medial_denoise.samples import load_sample

@@ -10,7 +10,7 @@ import pytest
 import shapely
 
 import medial_denoise as md
-from conftest import hole_points
+from medial_bench.holes import hole_points
 from medial_denoise.errors import InputError
 from medial_denoise.io import (
     FORMATS,

@@ -157,7 +157,7 @@ class Manifest:
         self._write(mine + rest)
 
     def _write(self, rows):
-        from ..io._atomic import write_bytes_atomic
+        from .._atomic import write_bytes_atomic
 
         text = _csv_line(COLUMNS) + "".join(_csv_line(astuple(r)) for r in rows)
         write_bytes_atomic(self.path, text.encode("utf-8"))
