@@ -2,9 +2,11 @@ import numpy as np
 import pytest
 from shapely.geometry import Point, box
 
+import medial_denoise as md
 from medial_bench import (
     axis_ends,
     end_branch_errors,
+    growing_chains,
     hausdorff,
     iou,
     length_for_threshold,
@@ -202,3 +204,17 @@ def test_axis_ends_of_a_denoised_rectangle():
     gap = np.hypot(*(corners[:, None] - centers[None]).transpose(2, 0, 1)) - radii
     assert len(centers) >= 4
     assert gap.min(axis=1).max() < 2.5
+
+
+def test_growing_chains_counts_chains_that_grow_past_a_narrowing():
+    class Fake:
+        # 0 <- 1 <- 2 <- 3 (kept, then restored) and 0 <- 4 <- 5 (restored, shrinking)
+        parents = np.array([-1, 0, 1, 2, 0, 4])
+        status = np.array([md.KEPT, md.RESTORED, md.RESTORED, md.RESTORED, md.RESTORED, 2])
+        radii = np.array([5.0, 3.0, 2.0, 4.0, 4.0, 3.5])
+        objects = np.zeros(6, int)
+        object_spacings = np.array([1.0])
+
+    assert growing_chains(Fake) == 1
+    Fake.radii = np.array([5.0, 3.0, 2.0, 3.0, 4.0, 3.5])  # grows by exactly one spacing
+    assert growing_chains(Fake) == 0

@@ -4,7 +4,14 @@ import numpy as np
 import pytest
 
 import medial_denoise as md
-from medial_bench import axis_ends, length_for_threshold, score, skeleton_baseline
+from medial_bench import (
+    axis_ends,
+    growing_chains,
+    length_for_threshold,
+    score,
+    skeleton_baseline,
+)
+from medial_bench.data import MPEG7, load_gif
 from medial_denoise.synthetic import make_synthetic
 
 THRESHOLD = 0.005
@@ -20,9 +27,10 @@ def scores():
             "unpruned": md.denoise(case.noisy_mask, threshold=0.0, restore=False),
             "prune": md.denoise(case.noisy_mask, threshold=THRESHOLD, restore=False),
             "restore": md.denoise(case.noisy_mask, threshold=THRESHOLD),
-            "paper": md.denoise(case.noisy_mask, threshold=THRESHOLD, tolerance=0.0),
+            "paper": md.denoise(case.noisy_mask, threshold=THRESHOLD, restoration="paper"),
         }
         out[name] = {k: score(r.mask, case, ends=axis_ends(r)) for k, r in runs.items()}
+        out[name]["growing"] = {k: growing_chains(r) for k, r in runs.items()}
         peer = skeleton_baseline(
             case.noisy_mask,
             method="medial_axis",
@@ -30,6 +38,67 @@ def scores():
         )
         out[name]["skan"] = score(peer.mask, case)
     return out
+
+
+def test_default_restoration_adds_no_noise_and_no_growing_chain(scores):
+    # Pooled over the reduced set: restoration may keep a few foot pixels of a protrusion
+    # inside restored circles, never a whole protrusion more than prune-only.
+    for field, margin in (("noise_remaining", 0.01), ("protrusions_remaining", 1e-9)):
+        ours = np.mean([getattr(s["restore"], field) for s in scores.values()])
+        prune = np.mean([getattr(s["prune"], field) for s in scores.values()])
+        assert ours <= prune + margin, field
+    assert all(s["growing"]["restore"] == 0 for s in scores.values())
+
+
+@pytest.mark.parametrize("name", ["octopus-2", "spring-1", "octopus-1"])
+def test_no_restored_chain_crosses_a_round_head(name):
+    # The paper's per-segment rule with slack (0.1.0's default) ran long chains across the
+    # round head of octopus-2 and into the inner disc of spring-1: more restored nodes far
+    # from every end of the pruned axis. The default keeps restored chains short there.
+    if not MPEG7.is_dir():
+        pytest.skip("MPEG-7 data not found")
+    mask = load_gif(MPEG7 / f"{name}.gif")
+    ours = md.denoise(mask)
+    old = md.denoise(mask, restoration="segment", tolerance=0.2)
+    assert growing_chains(ours) == 0
+    assert (ours.status == md.RESTORED).sum() < (old.status == md.RESTORED).sum()
+    longest = {k: _longest_restored_reach(r) for k, r in (("ours", ours), ("old", old))}
+    assert longest["ours"] < longest["old"]
+
+
+def _longest_restored_reach(res):
+    """Largest distance from a restored node to the kept node its chain hangs from."""
+    kept = res.status == md.KEPT
+    restored = np.flatnonzero(res.status == md.RESTORED)
+    anchor = res.parents[restored].copy()
+    while (~kept[anchor]).any():
+        up = ~kept[anchor]
+        anchor[up] = res.parents[anchor[up]]
+    return float(np.hypot(*(res.centers[restored] - res.centers[anchor]).T).max(initial=0.0))
+
+
+@pytest.mark.parametrize("name", SHAPES)
+def test_specks_and_pinholes_are_removed(name):
+    case = make_synthetic(name, resolution=256, count=10, size=(3, 5), rng=7)
+    mask = case.noisy_mask.copy()
+    rng = np.random.default_rng(3)
+    inner = np.argwhere(
+        case.clean_mask & np.roll(case.clean_mask, 4, 0) & np.roll(case.clean_mask, -4, 0)
+    )
+    outside = np.argwhere(~case.noisy_mask)
+    for r, c in inner[rng.choice(len(inner), 5, replace=False)]:
+        mask[r, c] = False  # 1-px pinholes
+    far = outside[rng.choice(len(outside), 200, replace=False)]
+    for r, c in far[:5]:
+        mask[r, c] = True  # 1-px specks (some may touch the shape; count what is separate)
+    from scipy import ndimage
+
+    n_in = ndimage.label(mask, structure=np.ones((3, 3)))[1]
+    res = md.denoise(mask, threshold=THRESHOLD)
+    assert res.n_objects == 1 and res.removed.specks == n_in - 1
+    holes_truth = ndimage.label(ndimage.binary_fill_holes(case.clean_mask) & ~case.clean_mask)[1]
+    assert ndimage.label(~res.mask)[1] - 1 == holes_truth
+    assert not (res.mask & ~ndimage.binary_dilation(case.noisy_mask, iterations=2)).any()
 
 
 def pooled(scores, method, field):

@@ -22,6 +22,7 @@ __all__ = [
     "Scores",
     "axis_ends",
     "end_branch_errors",
+    "growing_chains",
     "hausdorff",
     "iou",
     "noise_remaining",
@@ -209,6 +210,43 @@ def tip_reach(reconstruction, corners):
     own = np.zeros(len(pts), dtype=bool)
     own[inside] = rec[ij[inside, 1], ij[inside, 0]]
     return np.where(own, np.minimum(dist, np.hypot(*(pts - ij).T)), dist)
+
+
+def growing_chains(result):
+    """Number of restored chains whose circles grow again.
+
+    A restored chain is a connected run of restored nodes; its *anchor* is the kept node it
+    hangs from. The chain *grows again* when one of its circles is larger, by more than one
+    sample spacing, than the smallest circle between it and the anchor (the anchor
+    included): it has passed a narrowing into a bulge (a round head, a disc), which no tip
+    does.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import medial_denoise as md
+    >>> mask = np.zeros((40, 80), dtype=bool)
+    >>> mask[10:30, 10:70] = True
+    >>> growing_chains(md.denoise(mask, threshold=0.05))
+    0
+    """
+    from medial_denoise import RESTORED
+    from medial_denoise._tree import chain_tops
+
+    status, parents = np.asarray(result.status), np.asarray(result.parents)
+    radii = np.asarray(result.radii)
+    restored = status == RESTORED
+    n = len(status)
+    link = np.arange(n)
+    link[restored] = parents[restored]  # up to the anchor, which links to itself
+    _, neg_min = chain_tops(link, -radii)
+    spacing = np.asarray(result.object_spacings)[np.asarray(result.objects)]
+    grows = restored & (radii > spacing - neg_min)
+    head_link = link.copy()
+    first = restored & ~restored[np.maximum(parents, 0)]
+    head_link[first] = np.flatnonzero(first)
+    head, _ = chain_tops(head_link, np.zeros(n))
+    return int(len(np.unique(head[grows])))
 
 
 def axis_ends(result):

@@ -34,6 +34,7 @@ if __package__ in (None, ""):  # run as a script: make ``medial_bench`` importab
 import medial_denoise as md  # noqa: E402
 from medial_bench import (  # noqa: E402
     axis_ends,
+    growing_chains,
     length_for_threshold,
     prune_skeleton,
     reconstruct_from_skeleton,
@@ -59,16 +60,24 @@ REACHED = 2.0  # a corner counts as reached when its tip shortfall is at most th
 OURS = {
     "unpruned": {"restore": False, "fixed_threshold": 0.0},
     "prune-only": {"restore": False},
-    "restore stretch tol=0": {"direction": "stretch", "tolerance": 0.0},
-    "restore stretch tol=0.1": {"direction": "stretch", "tolerance": 0.1},
-    "restore stretch tol=0.2": {"direction": "stretch", "tolerance": 0.2},
-    "restore segment tol=0": {"direction": "segment", "tolerance": 0.0},
-    "restore segment tol=0.2": {"direction": "segment", "tolerance": 0.2},
-    "restore stretch-gradient tol=0.2": {"gradient": "stretch", "tolerance": 0.2},
+    "paper": {"restoration": "paper"},
+    "segment tol=0.1": {"restoration": "segment", "tolerance": 0.1},
+    "segment tol=0.2 (0.1.0 default)": {"restoration": "segment", "tolerance": 0.2},
+    "average tol=0": {"restoration": "average", "tolerance": 0.0},
+    "average tol=0.1": {"restoration": "average", "tolerance": 0.1},
+    "average tol=0.2": {"restoration": "average", "tolerance": 0.2},
+    "average tol=0.1 follow=heavy": {"restoration": "average", "follow": "heavy"},
+    "average tol=0 chains=all": {"restoration": "average", "tolerance": 0.0, "chains": "all"},
+    "average tol=0.1 chains=all": {"restoration": "average", "chains": "all"},
+    "segment stretch-gradient tol=0.2": {
+        "restoration": "segment",
+        "gradient": "stretch",
+        "tolerance": 0.2,
+    },
 }
 PEERS = ("skan skeletonize", "skan medial_axis")
-SWEPT = ("prune-only", "restore stretch tol=0.2", "restore segment tol=0", *PEERS)
-DEFAULT = "restore stretch tol=0.2"  # what md.denoise does by default (checked in main())
+DEFAULT = "average tol=0.1"  # what md.denoise does by default (checked in main())
+SWEPT = ("prune-only", DEFAULT, "paper", "segment tol=0.2 (0.1.0 default)", *PEERS)
 
 
 # ----------------------------------------------------------------------------- inputs
@@ -130,7 +139,7 @@ def run_ours(mask, threshold, options):
     t = time.perf_counter()
     res = md.denoise(mask, threshold=threshold, **opts)
     seconds = time.perf_counter() - t
-    return res.mask, axis_ends(res), seconds
+    return res.mask, axis_ends(res), seconds, growing_chains(res)
 
 
 class Peer:
@@ -147,7 +156,7 @@ class Peer:
         sk = prune_skeleton(self.skeleton, min_length=length_for_threshold(threshold, self.area))
         rec = reconstruct_from_skeleton(sk, self.distance)
         ends = skeleton_ends(sk, self.distance)
-        return rec, ends, self.seconds + time.perf_counter() - t
+        return rec, ends, self.seconds + time.perf_counter() - t, None
 
 
 def evaluate_case(args):
@@ -160,7 +169,7 @@ def evaluate_case(args):
 
     def record(method, threshold, run, *args):
         try:
-            rec, ends, seconds = run(*args)
+            rec, ends, seconds, growing = run(*args)
         except Exception as exc:  # a crash is a result too: count it, keep going
             rows.append(
                 {
@@ -183,6 +192,7 @@ def evaluate_case(args):
             clean_area=int(case.clean_mask.sum()),
             shortfalls=[float(v) for v in raw],
             reached=int(np.count_nonzero(raw <= REACHED)),
+            growing=growing,
         )
         rows.append(sc)
 
@@ -234,6 +244,11 @@ def summarise(rows, kind, threshold):
                 float(100 * sum(r["missing_corners"] for r in sel) / corners) if corners else None
             ),
             "ms": float(1000 * np.median([r["seconds"] for r in sel])),
+            "growing": (
+                None
+                if any(r.get("growing") is None for r in sel)
+                else int(sum(r["growing"] for r in sel))
+            ),
         }
     return out
 
@@ -246,8 +261,8 @@ def markdown_table(summary):
     head = (
         "| method | IoU | sym. diff. % | Hausdorff px | noise left % | protrusions left % "
         "| tip shortfall px (median / p90) | corners reached % | spurious ends | "
-        "missing corners % | time ms | failed runs |\n"
-        "|---|---|---|---|---|---|---|---|---|---|---|---|\n"
+        "missing corners % | growing chains | time ms | failed runs |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n"
     )
     lines = []
     for m, s in summary.items():
@@ -256,9 +271,37 @@ def markdown_table(summary):
             f"{s['noise_pct']:.1f} | {s['protrusions_pct']:.1f} | "
             f"{fmt(s['shortfall_median'], '.2f')} / {fmt(s['shortfall_p90'], '.2f')} | "
             f"{fmt(s['reached_pct'], '.1f')} | {s['spurious']:.1f} | "
-            f"{fmt(s['missing_pct'], '.1f')} | {s['ms']:.0f} | {s['failed']} |"
+            f"{fmt(s['missing_pct'], '.1f')} | {fmt(s['growing'], 'd')} | {s['ms']:.0f} | "
+            f"{s['failed']} |"
         )
     return head + "\n".join(lines) + "\n"
+
+
+def per_class_table(rows, methods):
+    """Markdown table of corners reached and noise left per MPEG-7 class, at MAIN."""
+    sel = [
+        r
+        for r in rows
+        if r["set"] == "mpeg7" and r["threshold"] == MAIN_THRESHOLD and "failed" not in r
+    ]
+    classes = sorted({r["case"].rsplit("-", 1)[0] for r in sel})
+    head = "| class | shapes | corners | " + " | ".join(
+        f"{m}: reached % / noise %" for m in methods
+    )
+    lines = [head + " |", "|---|---|---|" + "---|" * len(methods)]
+    for cls in classes:
+        cells = []
+        count = corners = 0
+        for m in methods:
+            rs = [r for r in sel if r["method"] == m and r["case"].rsplit("-", 1)[0] == cls]
+            count, corners = len(rs), sum(r["corners"] for r in rs)
+            reached = sum(r["reached"] for r in rs)
+            noise = 100 * np.mean([r["noise_remaining"] for r in rs]) if rs else float("nan")
+            cells.append(
+                f"{fmt(100 * reached / corners if corners else None, '.0f')} / {noise:.1f}"
+            )
+        lines.append(f"| {cls} | {count} | {corners} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
 
 
 # ----------------------------------------------------------------------------- plots
@@ -395,7 +438,7 @@ def verdict(summary, ours=DEFAULT):
 
 def headline(summary, label):
     parts = []
-    for m in (DEFAULT, "restore stretch tol=0", "prune-only", *PEERS):
+    for m in (DEFAULT, "paper", "segment tol=0.2 (0.1.0 default)", "prune-only", *PEERS):
         s = summary[m]
         parts.append(
             f"{m}: median tip shortfall {fmt(s['shortfall_median'], '.2f')} px, "
@@ -430,8 +473,7 @@ def main(argv=None):
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--records", help="also write every run's figures to this JSON file")
     args = ap.parse_args(argv)
-    defaults = md.DenoiseOptions()
-    if OURS[DEFAULT] != {"direction": defaults.direction, "tolerance": defaults.tolerance}:
+    if md.DenoiseOptions(**OURS[DEFAULT]) != md.DenoiseOptions():
         raise SystemExit(f"DEFAULT={DEFAULT!r} no longer matches md.denoise's defaults")
     if args.quick:
         args.seeds, args.per_class = 1, 0
@@ -484,6 +526,14 @@ def main(argv=None):
     for kind in sets:
         plot_sweep(rows, kind, FIGURES / f"sweep_{kind}.png")
     plot_examples(FIGURES / "examples.png", args.resolution)
+    if "mpeg7" in sets:
+        methods = (DEFAULT, "paper", "prune-only", "skan skeletonize")
+        (HERE / "per_class.md").write_text(
+            "# Quality per MPEG-7 class\n\nWritten by `python benchmarks/quality/run.py` "
+            f"({dt.date.today().isoformat()}), threshold {100 * MAIN_THRESHOLD:g} %: corners "
+            "reached within 2 px and noise pixels left, per class of the MPEG-7 set.\n\n"
+            + per_class_table(rows, methods)
+        )
     summary = {k: {str(t): summarise(rows, k, t) for t in THRESHOLDS} for k in sets}
     (HERE / "summary.json").write_text(json.dumps(summary, indent=1) + "\n")
     if args.records:
@@ -510,6 +560,8 @@ Synthetic: {len(SHAPE_NAMES)} shapes x {args.seeds} noise seeds at {args.resolut
 {figs}
 
 ![examples](benchmarks/quality/figures/examples.png)
+
+Per MPEG-7 class: [benchmarks/quality/per_class.md](benchmarks/quality/per_class.md).
 
 Headline numbers:
 {chr(10).join(notes)}

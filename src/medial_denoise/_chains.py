@@ -6,8 +6,10 @@ Terms, on the tree of an axis and a selection of kept nodes:
 - its *chain* starts at that child and follows, at each node, the child chosen by the
   ``chain`` rule: ``'smooth'`` (smallest ``|g|``, the paper's) or ``'heavy'`` (largest
   subtree area, i.e. the path that goes deepest into the pruned part);
-- a chain node ``v`` *passes* the ``'average'`` test when the circles have not grown,
-  ``r_v <= r_e + h`` (``h`` the sample spacing), and the gradient averaged from the anchor,
+- a chain node ``v`` *passes* the ``'average'`` test when the circles have not grown again,
+  ``r_v <= h + min(r_u)`` over the nodes ``u`` from the anchor down to ``v`` (``h`` the
+  sample spacing: a chain whose circles grow past a narrowing enters a bulge, not a tip),
+  and the gradient averaged from the anchor,
   ``(r_e - r_v) / |c_v - c_e|``, is at most ``gmax_e + tolerance``; nodes closer than two
   spacings to the anchor are tested on growth only. The ``'segment'`` test is the paper's:
   each segment has ``g >= 0`` or ``|g| <= gmax_e + tolerance``.
@@ -105,7 +107,8 @@ def restore_chains(
         near = d < 2.0 * spacing
         with np.errstate(invalid="ignore", divide="ignore"):
             slope = np.where(near, 0.0, (r[e] - r) / np.where(near, 1.0, d))
-        fail = (r > r[e] + spacing) | (slope > limit)
+        _, neg_min = chain_tops(link, -r)  # smallest radius from the anchor down to the node
+        fail = (r > spacing - neg_min) | (slope > limit)
     else:
         fail = (g < 0) & (np.abs(g) > limit)
     bad = np.where(on, fail.astype(np.float64), 0.0)
