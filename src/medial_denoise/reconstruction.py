@@ -164,6 +164,43 @@ def _cap_polygons(centers, radii, a, b, n, tolerance):
     return shapely.polygons(rings)
 
 
+def _triangle_union(triangles):
+    """The union of the kept triangles: a coverage union, or an overlay when that fails.
+
+    Adjacent Delaunay triangles share their vertices exactly, so the fast coverage union
+    normally applies. Far from the origin (projected data in feet or metres, ~1e6) rounding
+    can leave nearly flat triangles inverted or overlapping by a hair, which the coverage
+    union refuses ("incorrectly noded" / "overlapping inputs"); the full overlay of
+    :func:`_robust_union` handles them.
+    """
+    try:
+        region = shapely.coverage_union_all(triangles)
+    except shapely.errors.GEOSException:
+        return _robust_union(triangles)
+    if not region.is_valid:
+        region = shapely.make_valid(region)
+    return region
+
+
+def _robust_union(geoms):
+    """``shapely.union_all``, retried on a snapping grid if the exact overlay fails.
+
+    The grid is ``2**-40`` of the largest coordinate magnitude (at least ``2**-40``): about
+    a thousand times the rounding error of the coordinates, far below any sample spacing.
+    """
+    geoms = np.asarray(geoms, dtype=object)
+    try:
+        return shapely.union_all(geoms)
+    except shapely.errors.GEOSException:
+        pass
+    coords = shapely.get_coordinates(geoms)
+    scale = float(np.abs(coords).max()) if len(coords) else 1.0
+    grid = 2.0 ** np.ceil(np.log2(max(scale, 1.0) * 2.0**-40))
+    return shapely.union_all(
+        shapely.make_valid(shapely.set_precision(geoms, grid)), grid_size=grid
+    )
+
+
 def reconstruct_geometry(axis, selection=None, *, tolerance=None):
     """The union of the selected circles (and of objects kept as they are) as a polygon.
 
@@ -192,12 +229,7 @@ def _geometry(axis, sel, tolerance):
     parts = []
     if len(nodes):
         P = axis.samples[axis.triangles[nodes]]
-        region = shapely.coverage_union_all(
-            shapely.polygons(np.concatenate([P, P[:, :1]], axis=1))
-        )
-        if not region.is_valid:
-            region = shapely.make_valid(region)
-        parts.append(region)
+        parts.append(_triangle_union(shapely.polygons(np.concatenate([P, P[:, :1]], axis=1))))
         node, edge, _ = free_edges(axis, sel)
         a, b, c = _edge_points(axis, node, edge)
         tol = (
@@ -221,7 +253,7 @@ def _geometry(axis, sel, tolerance):
                 )
             )
     parts.extend(axis.boundary.polygons[k] for k in axis.unprocessed)
-    geom = shapely.union_all(parts) if parts else shapely.MultiPolygon()
+    geom = _robust_union(parts) if parts else shapely.MultiPolygon()
     if not geom.is_valid:
         geom = shapely.make_valid(geom)
     polys = [
