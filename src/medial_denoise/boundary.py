@@ -13,6 +13,7 @@ at integers, so the sub-pixel contour of a single pixel at row 3, column 5 runs 
 from __future__ import annotations
 
 import warnings
+from collections import Counter
 from dataclasses import dataclass
 
 import numpy as np
@@ -22,17 +23,40 @@ from ._arrays import freeze_arrays
 from ._contours import mask_contours
 from ._validate import check_choice, check_points, check_positive
 from .errors import (
+    DroppedPartsWarning,
     EmptyInputError,
     GeometryError,
     GeometryRepairWarning,
     InputError,
     InputTypeError,
+    SampleLimitError,
 )
 
-__all__ = ["Boundary", "GeometryRepairWarning", "sample_boundary", "resample_loop"]
+__all__ = [
+    "Boundary",
+    "DEFAULT_MAX_SAMPLES",
+    "DroppedPartsWarning",
+    "GeometryRepairWarning",
+    "polygonal_parts",
+    "sample_boundary",
+    "resample_loop",
+]
 
 #: Default spacing for geometries, as a fraction of ``sqrt(object area)``.
 GEOMETRY_SPACING_FRACTION = 0.01
+
+#: The default geometry spacing is at least ``perimeter / GEOMETRY_MAX_SPLITS`` of each object,
+#: so no object gets more than this many samples (besides its own vertices) by default, however
+#: thin it is (the ``sqrt(area)`` of a sliver is near zero).
+GEOMETRY_MAX_SPLITS = 100_000
+
+#: A part of a multi-part geometry whose mean width ``2 * area / perimeter`` is below this
+#: fraction of ``sqrt(area)`` of the largest part is a sliver (what ``make_valid`` leaves of a
+#: self-overlapping outline) and is dropped as noise.
+SLIVER_WIDTH_FRACTION = 1e-6
+
+#: Default cap on the number of boundary samples of a geometry input (`max_samples`).
+DEFAULT_MAX_SAMPLES = 5_000_000
 
 
 @dataclass(frozen=True, eq=False)
@@ -147,22 +171,32 @@ def resample_loop(ring, spacing, *, keep_vertices=False):
     return ring[i] + seg[i] * t[:, None]
 
 
-def sample_boundary(shape, *, spacing=None, connectivity=2):
+def sample_boundary(shape, *, spacing=None, connectivity=2, max_samples=DEFAULT_MAX_SAMPLES):
     """Extract and sample the boundary loops of every object of `shape`.
 
     Parameters
     ----------
-    shape : (H, W) array_like, shapely.Polygon, shapely.MultiPolygon, Boundary or sequence
-        A mask (any dtype, non-zero is object), a polygonal geometry, a Boundary (returned
+    shape : (H, W) array_like, shapely geometry, Boundary or sequence
+        A mask (any dtype, non-zero is object), a Polygon, MultiPolygon or GeometryCollection
+        (its polygons are used, see :func:`polygonal_parts`), a Boundary (returned
         unchanged), or a sequence of loops, each an (M, 2) array of ``(x, y)`` points; loops
         nested inside an odd number of others are holes.
     spacing : float, optional
         Sample spacing in input units. Default: 1 pixel for masks; for geometries
-        ``sqrt(area) / 100`` of each object (so that lon/lat and projected data both work).
+        ``sqrt(area) / 100`` of each object (so that lon/lat and projected data both work),
+        but at least ``perimeter / 100000``, so that a thin object (whose area is near zero)
+        does not get millions of samples. A part of a multi-part geometry whose mean width
+        (``2 * area / perimeter``) is below ``1e-6 * sqrt(area)`` of the largest part is a
+        sliver and is dropped as noise, with a :class:`DroppedPartsWarning`.
     connectivity : {1, 2}, optional
         For masks: 2 (default) joins pixels that touch diagonally into one object, as
         ``skimage.measure.label`` does by default; 1 joins only pixels sharing an edge (holes
         then follow the opposite rule).
+    max_samples : int, optional
+        Largest number of boundary samples a geometry may need (default 5 million, a few GB
+        of memory by the time the axis is built); more raises :class:`SampleLimitError`
+        before anything is allocated. The samples of a mask are bounded by its size and
+        are not capped.
 
     Returns
     -------
@@ -172,6 +206,8 @@ def sample_boundary(shape, *, spacing=None, connectivity=2):
     ------
     EmptyInputError
         If the input holds no object.
+    SampleLimitError
+        If a geometry needs more than `max_samples` samples.
     InputError, InputTypeError, GeometryError
         If the input cannot be read as a mask or a geometry.
 
@@ -189,16 +225,23 @@ def sample_boundary(shape, *, spacing=None, connectivity=2):
     if spacing is not None:
         spacing = check_positive("spacing", spacing)
     check_choice("connectivity", connectivity, (1, 2))
+    max_samples = _check_max_samples(max_samples)
     if isinstance(shape, shapely.Geometry):
-        return _from_geometry(shape, spacing)
+        return _from_geometry(shape, spacing, max_samples)
     if isinstance(shape, np.ndarray) or _looks_like_image(shape):
         return _from_mask(np.asarray(shape), spacing, connectivity)
     if isinstance(shape, (list, tuple)):
-        return _from_geometry(_nest_loops(shape), spacing)
+        return _from_geometry(_nest_loops(shape), spacing, max_samples)
     raise InputTypeError(
         f"shape must be a 2D mask array, a shapely Polygon/MultiPolygon or a sequence of "
         f"(M, 2) loops, got {type(shape).__name__}"
     )
+
+
+def _check_max_samples(value):
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+        raise InputError(f"max_samples must be a positive integer, got {value!r}")
+    return int(value)
 
 
 def _looks_like_image(obj):
@@ -277,11 +320,120 @@ def _polygon_parts(geom):
     return []
 
 
-def _from_geometry(geom, spacing):
-    if not isinstance(geom, (shapely.Polygon, shapely.MultiPolygon)):
-        raise InputTypeError(f"geometry must be a Polygon or MultiPolygon, got {geom.geom_type}")
+def _count_types(geoms):
+    counts = Counter(g.geom_type for g in geoms)
+    return ", ".join(f"{n} {kind}" for kind, n in sorted(counts.items()))
+
+
+def polygonal_parts(geom, *, where="geometry"):
+    """The polygonal parts of a GeometryCollection as one (Multi)Polygon, warning about the rest.
+
+    ``shapely.make_valid`` returns a GeometryCollection for many real outlines (polygons plus
+    the lines and points where the outline touched itself). Its polygons are kept; the other
+    parts are left out with one :class:`DroppedPartsWarning` that counts them by type.
+    Polygons and MultiPolygons are returned as they are.
+
+    Parameters
+    ----------
+    geom : shapely.Geometry
+        A Polygon, a MultiPolygon or a GeometryCollection (nested collections are flattened).
+    where : str, optional
+        How to name the geometry in the warning and error messages.
+
+    Returns
+    -------
+    shapely.Polygon or shapely.MultiPolygon
+
+    Raises
+    ------
+    InputTypeError
+        When `geom` is of another type.
+    GeometryError
+        When a GeometryCollection holds no non-empty polygon.
+
+    Examples
+    --------
+    >>> import shapely, warnings
+    >>> line = shapely.LineString([(2, 0), (3, 0)])
+    >>> gc = shapely.GeometryCollection([shapely.box(0, 0, 1, 1), line])
+    >>> with warnings.catch_warnings(record=True) as caught:
+    ...     warnings.simplefilter("always")
+    ...     out = polygonal_parts(gc)
+    >>> out.geom_type, str(caught[0].message)
+    ('MultiPolygon', 'geometry: GeometryCollection: kept 1 polygon, dropped 1 LineString')
+    """
+    if isinstance(geom, (shapely.Polygon, shapely.MultiPolygon)):
+        return geom
+    if not isinstance(geom, shapely.GeometryCollection):
+        raise InputTypeError(
+            f"{where} must be a Polygon, MultiPolygon or GeometryCollection, got {geom.geom_type}"
+        )
+    leaves = list(_leaves(geom))
+    polys = [p for g in leaves for p in _polygon_parts(g) if not p.is_empty]
+    other = [g for g in leaves if not isinstance(g, (shapely.Polygon, shapely.MultiPolygon))]
+    if not polys:
+        what = f" (holds {_count_types(other)})" if other else ""
+        raise GeometryError(f"{where}: GeometryCollection has no polygon{what}")
+    if other:
+        s = "" if len(polys) == 1 else "s"
+        warnings.warn(
+            f"{where}: GeometryCollection: kept {len(polys)} polygon{s}, "
+            f"dropped {_count_types(other)}",
+            DroppedPartsWarning,
+            stacklevel=2,
+        )
+    return shapely.MultiPolygon(polys)
+
+
+def _leaves(geom):
+    """The non-collection members of a (nested) GeometryCollection."""
+    if isinstance(geom, shapely.GeometryCollection):
+        for g in geom.geoms:
+            yield from _leaves(g)
+    else:
+        yield geom
+
+
+def _default_spacing(part):
+    """``sqrt(area) / 100``, but at least ``perimeter / GEOMETRY_MAX_SPLITS``."""
+    return max(GEOMETRY_SPACING_FRACTION * np.sqrt(part.area), part.length / GEOMETRY_MAX_SPLITS)
+
+
+def _drop_slivers(parts):
+    """Leave out the parts that are slivers next to the largest part; warn with a count."""
+    if len(parts) < 2:
+        return parts
+    areas = np.array([p.area for p in parts])
+    widths = 2 * areas / np.array([p.length for p in parts])
+    thin = widths < SLIVER_WIDTH_FRACTION * np.sqrt(areas.max())
+    if not thin.any():
+        return parts
+    n = int(thin.sum())
+    warnings.warn(
+        f"dropped {n} sliver{'' if n == 1 else 's'} (mean width below "
+        f"{SLIVER_WIDTH_FRACTION:g} x sqrt(area) of the largest part) as noise",
+        DroppedPartsWarning,
+        stacklevel=4,
+    )
+    return [p for p, t in zip(parts, thin, strict=True) if not t]
+
+
+def _sample_count(ring, spacing):
+    """Number of samples :func:`resample_loop` gives a polygon ring (``keep_vertices=True``)."""
+    ring = _open_ring(ring)
+    seg = np.roll(ring, -1, axis=0) - ring
+    lengths = np.hypot(seg[:, 0], seg[:, 1])
+    return int(np.maximum(1, np.ceil(lengths / spacing - 1e-9)).sum())
+
+
+def _from_geometry(geom, spacing, max_samples=DEFAULT_MAX_SAMPLES):
+    if not isinstance(geom, (shapely.Polygon, shapely.MultiPolygon, shapely.GeometryCollection)):
+        raise InputTypeError(
+            f"geometry must be a Polygon, MultiPolygon or GeometryCollection, got {geom.geom_type}"
+        )
     if geom.is_empty:
         raise EmptyInputError(f"geometry is empty ({geom.geom_type} EMPTY)")
+    geom = polygonal_parts(geom)
     coords = shapely.get_coordinates(geom)
     if not np.isfinite(coords).all():
         raise InputError("geometry has a NaN or infinite coordinate")
@@ -303,10 +455,23 @@ def _from_geometry(geom, spacing):
     parts = [p for p in _polygon_parts(geom) if p.area > 0]
     if not parts:
         raise GeometryError("geometry has no area")
+    parts = _drop_slivers(parts)
+    steps = [spacing if spacing is not None else _default_spacing(p) for p in parts]
+    all_rings = [
+        [np.asarray(p.exterior.coords)] + [np.asarray(r.coords) for r in p.interiors]
+        for p in parts
+    ]
+    total = sum(
+        _sample_count(r, h) for rings, h in zip(all_rings, steps, strict=True) for r in rings
+    )
+    if total > max_samples:
+        hint = "a larger spacing" if spacing is not None else "a spacing"
+        raise SampleLimitError(
+            f"geometry needs {total:,} boundary samples, more than max_samples={max_samples:,}; "
+            f"pass {hint} or raise the cap (--max-samples)"
+        )
     loops, spacings, polys = [], [], []
-    for p in parts:
-        h = spacing if spacing is not None else GEOMETRY_SPACING_FRACTION * np.sqrt(p.area)
-        rings = [np.asarray(p.exterior.coords)] + [np.asarray(r.coords) for r in p.interiors]
+    for p, h, rings in zip(parts, steps, all_rings, strict=True):
         sampled = tuple(
             _orient(resample_loop(r, h, keep_vertices=True), j == 0) for j, r in enumerate(rings)
         )

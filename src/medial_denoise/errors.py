@@ -17,6 +17,8 @@ __all__ = [
     "MissingDependencyError",
     "InternalError",
     "GeometryRepairWarning",
+    "DroppedPartsWarning",
+    "SampleLimitError",
 ]
 
 
@@ -40,6 +42,10 @@ class GeometryError(InputError):
     """A geometry or boundary loop is unusable (too few points, invalid and not repairable)."""
 
 
+class SampleLimitError(InputError):
+    """An input needs more boundary samples than the cap (``max_samples``) allows."""
+
+
 class ThresholdError(InputError):
     """The pruning threshold is missing, given twice, negative or out of range."""
 
@@ -58,3 +64,7 @@ class InternalError(MedialDenoiseError, RuntimeError):
 
 class GeometryRepairWarning(UserWarning):
     """An invalid input geometry was repaired with ``shapely.make_valid`` before sampling."""
+
+
+class DroppedPartsWarning(UserWarning):
+    """Parts of an input geometry were left out: non-polygonal parts or slivers."""
