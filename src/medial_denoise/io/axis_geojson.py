@@ -102,7 +102,7 @@ def _axis_feature(result, index, ids, names):
     }
 
 
-def axis_to_geojson(result, *, properties=None, source=None):
+def axis_to_geojson(result, *, properties=None, source=None, crs=None):
     """Describe a result's kept axis and shape as a GeoJSON FeatureCollection (a dict).
 
     Parameters
@@ -113,6 +113,9 @@ def axis_to_geojson(result, *, properties=None, source=None):
         The input's properties, copied into the shape feature's properties.
     source : str or os.PathLike, optional
         The input's path, written as the top-level ``source`` member.
+    crs : dict, optional
+        The input's legacy GeoJSON ``crs`` member, written as the top-level ``crs`` member
+        (left out when None).
 
     Returns
     -------
@@ -136,11 +139,14 @@ def axis_to_geojson(result, *, properties=None, source=None):
         }
     )
     system = coordinate_system(result)
-    return {
+    out = {
         "type": "FeatureCollection",
         "schema": AXIS_GEOJSON_SCHEMA,
         "source": None if source is None else str(source),
         "coordinate_system": system,
         "coordinate_note": _NOTES[system],
-        "features": features,
     }
+    if crs is not None:
+        out["crs"] = crs
+    out["features"] = features
+    return out

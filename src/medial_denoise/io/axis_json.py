@@ -15,7 +15,8 @@ Schema ``medial-denoise/axis/2``; the top level is an object::
       "nodes": [...],                     # one per axis node, in id order
       "edges": [[a, b], ...],             # every edge of the axis graph: tree, then cycle edges
       "cycle_edges": [[a, b], ...],       # the edges that close a cycle around a hole
-      "properties": {...}                 # the GeoJSON feature's properties, else {}
+      "properties": {...},                # the GeoJSON feature's properties, else {}
+      "crs": {...}                        # only when the input GeoJSON has a legacy crs
     }
 
 Each node is ``{"id", "x", "y", "radius", "parent", "object", "status", "gradient",
@@ -78,7 +79,7 @@ def json_list(values):
     return out
 
 
-def axis_to_json(result, *, properties=None, source=None, raster_transform=None):
+def axis_to_json(result, *, properties=None, source=None, raster_transform=None, crs=None):
     """Describe a result's axis as a JSON-serialisable dict (schema in the module docstring).
 
     Parameters
@@ -91,6 +92,8 @@ def axis_to_json(result, *, properties=None, source=None, raster_transform=None)
         The input's path, written as ``source``.
     raster_transform : dict, optional
         The grid a geometry input was rasterised on (:func:`~.raster.raster_grid`).
+    crs : dict, optional
+        The input's legacy GeoJSON ``crs`` member, written as ``crs`` (left out when None).
 
     Returns
     -------
@@ -120,7 +123,7 @@ def axis_to_json(result, *, properties=None, source=None, raster_transform=None)
         "protected",
     )  # fmt: skip
     nodes = [dict(zip(keys, row, strict=True)) for row in zip(*columns, strict=True)]
-    return {
+    out = {
         "schema": AXIS_SCHEMA,
         "generator": f"medial-denoise {__version__}",
         "source": None if source is None else str(source),
@@ -135,3 +138,6 @@ def axis_to_json(result, *, properties=None, source=None, raster_transform=None)
         "cycle_edges": result.axis.cycle_edges.tolist(),
         "properties": dict(properties or {}),
     }
+    if crs is not None:
+        out["crs"] = crs
+    return out

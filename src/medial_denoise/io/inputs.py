@@ -13,10 +13,10 @@ import os
 import pathlib
 from dataclasses import dataclass, field
 
-from ..errors import ReadError
+from ..errors import InputError, ReadError
 from ._sniff import IMAGE_KINDS, decide_kind
 from .read_image import read_image_mask, read_npy_mask
-from .read_vector import read_geojson, read_wkt
+from .read_vector import read_geojson_items, read_wkt
 
 __all__ = ["InputShape", "read_inputs"]
 
@@ -44,6 +44,11 @@ class InputShape:
     format : str
         The detected file format: ``'png'``, ``'gif'``, ``'tiff'``, ``'bmp'``, ``'jpeg'``,
         ``'npy'``, ``'geojson'`` or ``'wkt'``.
+    crs : dict or None
+        A GeoJSON file's legacy top-level ``crs`` member, copied to the outputs; else None.
+    error : MedialDenoiseError or None
+        With ``read_inputs(..., errors='keep')``: why this feature could not be read (`data`
+        is then None); else None.
     """
 
     name: str
@@ -53,6 +58,8 @@ class InputShape:
     reader: str = ""
     source: str = ""
     format: str = ""
+    crs: dict | None = None
+    error: Exception | None = None
 
     @property
     def image_shape(self):
@@ -60,7 +67,11 @@ class InputShape:
         return tuple(self.data.shape) if self.kind == "mask" else None
 
 
-def read_inputs(path, *, foreground="auto"):
+#: Valid values of the `errors` option of :func:`read_inputs`.
+ERRORS = ("raise", "keep")
+
+
+def read_inputs(path, *, foreground="auto", level=None, errors="raise"):
     """Read every shape of one file.
 
     Parameters
@@ -73,6 +84,14 @@ def read_inputs(path, *, foreground="auto"):
     foreground : {'auto', 'white', 'black'}, optional
         For images: which pixels are object. ``'auto'`` (default) takes the colour held by
         most of the border pixels as the background.
+    level : float or 'otsu', optional
+        For images: the grey level from which a pixel is bright (default mid-grey); see
+        :func:`~medial_denoise.io.read_image.read_image_mask`.
+    errors : {'raise', 'keep'}, optional
+        What a feature of a GeoJSON FeatureCollection that cannot be read does: ``'raise'``
+        (default) raises its error; ``'keep'`` returns it in the shape's `error` (with
+        ``data=None``) and reads the other features, so that each one succeeds or fails on
+        its own. Errors about the whole file are raised either way.
 
     Returns
     -------
@@ -89,7 +108,7 @@ def read_inputs(path, *, foreground="auto"):
         When an image has no object pixel or only object pixels, an array is all zero, or a
         polygon is empty.
     InputError
-        When `foreground` is not one of the choices.
+        When `foreground`, `level` or `errors` is not one of the choices.
 
     Examples
     --------
@@ -102,6 +121,8 @@ def read_inputs(path, *, foreground="auto"):
     from .read_image import _check_foreground
 
     _check_foreground(foreground)
+    if errors not in ERRORS:
+        raise InputError(f"errors must be one of {', '.join(map(repr, ERRORS))}, got {errors!r}")
     path = pathlib.Path(os.fspath(path))
     try:
         with path.open("rb") as fh:
@@ -117,24 +138,31 @@ def read_inputs(path, *, foreground="auto"):
     kind = decide_kind(path, head)
     stem, source = path.stem, str(path)
     if kind in IMAGE_KINDS:
-        mask = read_image_mask(path, foreground=foreground)
+        mask = read_image_mask(path, foreground=foreground, level=level)
         return [_mask_shape(stem, mask, "image", source, kind)]
     if kind == "npy":
         return [_mask_shape(stem, read_npy_mask(path), "npy", source, kind)]
     if kind == "wkt":
         geom = read_wkt(path)
         return [InputShape(stem, geom, "geometry", {}, "wkt", source, kind)]
+    items = read_geojson_items(path)
+    if errors == "raise":
+        for item in items:
+            if item.error is not None:
+                raise item.error
     return [
         InputShape(
-            stem if suffix is None else f"{stem}.{suffix}",
-            geom,
+            stem if item.suffix is None else f"{stem}.{item.suffix}",
+            item.geometry,
             "geometry",
-            props,
+            item.properties,
             "geojson",
             source,
             kind,
+            item.crs,
+            item.error,
         )
-        for suffix, geom, props in read_geojson(path)
+        for item in items
     ]
 
 

@@ -108,15 +108,18 @@ def _render(fmt, result, shape, grid):
 
     props = dict(getattr(shape, "properties", None) or {})
     source = getattr(shape, "source", None) or None
+    crs = getattr(shape, "crs", None)
     if fmt == "mask":
         mask = (
             result.mask if result.mask is not None else rasterize_geometry(result.geometry, grid)
         )
         return mask_png_bytes(mask)
     if fmt == "axis":
-        return _dumps(axis_to_json(result, properties=props, source=source, raster_transform=grid))
+        return _dumps(
+            axis_to_json(result, properties=props, source=source, raster_transform=grid, crs=crs)
+        )
     if fmt == "geojson":
-        return _dumps(axis_to_geojson(result, properties=props, source=source))
+        return _dumps(axis_to_geojson(result, properties=props, source=source, crs=crs))
     if fmt == "svg":
         return axis_to_svg(result, title=f"{shape.name}: medial-denoise").encode()
     from ..plotting import render_figure

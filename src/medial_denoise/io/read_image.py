@@ -11,7 +11,11 @@ Mid-grey
     The threshold: a pixel is *bright* when its grey level is at least half of the full
     scale (128 of 255 for 8-bit, 32768 of 65535 for 16-bit, 0.5 for float images, which
     must lie in [0, 1]). An image whose only grey levels are 0 and 1 (a label mask saved
-    without scaling) reads 1 as bright.
+    without scaling) reads 1 as bright. ``level=`` sets another threshold: a grey level
+    (a pixel is bright when its level is at least that), or ``'otsu'`` (Otsu's threshold of
+    the image's histogram, ``skimage.filters.threshold_otsu``: bright above it). When an image
+    with levels other than black and white is thresholded at mid-grey, an info message is
+    logged on the ``medial_denoise.io`` logger (shown by the command line with ``-v``).
 Foreground
     Which pixels are the object: ``'white'`` (bright pixels), ``'black'`` (dark pixels) or
     ``'auto'``: the colour held by the majority of the pixels on the image border is the
@@ -24,6 +28,9 @@ taken as it is (no foreground choice), so an array that is non-zero everywhere i
 
 from __future__ import annotations
 
+import logging
+import math
+
 import numpy as np
 
 from ..errors import EmptyInputError, InputError, ReadError
@@ -32,6 +39,43 @@ __all__ = ["FOREGROUNDS", "read_image_mask", "read_npy_mask", "threshold_image"]
 
 #: Valid values of the `foreground` option.
 FOREGROUNDS = ("auto", "white", "black")
+
+logger = logging.getLogger("medial_denoise.io")
+
+
+def _check_level(level):
+    if level is None or level == "otsu":
+        return level
+    if isinstance(level, bool) or not isinstance(level, (int, float, np.number)):
+        raise InputError(f"level must be a number or 'otsu', got {level!r}")
+    if not math.isfinite(float(level)):
+        raise InputError(f"level must be finite, got {level!r}")
+    return float(level)
+
+
+def _bright(levels, full_scale, level, name):
+    """Which pixels are bright, and the threshold used (for messages)."""
+    if level == "otsu":
+        from skimage.filters import threshold_otsu
+
+        lo, hi = levels.min(), levels.max()
+        t = float(lo) if lo == hi else float(threshold_otsu(levels))
+        return levels > t, f"level 'otsu' ({t:g})"
+    if level is not None:
+        return levels >= level, f"level {level:g}"
+    if full_scale > 1 and np.issubdtype(levels.dtype, np.integer) and levels.max() <= 1:
+        full_scale = 1
+    grey = np.any((levels != 0) & (levels != full_scale))
+    if grey:
+        logger.info(
+            "%s: grey levels other than black and white thresholded at mid-grey (%g of %g); "
+            "--level VALUE|otsu sets another threshold",
+            name,
+            full_scale / 2,
+            full_scale,
+            extra={"once": "mid-grey"},
+        )
+    return levels >= full_scale / 2, "mid-grey"
 
 
 def _check_foreground(foreground):
@@ -64,7 +108,7 @@ def _grey_levels(im):
     return np.asarray(im.convert("L")), 255
 
 
-def threshold_image(levels, *, full_scale=255, foreground="auto", name="image"):
+def threshold_image(levels, *, full_scale=255, foreground="auto", name="image", level=None):
     """Turn grey levels into an object mask.
 
     Parameters
@@ -77,6 +121,9 @@ def threshold_image(levels, *, full_scale=255, foreground="auto", name="image"):
         Which pixels are object; see the module docstring.
     name : str, optional
         How to name the input in error messages (a path).
+    level : float or 'otsu', optional
+        The threshold: default mid-grey (``full_scale / 2``), else a grey level (bright when
+        at least that) or ``'otsu'`` (bright above Otsu's threshold).
 
     Returns
     -------
@@ -97,18 +144,19 @@ def threshold_image(levels, *, full_scale=255, foreground="auto", name="image"):
     9
     """
     _check_foreground(foreground)
+    level = _check_level(level)
     levels = np.asarray(levels)
     if levels.ndim != 2 or levels.size == 0:
         raise InputError(f"{name}: expected a non-empty 2D image, got shape {levels.shape}")
-    if full_scale > 1 and np.issubdtype(levels.dtype, np.integer) and levels.max() <= 1:
-        full_scale = 1
-    bright = levels >= full_scale / 2
+    bright, at = _bright(levels, full_scale, level, name)
     if foreground == "auto":
         border = np.concatenate([bright[0], bright[-1], bright[1:-1, 0], bright[1:-1, -1]])
         foreground = "black" if 2 * np.count_nonzero(border) > border.size else "white"
         how = f"foreground='auto' chose {foreground} (the border majority is the background)"
     else:
         how = f"foreground={foreground!r}"
+    if level is not None:
+        how += f", {at}"
     mask = bright if foreground == "white" else ~bright
     n = np.count_nonzero(mask)
     if n == 0:
@@ -121,7 +169,7 @@ def threshold_image(levels, *, full_scale=255, foreground="auto", name="image"):
     return mask
 
 
-def read_image_mask(path, *, foreground="auto"):
+def read_image_mask(path, *, foreground="auto", level=None):
     """Read a PNG, GIF, TIFF, BMP or JPEG file as an object mask.
 
     Parameters
@@ -130,6 +178,8 @@ def read_image_mask(path, *, foreground="auto"):
         The image file. Only single-frame images are read.
     foreground : {'auto', 'white', 'black'}, optional
         Which pixels are object; see the module docstring.
+    level : float or 'otsu', optional
+        The grey-level threshold (default mid-grey); see the module docstring.
 
     Returns
     -------
@@ -146,6 +196,7 @@ def read_image_mask(path, *, foreground="auto"):
     from PIL import Image, UnidentifiedImageError
 
     _check_foreground(foreground)
+    level = _check_level(level)
     try:
         with Image.open(path) as im:
             frames = getattr(im, "n_frames", 1)
@@ -164,7 +215,9 @@ def read_image_mask(path, *, foreground="auto"):
         raise ReadError(f"{path}: cannot decode the image ({exc})") from exc
     if levels.ndim != 2:
         raise ReadError(f"{path}: unsupported image layout {levels.shape}")
-    return threshold_image(levels, full_scale=full_scale, foreground=foreground, name=str(path))
+    return threshold_image(
+        levels, full_scale=full_scale, foreground=foreground, name=str(path), level=level
+    )
 
 
 def read_npy_mask(path):

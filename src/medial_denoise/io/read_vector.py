@@ -1,26 +1,40 @@
 """Read polygons from GeoJSON and WKT text files.
 
 GeoJSON (RFC 7946) may hold a bare geometry, a ``Feature`` or a ``FeatureCollection``; each
-geometry must be a ``Polygon`` or a ``MultiPolygon`` (holes are kept). A ``FeatureCollection``
-gives one shape per feature, named by the feature's ``id`` when it has one, else by its index
-in the collection, and carrying the feature's ``properties``. A WKT file holds exactly one
-``POLYGON`` or ``MULTIPOLYGON`` (an EWKT ``SRID=...;`` prefix is ignored). Z coordinates are
-dropped; no reprojection is done (coordinates are used as they are).
+geometry must be a ``Polygon``, a ``MultiPolygon`` (holes are kept) or a
+``GeometryCollection``, whose polygons are kept and whose other parts are dropped with a
+:class:`~medial_denoise.boundary.DroppedPartsWarning` (``shapely.make_valid`` returns such
+collections for many real outlines). A ``FeatureCollection`` gives one shape per feature,
+named by the feature's ``id`` when it has one, else by its index in the collection, and
+carrying the feature's ``properties``; a feature that cannot be read (``"geometry": null``,
+NaN coordinates, a line) fails on its own (see :func:`read_geojson_items`). A legacy
+top-level ``crs`` member (GeoJSON 2008) is kept and copied to the outputs. A WKT file holds
+exactly one ``POLYGON``, ``MULTIPOLYGON`` or ``GEOMETRYCOLLECTION`` (an EWKT ``SRID=...;``
+prefix is ignored). Z coordinates are dropped; no reprojection is done (coordinates are used
+as they are).
 """
 
 from __future__ import annotations
 
 import json
 import re
+from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import EmptyInputError, ReadError
+from ..errors import EmptyInputError, GeometryError, MedialDenoiseError, ReadError
 
-__all__ = ["POLYGON_TYPES", "read_geojson", "read_wkt", "geometry_from_geojson"]
+__all__ = [
+    "POLYGON_TYPES",
+    "GeoJSONItem",
+    "read_geojson",
+    "read_geojson_items",
+    "read_wkt",
+    "geometry_from_geojson",
+]
 
-#: The geometry types a shape may have.
-POLYGON_TYPES = ("Polygon", "MultiPolygon")
+#: The geometry types a shape may have (a GeometryCollection gives its polygons).
+POLYGON_TYPES = ("Polygon", "MultiPolygon", "GeometryCollection")
 
 
 def _read_text(path):
@@ -32,23 +46,32 @@ def _read_text(path):
         raise ReadError(f"{path}: cannot read the file ({exc.strerror or exc})") from exc
 
 
+_SUPPORTED = "only Polygon, MultiPolygon and GeometryCollection are supported"
+
+
 def _check_polygonal(geom, where):
     import shapely
 
+    from ..boundary import polygonal_parts
+
     if geom.geom_type not in POLYGON_TYPES:
-        raise ReadError(
-            f"{where} is a {geom.geom_type}; only Polygon and MultiPolygon are supported"
-        )
+        raise ReadError(f"{where} is a {geom.geom_type}; {_SUPPORTED}")
     if geom.is_empty:
         raise EmptyInputError(f"{where} is an empty {geom.geom_type}")
     geom = shapely.force_2d(geom)
     if not np.isfinite(shapely.get_coordinates(geom)).all():
         raise ReadError(f"{where} has NaN or infinite coordinates")
-    return geom
+    try:
+        return polygonal_parts(geom, where=where)
+    except GeometryError as exc:
+        raise ReadError(str(exc)) from None
 
 
 def geometry_from_geojson(obj, *, where="geometry"):
     """Convert a GeoJSON geometry object (a dict) to a shapely Polygon or MultiPolygon.
+
+    A ``GeometryCollection`` gives the MultiPolygon of its polygons (other parts are dropped
+    with a :class:`~medial_denoise.boundary.DroppedPartsWarning`).
 
     Parameters
     ----------
@@ -64,7 +87,7 @@ def geometry_from_geojson(obj, *, where="geometry"):
     Raises
     ------
     ReadError
-        When `obj` is not a geometry, is malformed, or is not polygonal.
+        When `obj` is not a geometry, is malformed, or holds no polygon.
     EmptyInputError
         When the polygon is empty.
 
@@ -83,7 +106,7 @@ def geometry_from_geojson(obj, *, where="geometry"):
         raise ReadError(f"{where} is not a GeoJSON geometry object")
     kind = obj["type"]
     if kind not in POLYGON_TYPES:
-        raise ReadError(f"{where} is a {kind}; only Polygon and MultiPolygon are supported")
+        raise ReadError(f"{where} is a {kind}; {_SUPPORTED}")
     try:
         geom = shapely.geometry.shape(obj)
     except Exception as exc:  # shapely raises many types on malformed coordinates
@@ -92,12 +115,95 @@ def geometry_from_geojson(obj, *, where="geometry"):
 
 
 def _feature_label(feature, index):
-    fid = feature.get("id")
+    fid = feature.get("id") if isinstance(feature, dict) else None
     return f"feature {index}" + (f" (id {fid!r})" if fid is not None else "")
 
 
 def _safe_name(value):
     return re.sub(r"[^\w.-]+", "_", str(value)).strip("._")
+
+
+@dataclass(frozen=True)
+class GeoJSONItem:
+    """One shape of a GeoJSON file, or the error that stopped it from being read.
+
+    Attributes
+    ----------
+    suffix : str or None
+        None for a bare geometry or a single ``Feature``, else the feature's id (made file-name
+        safe) or index in the collection.
+    geometry : shapely.Polygon or shapely.MultiPolygon or None
+        The shape; None when `error` is set.
+    properties : dict
+        The feature's properties (``{}`` when it has none or could not be read).
+    crs : dict or None
+        The file's legacy top-level ``crs`` member, if any.
+    error : MedialDenoiseError or None
+        Why this feature could not be read.
+    """
+
+    suffix: str | None
+    geometry: object
+    properties: dict
+    crs: dict | None = None
+    error: MedialDenoiseError | None = None
+
+
+def read_geojson_items(path):
+    """Read a GeoJSON file feature by feature: a bad feature does not stop the others.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        The file.
+
+    Returns
+    -------
+    list of GeoJSONItem
+        One per feature of a ``FeatureCollection`` (its `error` set when that feature cannot
+        be read: no geometry, a line, NaN coordinates, bad properties), else a single one.
+
+    Raises
+    ------
+    ReadError
+        On invalid JSON, an object that is not GeoJSON, a collection without a ``features``
+        list, or a bare geometry or single feature that cannot be read.
+    EmptyInputError
+        When a collection has no feature or a single polygon is empty.
+    """
+    text = _read_text(path)
+    try:
+        obj = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise ReadError(f"{path}: invalid JSON ({exc})") from exc
+    if not isinstance(obj, dict) or not isinstance(obj.get("type"), str):
+        raise ReadError(f"{path}: not a GeoJSON object (no 'type' member)")
+    crs = _legacy_crs(path, obj)
+    kind = obj["type"]
+    if kind == "FeatureCollection":
+        features = obj.get("features")
+        if not isinstance(features, list):
+            raise ReadError(f"{path}: FeatureCollection without a 'features' list")
+        if not features:
+            raise EmptyInputError(f"{path}: the FeatureCollection has no features")
+        out, seen = [], set()
+        for i, feature in enumerate(features):
+            fid = feature.get("id") if isinstance(feature, dict) else None
+            suffix = (_safe_name(fid) if fid is not None else "") or str(i)
+            if suffix in seen:
+                suffix = f"{suffix}.{i}"
+            seen.add(suffix)
+            try:
+                geom, props = _read_feature(path, feature, i)
+            except MedialDenoiseError as exc:
+                out.append(GeoJSONItem(suffix, None, {}, crs, exc))
+            else:
+                out.append(GeoJSONItem(suffix, geom, props, crs))
+        return out
+    if kind == "Feature":
+        return [GeoJSONItem(None, *_read_feature(path, obj, None), crs)]
+    geom = geometry_from_geojson(obj, where=f"{path}: the geometry")
+    return [GeoJSONItem(None, geom, {}, crs)]
 
 
 def read_geojson(path):
@@ -117,38 +223,28 @@ def read_geojson(path):
     Raises
     ------
     ReadError
-        On invalid JSON, an object that is not GeoJSON, or a feature whose geometry is not
-        a Polygon or MultiPolygon (the message names the feature).
+        On invalid JSON, an object that is not GeoJSON, or a feature whose geometry holds no
+        polygon (the message names the first such feature). :func:`read_geojson_items`
+        reads the other features instead.
     EmptyInputError
         When a collection has no feature or a polygon is empty.
     """
-    text = _read_text(path)
-    try:
-        obj = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise ReadError(f"{path}: invalid JSON ({exc})") from exc
-    if not isinstance(obj, dict) or not isinstance(obj.get("type"), str):
-        raise ReadError(f"{path}: not a GeoJSON object (no 'type' member)")
-    kind = obj["type"]
-    if kind == "FeatureCollection":
-        features = obj.get("features")
-        if not isinstance(features, list):
-            raise ReadError(f"{path}: FeatureCollection without a 'features' list")
-        if not features:
-            raise EmptyInputError(f"{path}: the FeatureCollection has no features")
-        out, seen = [], set()
-        for i, feature in enumerate(features):
-            geom, props = _read_feature(path, feature, i)
-            fid = feature.get("id")
-            suffix = (_safe_name(fid) if fid is not None else "") or str(i)
-            if suffix in seen:
-                suffix = f"{suffix}.{i}"
-            seen.add(suffix)
-            out.append((suffix, geom, props))
-        return out
-    if kind == "Feature":
-        return [(None, *_read_feature(path, obj, None))]
-    return [(None, geometry_from_geojson(obj, where=f"{path}: the geometry"), {})]
+    items = read_geojson_items(path)
+    for item in items:
+        if item.error is not None:
+            raise item.error
+    return [(item.suffix, item.geometry, item.properties) for item in items]
+
+
+def _legacy_crs(path, obj):
+    """The legacy ``crs`` member (a dict) or None; anything else is ignored with a warning."""
+    crs = obj.get("crs")
+    if crs is None or isinstance(crs, dict):
+        return crs
+    import warnings
+
+    warnings.warn(f"{path}: ignored a 'crs' member that is not an object", stacklevel=3)
+    return None
 
 
 def _read_feature(path, feature, index):
@@ -166,7 +262,7 @@ _SRID = re.compile(r"^\s*SRID=\d+\s*;", re.IGNORECASE)
 
 
 def read_wkt(path):
-    """Read one Polygon or MultiPolygon from a WKT text file.
+    """Read one Polygon, MultiPolygon or GeometryCollection (its polygons) from a WKT file.
 
     Parameters
     ----------
