@@ -1,9 +1,14 @@
-"""Run the library on one shape at a time and report failures as one line on stderr.
+"""Run the library on one shape at a time and report failures and warnings as one line each.
 
 A *data error* is a :class:`~medial_denoise.errors.MedialDenoiseError` or an
 :class:`OSError`: the input is at fault, the message is shown as it is. Any other exception
 is a bug: the message says so, and ``-v`` shows its traceback (``-vv`` shows the traceback of
 data errors too). Either way the command goes on with the next input and exits with status 1.
+
+Python warnings raised while an input is read or processed (the library's own, shapely's
+``RuntimeWarning``...) are recorded per input (:func:`captured_warnings`) and shown as
+``medial-denoise: warning: INPUT: message``, once each, without Python's source lines; ``-q``
+hides them. Ctrl-C ends the command with :class:`Interrupted` (exit status 130).
 """
 
 from __future__ import annotations
@@ -13,6 +18,7 @@ import dataclasses
 import logging
 import sys
 import traceback
+import warnings
 
 import click
 
@@ -20,12 +26,19 @@ from ..errors import MedialDenoiseError
 
 __all__ = [
     "DATA_ERRORS",
+    "LEVELS",
     "Failures",
+    "Interrupted",
+    "captured_warnings",
     "denoise_and_write",
     "progress",
+    "set_verbosity",
     "show_progress",
     "unique_name",
 ]
+
+#: Level of the ``medial_denoise`` logger for each verbosity (``-v`` count minus ``-q`` count).
+LEVELS = {-1: logging.ERROR, 0: logging.WARNING, 1: logging.INFO, 2: logging.DEBUG}
 
 DATA_ERRORS = (MedialDenoiseError, OSError)
 
@@ -36,7 +49,95 @@ def _one_line(text):
     return " ".join(str(text).split())
 
 
-def denoise_and_write(shape, *, denoise_kwargs, out_dir, formats, name=None):
+def set_verbosity(verbosity):
+    """Set the ``medial_denoise`` logger's level for a verbosity count (clipped to [-1, 2])."""
+    logging.getLogger("medial_denoise").setLevel(LEVELS[max(-1, min(2, verbosity))])
+
+
+class Interrupted(click.ClickException):
+    """Ctrl-C: the command stops; what was written so far stays (exit status 130).
+
+    Parameters
+    ----------
+    n_files : int
+        Files written before the interruption (each input's files are written all or
+        nothing, so none is partial).
+    """
+
+    exit_code = 130
+
+    def __init__(self, n_files=0):
+        self.n_files = n_files
+        s = "" if n_files == 1 else "s"
+        super().__init__(f"interrupted; {n_files} file{s} written before that")
+
+    def show(self, file=None):
+        """Print ``medial-denoise: interrupted; N files written ...`` on stderr."""
+        click.echo(f"medial-denoise: {self.message}", err=True)
+
+
+@contextlib.contextmanager
+def captured_warnings(failures, label):
+    """Record the Python warnings raised in the block and report them for input `label`.
+
+    Each distinct message is reported once, on one line, after the block (also when it
+    raises). Warnings are not shown with ``-q``.
+    """
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            yield
+        finally:
+            seen = set()
+            for w in caught:
+                text = _one_line(w.message) or w.category.__name__
+                if isinstance(w.message, RuntimeWarning) and "invalid value" in text:
+                    text = f"{text} (in a {w.category.__name__} from {_origin(w.filename)})"
+                if text not in seen:
+                    seen.add(text)
+                    failures.warn(label, text)
+
+
+def _origin(filename):
+    """The package a warning came from (shapely, numpy...), from its file name."""
+    parts = str(filename).replace("\\", "/").split("/")
+    for pkg in ("shapely", "numpy", "scipy", "skimage", "medial_denoise"):
+        if pkg in parts:
+            return pkg
+    return parts[-1] if parts else "python"
+
+
+#: An object pruned down to its root is worth a warning when the root's disc covers less than
+#: this share of the object's area (an input that is a disc itself stays quiet).
+_DISC_SHARE = 0.9
+
+
+def _root_only_warning(result):
+    """The message for objects the threshold reduced to their root circle, or None."""
+    import numpy as np
+
+    summary = result.object_summary()
+    shrunk = [
+        s
+        for s in summary
+        if s["nodes"] > 1
+        and s["kept"] == 1
+        and s["root"] >= 0
+        and np.pi * float(result.radii[s["root"]]) ** 2 < _DISC_SHARE * s["area"]
+    ]
+    if not shrunk:
+        return None
+    if len(summary) == 1:
+        what = "the object is reduced to its root circle (a disc)"
+    else:
+        what = f"{len(shrunk)} of {len(summary)} objects are reduced to their root circle (a disc)"
+    return (
+        f"{what} by the threshold (area {shrunk[0]['threshold_area']:g}); "
+        "use a smaller --threshold to keep the shape"
+    )
+
+
+def denoise_and_write(shape, *, denoise_kwargs, out_dir, formats, name=None, max_samples=None):
     """Denoise one input shape and write its outputs.
 
     :func:`~medial_denoise.io.write_outputs` writes all or nothing: a failed shape leaves no
@@ -54,6 +155,9 @@ def denoise_and_write(shape, *, denoise_kwargs, out_dir, formats, name=None):
         Output formats, a subset of :data:`medial_denoise.io.FORMATS`.
     name : str, optional
         Output stem to use instead of ``shape.name``.
+    max_samples : int, optional
+        Cap on the boundary samples of a geometry (:func:`medial_denoise.sample_boundary`);
+        default the library's.
 
     Returns
     -------
@@ -64,10 +168,23 @@ def denoise_and_write(shape, *, denoise_kwargs, out_dir, formats, name=None):
 
     from ..io import write_outputs
 
+    if shape.error is not None:
+        raise shape.error
     if name is not None and name != shape.name:
         shape = dataclasses.replace(shape, name=name)
-    result = md.denoise(shape.data, **denoise_kwargs)
+    data = shape.data
+    if max_samples is not None:
+        data = md.sample_boundary(
+            data,
+            spacing=denoise_kwargs.get("spacing"),
+            connectivity=denoise_kwargs.get("connectivity", 2),
+            max_samples=max_samples,
+        )
+    result = md.denoise(data, **denoise_kwargs)
     logger.debug("%s: %r", shape.name, result)
+    message = _root_only_warning(result)
+    if message is not None:
+        warnings.warn(message, UserWarning, stacklevel=2)
     written = write_outputs(result, shape, out_dir, formats=formats)
     return written
 
@@ -97,6 +214,18 @@ class Failures:
         self.verbosity = verbosity
         self.clear_line = clear_line
         self.count = 0
+        self.warnings = 0
+
+    def warn(self, label, message):
+        """Print ``medial-denoise: warning: LABEL: message`` (one line; not with ``-q``)."""
+        self.warnings += 1
+        if self.verbosity < 0:
+            return
+        message = _one_line(message)
+        if not message.startswith(str(label)):
+            message = f"{label}: {message}"
+        prefix = "\r\x1b[K" if self.clear_line else ""
+        click.echo(f"{prefix}medial-denoise: warning: {message}", err=True)
 
     def report(self, label, exc):
         """Report that input `label` failed with the exception `exc` being handled."""

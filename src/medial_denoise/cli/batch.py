@@ -23,13 +23,15 @@ import click
 from ._process import Failures, progress, show_progress, unique_name
 from .denoise import denoise_command
 from .options import out_dir_option
+from .options import verbosity as _verbosity
 
 __all__ = ["batch_command"]
 
 logger = logging.getLogger("medial_denoise.cli")
 
-#: Parameters of ``denoise`` that ``batch`` defines its own way.
-_OWN = {"inputs", "out_dir"}
+#: Parameters of ``denoise`` that ``batch`` defines its own way, or does not take (yet: its
+#: tasks read images at mid-grey and sample geometries with the library's default cap).
+_OWN = {"inputs", "out_dir", "level", "max_samples"}
 
 # Temporary files of the atomic writers (".NAME.SUFFIX.RANDOM.tmp"), left by a killed run.
 _STALE = re.compile(r"\..+\.(png|json|geojson|svg|csv)\.[A-Za-z0-9_]+\.tmp\Z")
@@ -87,7 +89,7 @@ def batch_command(obj, inputs, out_dir, jobs, scheduler, force, **params):
     ctx = click.get_current_context()
     if out_dir is None:
         raise click.UsageError("Missing option '--out-dir' / '-o'.", ctx)
-    verbosity = (obj or {}).get("verbosity", 0)
+    verbosity = _verbosity(obj, params.pop("sub_verbose"), params.pop("sub_quiet"))
     show_bar = show_progress(verbosity)
     failures = Failures(verbosity=verbosity, clear_line=show_bar)
     formats, foreground = params.pop("formats"), params.pop("foreground")

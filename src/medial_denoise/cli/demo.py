@@ -10,8 +10,15 @@ from pathlib import Path
 
 import click
 
-from ._process import Failures, denoise_and_write, progress, show_progress
-from .options import out_dir_option, threshold_option
+from ._process import (
+    Failures,
+    Interrupted,
+    captured_warnings,
+    denoise_and_write,
+    progress,
+    show_progress,
+)
+from .options import out_dir_option, threshold_option, verbosity, verbosity_options
 
 __all__ = ["demo_command"]
 
@@ -19,29 +26,38 @@ __all__ = ["demo_command"]
 @click.command("demo")
 @out_dir_option("demo-output")
 @threshold_option()
+@verbosity_options
 @click.pass_obj
-def demo_command(obj, out_dir, threshold):
+def demo_command(obj, out_dir, threshold, sub_verbose, sub_quiet):
     """Run the method on the shipped sample shapes and write every output and figure."""
     from ..io import FORMATS
     from ..samples import SAMPLE_NAMES
 
-    verbosity = (obj or {}).get("verbosity", 0)
-    show_bar = show_progress(verbosity)
-    failures = Failures(verbosity=verbosity, clear_line=show_bar)
+    level_of_detail = verbosity(obj, sub_verbose, sub_quiet)
+    show_bar = show_progress(level_of_detail)
+    failures = Failures(verbosity=level_of_detail, clear_line=show_bar)
     kwargs = threshold.as_kwargs()
     figures, n_files = [], 0
-    with progress(SAMPLE_NAMES, show=show_bar, label="Demo") as bar:
-        for name in bar:
-            try:
-                written = denoise_and_write(
-                    _sample_input(name), denoise_kwargs=kwargs, out_dir=out_dir, formats=FORMATS
-                )
-            except Exception as exc:  # data error or bug: one line, then the next sample
-                failures.report(f"sample {name!r}", exc)
-                continue
-            n_files += len(written)
-            figures += [p for p in written if Path(p).name.endswith(".figure.png")]
-    if verbosity >= 0:
+    try:
+        with progress(SAMPLE_NAMES, show=show_bar, label="Demo") as bar:
+            for name in bar:
+                label = f"sample {name!r}"
+                try:
+                    with captured_warnings(failures, label):
+                        written = denoise_and_write(
+                            _sample_input(name),
+                            denoise_kwargs=kwargs,
+                            out_dir=out_dir,
+                            formats=FORMATS,
+                        )
+                except Exception as exc:  # data error or bug: one line, then the next sample
+                    failures.report(label, exc)
+                    continue
+                n_files += len(written)
+                figures += [p for p in written if Path(p).name.endswith(".figure.png")]
+    except KeyboardInterrupt:
+        raise Interrupted(n_files) from None
+    if level_of_detail >= 0:
         click.echo(f"Wrote {n_files} files for {len(SAMPLE_NAMES)} sample shapes to {out_dir}/")
         click.echo("Figures (input axis | pruned | restored features | final shape):")
         for path in figures:

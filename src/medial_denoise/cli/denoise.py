@@ -4,7 +4,9 @@ Each input file is read with :func:`medial_denoise.io.read_inputs` (one file may
 shapes, e.g. the features of a GeoJSON FeatureCollection), each shape is denoised on its own
 with :func:`medial_denoise.denoise`, and its outputs are written with
 :func:`medial_denoise.io.write_outputs`. A failing input is reported in one line on stderr and
-the others are still processed; the exit status is then 1.
+the others are still processed; the exit status is then 1. Each feature of a GeoJSON file
+succeeds or fails on its own. Ctrl-C stops with exit status 130 after listing the files
+written so far.
 """
 
 from __future__ import annotations
@@ -13,14 +15,27 @@ import logging
 
 import click
 
+from ..boundary import DEFAULT_MAX_SAMPLES
 from ..io.read_image import FOREGROUNDS
 from ..options import CHAINS, CONNECTIVITIES, RESTORATIONS, DenoiseOptions
-from ._process import Failures, denoise_and_write, progress, show_progress, unique_name
+from ._process import (
+    Failures,
+    Interrupted,
+    captured_warnings,
+    denoise_and_write,
+    progress,
+    show_progress,
+    unique_name,
+)
 from .options import (
+    LevelType,
     PositiveFloatType,
+    PositiveIntType,
     formats_option,
     out_dir_option,
     threshold_option,
+    verbosity,
+    verbosity_options,
 )
 
 __all__ = ["denoise_command"]
@@ -103,8 +118,27 @@ logger = logging.getLogger("medial_denoise.cli")
     show_default=True,
     help="Which pixels of an image are the object.",
 )
+@click.option(
+    "--level",
+    type=LevelType(),
+    default=None,
+    help=(
+        "Images: the grey level from which a pixel is bright (e.g. 200 of 255), or 'otsu' "
+        "(Otsu's threshold); default mid-grey. Not the pruning threshold."
+    ),
+)
+@click.option(
+    "--max-samples",
+    type=PositiveIntType(),
+    default=None,
+    help=(
+        f"Polygons: fail an input that needs more boundary samples than this "
+        f"(default {DEFAULT_MAX_SAMPLES:,}, a few GB of memory)."
+    ),
+)
 @out_dir_option(".")
 @formats_option()
+@verbosity_options
 @click.pass_obj
 def denoise_command(
     obj,
@@ -119,8 +153,12 @@ def denoise_command(
     fill_holes,
     connectivity,
     foreground,
+    level,
+    max_samples,
     out_dir,
     formats,
+    sub_verbose,
+    sub_quiet,
 ):
     """Denoise the medial axis of each shape in INPUT... and write the outputs.
 
@@ -135,9 +173,9 @@ def denoise_command(
     """  # noqa: D301 - click's \b marker keeps the examples unwrapped
     from ..io import read_inputs
 
-    verbosity = (obj or {}).get("verbosity", 0)
-    show_bar = show_progress(verbosity)
-    failures = Failures(verbosity=verbosity, clear_line=show_bar)
+    level_of_detail = verbosity(obj, sub_verbose, sub_quiet)
+    show_bar = show_progress(level_of_detail)
+    failures = Failures(verbosity=level_of_detail, clear_line=show_bar)
     kwargs = dict(
         threshold.as_kwargs(),
         restore=restore,
@@ -151,36 +189,46 @@ def denoise_command(
     )
     logger.info("options: %s", ", ".join(f"{k}={v!r}" for k, v in kwargs.items()))
     used, written, n_shapes = set(), [], 0
-    with progress(inputs, show=show_bar, label="Denoising") as bar:
-        for path in bar:
-            try:
-                shapes = read_inputs(path, foreground=foreground)
-            except Exception as exc:  # data error or bug: one line, then the next input
-                failures.report(path, exc)
-                continue
-            for shape in shapes:
-                n_shapes += 1
-                label = path if len(shapes) == 1 else f"{path} [{shape.name}]"
-                bar.update(0, current_item=label)
-                logger.info("%s: %s read by the %s reader", label, shape.format, shape.reader)
-                name = unique_name(shape.name, used)
-                if name != shape.name:
-                    logger.warning(
-                        "%s: output name %r already used; writing %r", label, shape.name, name
-                    )
+    try:
+        with progress(inputs, show=show_bar, label="Denoising") as bar:
+            for path in bar:
                 try:
-                    written += denoise_and_write(
-                        shape,
-                        denoise_kwargs=kwargs,
-                        out_dir=out_dir,
-                        formats=formats,
-                        name=name,
-                    )
-                except Exception as exc:  # data error or bug: one line, then the next shape
-                    failures.report(label, exc)
-    if verbosity >= 0:
-        for path in written:
-            click.echo(str(path))
+                    with captured_warnings(failures, path):
+                        shapes = read_inputs(
+                            path, foreground=foreground, level=level, errors="keep"
+                        )
+                except Exception as exc:  # data error or bug: one line, then the next input
+                    failures.report(path, exc)
+                    continue
+                for shape in shapes:
+                    n_shapes += 1
+                    if shape.error is not None:  # a feature that could not be read
+                        failures.report(path, shape.error)
+                        continue
+                    label = path if len(shapes) == 1 else f"{path} [{shape.name}]"
+                    bar.update(0, current_item=label)
+                    logger.info("%s: %s read by the %s reader", label, shape.format, shape.reader)
+                    name = unique_name(shape.name, used)
+                    if name != shape.name:
+                        failures.warn(
+                            label, f"output name {shape.name!r} already used; writing {name!r}"
+                        )
+                    try:
+                        with captured_warnings(failures, label):
+                            written += denoise_and_write(
+                                shape,
+                                denoise_kwargs=kwargs,
+                                out_dir=out_dir,
+                                formats=formats,
+                                name=name,
+                                max_samples=max_samples,
+                            )
+                    except Exception as exc:  # data error or bug: one line, then the next
+                        failures.report(label, exc)
+    except KeyboardInterrupt:
+        _list(written, level_of_detail)
+        raise Interrupted(len(written)) from None
+    _list(written, level_of_detail)
     logger.info(
         "%d input file(s), %d shape(s), %d failure(s), %d file(s) written to %s",
         len(inputs),
@@ -191,3 +239,10 @@ def denoise_command(
     )
     if failures.count:
         click.get_current_context().exit(1)
+
+
+def _list(written, level_of_detail):
+    """Print the written paths on stdout (not with ``-q``)."""
+    if level_of_detail >= 0:
+        for path in written:
+            click.echo(str(path))

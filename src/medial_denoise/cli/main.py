@@ -3,8 +3,10 @@
 Usage errors (a bad option value, a missing argument) are printed on one line of stderr and
 exit with status 2. Verbosity maps to the level of the ``medial_denoise`` logger: ``-q``
 shows errors only, the default shows warnings, ``-v`` information (such as the reader used
-for each input) and ``-vv`` debugging messages. Log records go to stderr through
-:func:`click.echo`.
+for each input) and ``-vv`` debugging messages; ``-v``/``-q`` may also follow the
+subcommand. Log records go to stderr through :func:`click.echo` as
+``medial-denoise: LEVEL: message`` (lower case); a record logged with ``extra={"once": KEY}``
+is shown only the first time for each KEY. Ctrl-C exits with status 130.
 """
 
 from __future__ import annotations
@@ -14,19 +16,35 @@ import sys
 
 import click
 
+from ._process import LEVELS as _LEVELS
 from .batch import batch_command
 from .demo import demo_command
 from .denoise import denoise_command
 
 __all__ = ["main", "configure_logging"]
 
-_LEVELS = {-1: logging.ERROR, 0: logging.WARNING, 1: logging.INFO, 2: logging.DEBUG}
+
+class _LowerCaseFormatter(logging.Formatter):
+    """``medial-denoise: warning: message``: the level name in lower case."""
+
+    def format(self, record):
+        record.levelname_lower = record.levelname.lower()
+        return super().format(record)
 
 
 class _ClickHandler(logging.Handler):
     """Write log records to stderr with :func:`click.echo` (so test runners capture them)."""
 
+    def __init__(self):
+        super().__init__()
+        self._once = set()
+
     def emit(self, record):
+        once = getattr(record, "once", None)
+        if once is not None:
+            if once in self._once:
+                return
+            self._once.add(once)
         try:
             click.echo(self.format(record), err=True)
         except Exception:  # pragma: no cover - logging must never raise
@@ -49,7 +67,7 @@ def configure_logging(verbosity):
     """
     logger = logging.getLogger("medial_denoise")
     handler = _ClickHandler()
-    handler.setFormatter(logging.Formatter("medial-denoise: %(levelname)s: %(message)s"))
+    handler.setFormatter(_LowerCaseFormatter("medial-denoise: %(levelname_lower)s: %(message)s"))
     old_level = logger.level
     logger.addHandler(handler)
     logger.setLevel(_LEVELS[max(-1, min(2, verbosity))])
@@ -84,9 +102,9 @@ class _Group(click.Group):
         except click.ClickException as exc:
             exc.show()
             code = exc.exit_code
-        except click.Abort:
-            click.echo("Aborted!", err=True)
-            code = 1
+        except click.Abort:  # Ctrl-C outside an input loop (click turns it into Abort)
+            click.echo("medial-denoise: interrupted", err=True)
+            code = 130
         sys.exit(code if isinstance(code, int) else 0)
 
 

@@ -6,7 +6,12 @@ click usage errors (exit status 2) whose message repeats the bad value:
 - :class:`ThresholdType`: ``0.5%`` is a fraction of each object's area, ``12`` an absolute
   area in input units squared;
 - :class:`FormatsType`: a comma list of output format names;
-- :class:`PositiveFloatType`: a finite number greater than zero.
+- :class:`PositiveFloatType`: a finite number greater than zero;
+- :class:`LevelType`: an image's grey-level threshold, a number or ``otsu``;
+- :class:`PositiveIntType`: a whole number greater than zero (``5e6`` and ``5_000_000`` too).
+
+:func:`verbosity_options` adds ``-v``/``-q`` to a subcommand, so that they may also follow it
+(``medial-denoise denoise x.png -q``); they add to the group's.
 """
 
 from __future__ import annotations
@@ -23,12 +28,16 @@ from ..options import DEFAULT_THRESHOLD as _DEFAULT_FRACTION
 __all__ = [
     "DEFAULT_THRESHOLD",
     "FormatsType",
+    "LevelType",
     "PositiveFloatType",
+    "PositiveIntType",
     "Threshold",
     "ThresholdType",
     "formats_option",
     "out_dir_option",
     "threshold_option",
+    "verbosity",
+    "verbosity_options",
 ]
 
 #: The default pruning threshold of the command line: the library's, as a percentage.
@@ -112,6 +121,39 @@ class PositiveFloatType(click.ParamType):
         return number
 
 
+class LevelType(click.ParamType):
+    """An intensity threshold for images: a finite grey level, or ``otsu``."""
+
+    name = "level"
+
+    def convert(self, value, param, ctx):
+        """Convert ``'otsu'`` or ``'200'`` to ``'otsu'`` or ``200.0``."""
+        if isinstance(value, float) or value == "otsu":
+            return value
+        text = str(value).strip().lower()
+        if text == "otsu":
+            return "otsu"
+        number = _finite_float(text)
+        if number is None:
+            self.fail(f"{value!r} is not a grey level (like 128) or 'otsu'", param, ctx)
+        return number
+
+
+class PositiveIntType(click.ParamType):
+    """A whole number greater than zero; ``5e6`` and ``5_000_000`` are accepted."""
+
+    name = "count"
+
+    def convert(self, value, param, ctx):
+        """Convert the text to an int, failing unless it is a whole number > 0."""
+        if isinstance(value, int) and not isinstance(value, bool) and value > 0:
+            return value
+        number = _finite_float(str(value).strip())
+        if number is None or number < 1 or number != int(number):
+            self.fail(f"{value!r} is not a whole number greater than 0", param, ctx)
+        return int(number)
+
+
 class FormatsType(click.ParamType):
     """A comma-separated list of output formats, or ``all``."""
 
@@ -164,6 +206,32 @@ def threshold_option():
             "0 keeps the whole axis."
         ),
     )
+
+
+def verbosity_options(func):
+    """Add ``-v``/``-q`` to a subcommand (they add to those given before the subcommand)."""
+    func = click.option(
+        "-q", "--quiet", "sub_quiet", count=True, help="Errors only; no progress bar."
+    )(func)
+    return click.option(
+        "-v",
+        "--verbose",
+        "sub_verbose",
+        count=True,
+        help="More messages (-vv: debugging, tracebacks).",
+    )(func)
+
+
+def verbosity(obj, sub_verbose, sub_quiet):
+    """The verbosity count of a subcommand: the group's ``-v``/``-q`` plus its own.
+
+    Sets the level of the ``medial_denoise`` logger to match.
+    """
+    from ._process import set_verbosity
+
+    value = (obj or {}).get("verbosity", 0) + sub_verbose - sub_quiet
+    set_verbosity(value)
+    return value
 
 
 def formats_option():
