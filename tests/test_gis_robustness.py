@@ -118,7 +118,7 @@ def test_sample_cap_names_the_count_and_the_cap():
     with pytest.raises(SampleLimitError) as info:
         sample_boundary(SQUARE, spacing=1e-7)
     text = str(info.value)
-    assert "40,000,000 boundary samples" in text and "max_samples=5,000,000" in text
+    assert "40,000,000 boundary samples" in text and "max_samples=2,000,000" in text
     assert isinstance(info.value, InputError)
 
 
@@ -135,8 +135,11 @@ def test_bad_max_samples(bad):
         sample_boundary(SQUARE, max_samples=bad)
 
 
-def test_default_cap_is_five_million():
-    assert DEFAULT_MAX_SAMPLES == 5_000_000
+def test_default_cap_is_two_million_samples():
+    assert DEFAULT_MAX_SAMPLES == 2_000_000
+    sample_boundary(SQUARE, spacing=4 / DEFAULT_MAX_SAMPLES)  # exactly at the cap
+    with pytest.raises(SampleLimitError):
+        sample_boundary(SQUARE, spacing=3.99 / DEFAULT_MAX_SAMPLES)
 
 
 def test_lakes_keep_the_spacing_of_sqrt_area_over_100(lakes_path):

@@ -55,8 +55,10 @@ GEOMETRY_MAX_SPLITS = 100_000
 #: self-overlapping outline) and is dropped as noise.
 SLIVER_WIDTH_FRACTION = 1e-6
 
-#: Default cap on the number of boundary samples of a geometry input (`max_samples`).
-DEFAULT_MAX_SAMPLES = 5_000_000
+#: Default cap on the number of boundary samples of a geometry input (`max_samples`). Measured
+#: peak memory of ``denoise`` plus ``result.geometry`` on a lake outline is about 1.5 kB per
+#: sample (224 MB at 100k samples, 678 MB at 400k), so 2 million is about 3 GB.
+DEFAULT_MAX_SAMPLES = 2_000_000
 
 
 @dataclass(frozen=True, eq=False)
@@ -193,7 +195,7 @@ def sample_boundary(shape, *, spacing=None, connectivity=2, max_samples=DEFAULT_
         ``skimage.measure.label`` does by default; 1 joins only pixels sharing an edge (holes
         then follow the opposite rule).
     max_samples : int, optional
-        Largest number of boundary samples a geometry may need (default 5 million, a few GB
+        Largest number of boundary samples a geometry may need (default 2 million, about 3 GB
         of memory by the time the axis is built); more raises :class:`SampleLimitError`
         before anything is allocated. The samples of a mask are bounded by its size and
         are not capped.

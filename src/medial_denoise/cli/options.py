@@ -8,7 +8,7 @@ click usage errors (exit status 2) whose message repeats the bad value:
 - :class:`FormatsType`: a comma list of output format names;
 - :class:`PositiveFloatType`: a finite number greater than zero;
 - :class:`LevelType`: an image's grey-level threshold, a number or ``otsu``;
-- :class:`PositiveIntType`: a whole number greater than zero (``5e6`` and ``5_000_000`` too).
+- :class:`PositiveIntType`: a whole number greater than zero (``2e6`` and ``2_000_000`` too).
 
 :func:`verbosity_options` adds ``-v``/``-q`` to a subcommand, so that they may also follow it
 (``medial-denoise denoise x.png -q``); they add to the group's.
@@ -140,7 +140,7 @@ class LevelType(click.ParamType):
 
 
 class PositiveIntType(click.ParamType):
-    """A whole number greater than zero; ``5e6`` and ``5_000_000`` are accepted."""
+    """A whole number greater than zero; ``2e6`` and ``2_000_000`` are accepted."""
 
     name = "count"
 
