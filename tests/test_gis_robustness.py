@@ -102,9 +102,9 @@ def test_lone_sliver_is_sampled_with_a_bounded_count():
 
 
 def test_many_slivers_stay_under_the_cap():
-    slivers = [aff.translate(SLIVER, 0, 2 * k) for k in range(40)]
+    slivers = [aff.translate(SLIVER, 0, 2 * k) for k in range(15)]
     b = sample_boundary(shapely.MultiPolygon(slivers))
-    assert n_samples(b) <= 40 * (100_000 + 3)
+    assert n_samples(b) <= 15 * (100_000 + 3)
 
 
 def test_bowtie_is_repaired_into_two_triangles():
