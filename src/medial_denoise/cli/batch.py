@@ -29,9 +29,12 @@ __all__ = ["batch_command"]
 
 logger = logging.getLogger("medial_denoise.cli")
 
-#: Parameters of ``denoise`` that ``batch`` defines its own way, or does not take (yet: its
-#: tasks read images at mid-grey and sample geometries with the library's default cap).
-_OWN = {"inputs", "out_dir", "level", "max_samples"}
+#: Parameters of ``denoise`` that ``batch`` defines its own way.
+_OWN = {"inputs", "out_dir"}
+
+#: Options of ``denoise`` that batch tasks do not pass on yet (they read images at mid-grey
+#: and sample geometries with the library's default cap): refused rather than ignored.
+_NOT_YET = ("level", "max_samples")
 
 # Temporary files of the atomic writers (".NAME.SUFFIX.RANDOM.tmp"), left by a killed run.
 _STALE = re.compile(r"\..+\.(png|json|geojson|svg|csv)\.[A-Za-z0-9_]+\.tmp\Z")
@@ -90,6 +93,10 @@ def batch_command(obj, inputs, out_dir, jobs, scheduler, force, **params):
     if out_dir is None:
         raise click.UsageError("Missing option '--out-dir' / '-o'.", ctx)
     verbosity = _verbosity(obj, params.pop("sub_verbose"), params.pop("sub_quiet"))
+    for name in _NOT_YET:
+        if params.pop(name) is not None:
+            flag = "--" + name.replace("_", "-")
+            raise click.UsageError(f"batch does not take {flag} yet; use 'denoise'", ctx)
     show_bar = show_progress(verbosity)
     failures = Failures(verbosity=verbosity, clear_line=show_bar)
     formats, foreground = params.pop("formats"), params.pop("foreground")

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 from ..errors import InputError, ReadError
 from ._sniff import IMAGE_KINDS, decide_kind
 from .read_image import read_image_mask, read_npy_mask
-from .read_vector import read_geojson_items, read_wkt
+from .read_vector import raise_first_error, read_geojson_items, read_wkt
 
 __all__ = ["InputShape", "read_inputs"]
 
@@ -147,9 +147,7 @@ def read_inputs(path, *, foreground="auto", level=None, errors="raise"):
         return [InputShape(stem, geom, "geometry", {}, "wkt", source, kind)]
     items = read_geojson_items(path)
     if errors == "raise":
-        for item in items:
-            if item.error is not None:
-                raise item.error
+        raise_first_error(items)
     return [
         InputShape(
             stem if item.suffix is None else f"{stem}.{item.suffix}",

@@ -29,6 +29,7 @@ __all__ = [
     "GeoJSONItem",
     "read_geojson",
     "read_geojson_items",
+    "raise_first_error",
     "read_wkt",
     "geometry_from_geojson",
 ]
@@ -229,11 +230,16 @@ def read_geojson(path):
     EmptyInputError
         When a collection has no feature or a polygon is empty.
     """
-    items = read_geojson_items(path)
+    items = raise_first_error(read_geojson_items(path))
+    return [(item.suffix, item.geometry, item.properties) for item in items]
+
+
+def raise_first_error(items):
+    """Return `items` (GeoJSONItem) unchanged, or raise the first item's error."""
     for item in items:
         if item.error is not None:
             raise item.error
-    return [(item.suffix, item.geometry, item.properties) for item in items]
+    return items
 
 
 def _legacy_crs(path, obj):
