@@ -159,3 +159,77 @@ def test_import_stays_light():
     )
     run = subprocess.run([sys.executable, "-Werror", "-c", code], capture_output=True, text=True)
     assert run.returncode == 0, run.stdout + run.stderr
+
+
+# --- drawing at display resolution ---------------------------------------------------------
+
+
+def _blocks_by_loop(mask, k):
+    """Share of True pixels per k x k block, one block at a time (pixels outside are False)."""
+    h, w = -(-mask.shape[0] // k), -(-mask.shape[1] // k)
+    out = np.zeros((h, w))
+    for i in range(h):
+        for j in range(w):
+            out[i, j] = mask[i * k : (i + 1) * k, j * k : (j + 1) * k].sum() / k**2
+    return out
+
+
+@pytest.mark.parametrize("k", [1, 2, 3, 7])
+@pytest.mark.parametrize("shape", [(30, 30), (31, 44), (5, 90)])
+@pytest.mark.parametrize("view", [False, True])
+def test_coverage_matches_block_by_block_count(k, shape, view):
+    from medial_denoise.plotting import _coverage
+
+    rng = np.random.default_rng(k * 1000 + shape[1])
+    big = rng.random((shape[0] + 4, 2 * shape[1] + 3)) < 0.4
+    mask = big[2 : 2 + shape[0], 1 : 1 + 2 * shape[1] : 2] if view else big[: shape[0], : shape[1]]
+    assert mask.shape == shape
+    got = _coverage(mask, k, band=2)
+    assert got.dtype == np.float32
+    np.testing.assert_allclose(got, _blocks_by_loop(mask, k), atol=1e-6)
+
+
+def _square_result(size, lo, hi):
+    m = np.zeros((size, size), dtype=bool)
+    m[lo:hi, lo:hi] = True
+    return m, md.denoise(m, threshold=0.005)
+
+
+def test_large_mask_is_drawn_at_display_resolution():
+    m, res = _square_result(3000, 100, 2900)
+    fig = plot_figure(res, original=m)
+    for ax in fig.get_axes():
+        (im,) = ax.images
+        rgba = np.asarray(im.get_array())
+        assert rgba.dtype == np.uint8 and max(rgba.shape[:2]) < 1500  # not 3000 x 3000
+        left, right, bottom, top = im.get_extent()
+        k = (right - left) / rgba.shape[1]
+        assert k == (bottom - top) / rgba.shape[0] and k >= 2
+        # opacity is the share of object pixels: the drawn area is the square's area
+        area = rgba[..., 3].astype(float).sum() / 255 * k * k
+        assert area == pytest.approx(2800**2, rel=1e-3)
+
+
+def test_small_object_in_a_large_image_keeps_its_pixels():
+    m, res = _square_result(4000, 1990, 2010)  # a 20 px square in the middle
+    ax = plot_shape(res, ax=plt.figure().gca())
+    (im,) = ax.images
+    rgba = np.asarray(im.get_array())
+    left, right, bottom, top = im.get_extent()
+    assert (right - left, bottom - top) == rgba.shape[1::-1]  # one image pixel per pixel
+    c0, r0 = int(left + 0.5), int(top + 0.5)
+    drawn = rgba[..., 3] == 255
+    assert np.array_equal(drawn, m[r0 : r0 + drawn.shape[0], c0 : c0 + drawn.shape[1]])
+    assert drawn.sum() == m.sum() == 400
+
+
+def test_mask_that_fits_is_drawn_pixel_for_pixel(mask_result):
+    ax = plot_shape(mask_result, ax=plt.figure().gca())
+    (im,) = ax.images
+    rgba = np.asarray(im.get_array())
+    left, right, bottom, top = im.get_extent()
+    c0, r0 = int(left + 0.5), int(top + 0.5)
+    crop = np.asarray(mask_result.mask)[r0 : r0 + rgba.shape[0], c0 : c0 + rgba.shape[1]]
+    assert crop.sum() == mask_result.mask.sum()  # the crop holds the whole shape
+    assert np.array_equal(rgba[..., 3] == 255, crop)
+    assert set(np.unique(rgba[..., 3])) <= {0, 255}

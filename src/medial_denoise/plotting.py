@@ -102,14 +102,95 @@ def _loops_geometry(result):
     return shapely.MultiPolygon(polys) if polys else shapely.MultiPolygon()
 
 
-def _draw_region(ax, region, color, *, zorder=0):
-    """Fill a mask (bool array) or a polygonal geometry in one flat colour."""
+#: Image pixels drawn per display pixel of an Axes: masks larger than the view at this
+#: resolution are block-averaged (:func:`_coverage`) before they are drawn.
+_OVERSAMPLE = 2
+
+
+def _display_side(ax):
+    """Return the longer side, in image pixels worth drawing, of Axes `ax` at its figure's dpi.
+
+    That is :data:`_OVERSAMPLE` times the Axes' longer side in display pixels (at least 64).
+    """
+    fig = ax.get_figure()
+    w, h = fig.get_size_inches() * fig.dpi
+    pos = ax.get_position()
+    return max(64, int(np.ceil(_OVERSAMPLE * max(pos.width * w, pos.height * h))))
+
+
+def _coverage(mask, k, *, band=64):
+    """Return the share of True pixels in each `k` x `k` block of a mask.
+
+    Parameters
+    ----------
+    mask : (H, W) ndarray of bool
+        Any strides (a cropped view is not copied).
+    k : int
+        Block side, at least 1. The last row and column of blocks may stick out of the mask;
+        the pixels outside count as False.
+    band : int, optional
+        Block rows summed at once, which bounds the temporaries to ``band * k * W`` counts.
+
+    Returns
+    -------
+    (ceil(H / k), ceil(W / k)) ndarray of float32
+        Values in [0, 1].
+    """
+    height, width = mask.shape
+    h, w = -(-height // k), -(-width // k)
+    out = np.empty((h, w), dtype=np.float32)
+    m8 = mask.view(np.uint8)
+    wk = (width // k) * k
+    for i in range(0, h, band):
+        sub = m8[i * k : min(height, (i + band) * k)]
+        full = (len(sub) // k) * k
+        rows = np.empty((-(-len(sub) // k), width), dtype=np.uint16)
+        rows[: full // k] = sub[:full].reshape(-1, k, width).sum(axis=1, dtype=np.uint16)
+        if full < len(sub):
+            rows[-1] = sub[full:].sum(axis=0, dtype=np.uint16)
+        blocks = np.empty((len(rows), w), dtype=np.uint32)
+        blocks[:, : wk // k] = rows[:, :wk].reshape(len(rows), -1, k).sum(axis=2, dtype=np.uint32)
+        if wk < width:
+            blocks[:, -1] = rows[:, wk:].sum(axis=1, dtype=np.uint32)
+        out[i : i + len(rows)] = blocks / np.float32(k * k)
+    return out
+
+
+def _draw_mask(ax, mask, color, *, view=None, zorder=0):
+    """Draw the True pixels of a mask in one flat colour, at the Axes' display resolution.
+
+    The mask is cropped to `view` (``(lo, hi)`` corners in ``(x, y)`` = ``(col, row)``
+    units) and, when the crop has more pixels than :func:`_display_side` worth drawing,
+    reduced to the share of True pixels in square blocks, drawn as the colour's opacity. So a
+    figure costs about the same whatever the size of the mask; a mask that already fits is
+    drawn pixel for pixel, as it is.
+    """
     from matplotlib.colors import to_rgba
 
+    mask = mask if mask.dtype == bool else mask != 0
+    height, width = mask.shape
+    r0, c0, r1, c1 = 0, 0, height, width
+    if view is not None:
+        (x0, y0), (x1, y1) = view
+        c0, c1 = max(0, int(np.floor(x0 + 0.5))), min(width, int(np.ceil(x1 + 0.5)))
+        r0, r1 = max(0, int(np.floor(y0 + 0.5))), min(height, int(np.ceil(y1 + 0.5)))
+        if c1 <= c0 or r1 <= r0:
+            return
+    crop = mask[r0:r1, c0:c1]
+    k = max(1, -(-max(crop.shape) // _display_side(ax)))
+    alpha = crop if k == 1 else _coverage(crop, k)
+    rgba = np.zeros((*alpha.shape, 4), dtype=np.uint8)
+    rgba[..., :3] = np.round(np.asarray(to_rgba(color)[:3]) * 255)
+    rgba[..., 3] = np.round(alpha * (255 * to_rgba(color)[3]))
+    h, w = alpha.shape
+    extent = (c0 - 0.5, c0 + w * k - 0.5, r0 + h * k - 0.5, r0 - 0.5)
+    ax.imshow(rgba, interpolation="nearest", extent=extent, zorder=zorder)
+
+
+def _draw_region(ax, region, color, *, view=None, zorder=0):
+    """Fill a mask (bool array) or a polygonal geometry in one flat colour."""
     if isinstance(region, np.ndarray):
-        rgba = np.zeros((*region.shape, 4))
-        rgba[region.astype(bool)] = to_rgba(color)
-        ax.imshow(rgba, interpolation="nearest", zorder=zorder)
+        _draw_mask(ax, region, color, view=view, zorder=zorder)
     else:
         ax.add_patch(_geometry_patch(region, facecolor=color, edgecolor="none", zorder=zorder))
 
@@ -167,7 +248,7 @@ def plot_axis(
     if isinstance(background, str) and background == "input":
         background = _loops_geometry(result)
     if background is not None:
-        _draw_region(ax, background, _REGION)
+        _draw_region(ax, background, _REGION, view=_bounds(result))
     seg = result.edges(kept_only=False)  # tree segments, then cycle edges
     names = result.status_names[seg[:, 0]] if len(seg) else np.array([], dtype=str)
     zorder = {"pruned": 1, "kept": 2, "restored": 2.5}
@@ -211,7 +292,8 @@ def plot_shape(result, *, ax=None, boundary=True, color=_SHAPE, boundary_color=_
         The shape is ``result.mask`` for a mask input, else ``result.geometry``.
     """
     ax = _gca(ax)
-    _draw_region(ax, result.mask if result.mask is not None else result.geometry, color)
+    region = result.mask if result.mask is not None else result.geometry
+    _draw_region(ax, region, color, view=_bounds(result))
     if boundary:
         _draw_boundary(ax, result, color=boundary_color)
     _frame(ax, result)
@@ -228,8 +310,8 @@ def _threshold_text(result):
 def _draw_panels(fig, result, original, linewidth):
     axes = fig.subplots(1, 4)
     bg = original if original is not None else "input"
-    if isinstance(bg, np.ndarray):
-        bg = np.asarray(bg) != 0
+    if isinstance(bg, np.ndarray) and bg.dtype != bool:
+        bg = bg != 0
     n = np.bincount(result.status, minlength=3)
     black = {s: STATUS_COLORS["kept"] for s in _STATUSES}
     plot_axis(result, ax=axes[0], show=_STATUSES, colors=black, linewidth=linewidth,
@@ -258,7 +340,7 @@ def _panel_size(result):
     return 3.6, float(np.clip(3.6 * aspect, 1.0, 6.0))
 
 
-def _new_figure(result, *, pyplot):
+def _new_figure(result, *, pyplot, dpi):
     pw, ph = _panel_size(result)
     size = (4 * pw, ph + 0.7)
     if pyplot:
@@ -268,7 +350,7 @@ def _new_figure(result, *, pyplot):
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=size, layout="constrained")
+    fig = Figure(figsize=size, layout="constrained", dpi=dpi)  # the dpi it is saved at
     FigureCanvasAgg(fig)
     return fig
 
@@ -297,7 +379,7 @@ def plot_figure(result, *, original=None, path=None, dpi=150, linewidth=0.8):
     -------
     matplotlib.figure.Figure
     """
-    fig = _new_figure(result, pyplot=path is None)
+    fig = _new_figure(result, pyplot=path is None, dpi=dpi)
     _draw_panels(fig, result, original, linewidth)
     if path is not None:
         import pathlib
@@ -330,7 +412,7 @@ def render_figure(result, *, original=None, format="png", dpi=150, linewidth=0.8
     -------
     bytes
     """
-    fig = _new_figure(result, pyplot=False)
+    fig = _new_figure(result, pyplot=False, dpi=dpi)
     _draw_panels(fig, result, original, linewidth)
     return figure_bytes(fig, format=format, dpi=dpi)
 
