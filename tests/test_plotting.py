@@ -14,7 +14,7 @@ from medial_denoise.errors import InputError
 matplotlib.use("Agg")
 
 import matplotlib.pyplot as plt  # noqa: E402
-from matplotlib.collections import LineCollection  # noqa: E402
+from matplotlib.path import Path  # noqa: E402
 
 from medial_denoise.plotting import plot_axis, plot_figure, plot_shape, render_figure  # noqa: E402
 
@@ -40,9 +40,17 @@ def _close_figures():
     plt.close("all")
 
 
+def by_gid(ax):
+    return {a.get_gid(): a for a in ax.get_children() if a.get_gid()}
+
+
+def subpaths(patch):
+    return int(np.count_nonzero(patch.get_path().codes == Path.MOVETO))
+
+
 def segment_counts(ax):
-    return {c.get_label().split()[0]: len(c.get_segments()) for c in ax.collections
-            if isinstance(c, LineCollection) and c.get_label()}  # fmt: skip
+    return {gid.removeprefix("axis-"): subpaths(a) for gid, a in by_gid(ax).items()
+            if gid.startswith("axis-")}  # fmt: skip
 
 
 @pytest.mark.parametrize(
@@ -95,11 +103,22 @@ def test_plot_axis_rejects_unknown_status(mask_result):
 def test_plot_shape(request, case):
     res = request.getfixturevalue(case)
     ax = plot_shape(res, ax=plt.figure().gca())
-    boundaries = [c for c in ax.collections if isinstance(c, LineCollection)]
-    assert len(boundaries) == 1
-    assert len(boundaries[0].get_segments()) == sum(len(obj) for obj in res.loops)
+    artists = by_gid(ax)
+    boundary = artists["boundary"].get_path()
+    assert subpaths(artists["boundary"]) == sum(len(obj) for obj in res.loops)
+    rings = [r for obj in res.loops for r in obj]
+    drawn = boundary.vertices[boundary.codes != Path.CLOSEPOLY]
+    np.testing.assert_array_equal(drawn, np.concatenate(rings))
+    assert np.count_nonzero(boundary.codes == Path.CLOSEPOLY) == len(rings)  # closed
     assert (len(ax.images) == 1) == (case == "mask_result")
-    assert (len(ax.patches) == 1) == (case == "geom_result")
+    assert ("region" in artists) == (case == "geom_result")
+    if case == "geom_result":
+        region = artists["region"].get_path()
+        area = sum(
+            shapely.Polygon(p).area * (1 if shapely.Polygon(p).exterior.is_ccw else -1)
+            for p in region.to_polygons(closed_only=True)
+        )
+        assert area == pytest.approx(res.geometry.area)  # the path has the shape's area
 
 
 @pytest.mark.parametrize("case", ["mask_result", "geom_result"])
@@ -119,11 +138,9 @@ def test_plot_figure_four_panels(request, case):
         "restored": int(np.count_nonzero(child == md.RESTORED)),
     }  # (3) restored in a second colour
     colours = {
-        name: tuple(c.get_edgecolor()[0])
-        for name, c in ((c.get_label().split()[0], c) for c in axes[2].collections)
-        if name in ("kept", "restored")
+        gid: tuple(a.get_edgecolor()) for gid, a in by_gid(axes[2]).items() if "axis" in gid
     }
-    assert colours["kept"] != colours["restored"]
+    assert colours["axis-kept"] != colours["axis-restored"]
     assert [ax.get_title().split("\n")[0] for ax in axes] == [
         "(1) unpruned axis", "(2) pruned axis", "(3) restored features", "(4) final shape",
     ]  # fmt: skip

@@ -69,26 +69,65 @@ def _frame(ax, result):
         ax.set_ylim(lo[1], hi[1])
 
 
-def _geometry_patch(geometry, **kwargs):
-    """Return a PathPatch of a polygonal shapely geometry (holes cut out)."""
-    import shapely
-    from matplotlib.patches import PathPatch
+def _rings_path(rings):
+    """Return one matplotlib Path of closed rings (each a ``(M, 2)`` array, M >= 2).
+
+    One compound path is drawn in one call, where a collection of N lines costs a Python
+    object and a draw call per line: the figure of an input with a million boundary samples
+    stays within a second or two.
+    """
     from matplotlib.path import Path
+
+    rings = [np.asarray(r, dtype=float).reshape(-1, 2) for r in rings]
+    rings = [r for r in rings if len(r) >= 2]
+    if not rings:
+        return Path(np.zeros((0, 2)))
+    lengths = np.array([len(r) + 1 for r in rings])
+    ends = np.cumsum(lengths)
+    verts = np.empty((int(ends[-1]), 2))
+    codes = np.full(len(verts), Path.LINETO, dtype=Path.code_type)
+    codes[ends - lengths] = Path.MOVETO
+    codes[ends - 1] = Path.CLOSEPOLY
+    closed = np.ones(len(verts), dtype=bool)
+    closed[ends - 1] = False
+    verts[closed] = np.concatenate(rings)
+    verts[ends - 1] = verts[ends - lengths]
+    return Path(verts, codes)
+
+
+def _segments_path(a, b):
+    """Return one matplotlib Path of the segments from ``a[i]`` to ``b[i]`` (``(E, 2)`` each)."""
+    from matplotlib.path import Path
+
+    verts = np.empty((2 * len(a), 2))
+    verts[0::2], verts[1::2] = a, b
+    codes = np.tile(np.array([Path.MOVETO, Path.LINETO], dtype=Path.code_type), len(a))
+    return Path(verts, codes)
+
+
+def _add_path(ax, path, **kwargs):
+    """Add a PathPatch without letting it change the data limits (set by :func:`_frame`).
+
+    ``Axes.add_patch`` walks the path segment by segment in Python to update the limits.
+    """
+    from matplotlib.patches import PathPatch
+
+    patch = PathPatch(path, **kwargs)
+    ax.add_artist(patch)
+    return patch
+
+
+def _geometry_path(geometry):
+    """Return the Path of a polygonal shapely geometry (holes cut out, even-odd safe)."""
+    import shapely
     from shapely.geometry.polygon import orient
 
-    verts, codes = [], []
-    for poly in shapely.get_parts(geometry):
-        for ring in shapely.get_rings(orient(poly, sign=1.0)):
-            xy = shapely.get_coordinates(ring)
-            if len(xy) < 3:
-                continue
-            verts.append(xy)
-            c = np.full(len(xy), Path.LINETO, dtype=Path.code_type)
-            c[0], c[-1] = Path.MOVETO, Path.CLOSEPOLY
-            codes.append(c)
-    if not verts:
-        verts, codes = [np.zeros((1, 2))], [np.array([Path.MOVETO], dtype=Path.code_type)]
-    return PathPatch(Path(np.concatenate(verts), np.concatenate(codes)), **kwargs)
+    rings = [
+        shapely.get_coordinates(ring)[:-1]
+        for poly in shapely.get_parts(geometry)
+        for ring in shapely.get_rings(orient(poly, sign=1.0))
+    ]
+    return _rings_path([r for r in rings if len(r) >= 2])
 
 
 def _loops_geometry(result):
@@ -192,17 +231,14 @@ def _draw_region(ax, region, color, *, view=None, zorder=0):
     if isinstance(region, np.ndarray):
         _draw_mask(ax, region, color, view=view, zorder=zorder)
     else:
-        ax.add_patch(_geometry_patch(region, facecolor=color, edgecolor="none", zorder=zorder))
+        _add_path(ax, _geometry_path(region), facecolor=color, edgecolor="none", zorder=zorder,
+                  gid="region")  # fmt: skip
 
 
 def _draw_boundary(ax, result, *, color=_BOUNDARY, linewidth=1.0, zorder=3):
-    from matplotlib.collections import LineCollection
-
-    rings = [np.vstack([r, r[:1]]) for obj in result.loops for r in obj if len(r) >= 2]
-    ax.add_collection(
-        LineCollection(rings, colors=color, linewidths=linewidth, zorder=zorder),
-        autolim=False,
-    )
+    rings = [r for obj in result.loops for r in obj]
+    _add_path(ax, _rings_path(rings), facecolor="none", edgecolor=color, linewidth=linewidth,
+              joinstyle="round", zorder=zorder, gid="boundary")  # fmt: skip
 
 
 def plot_axis(
@@ -236,8 +272,6 @@ def plot_axis(
     -------
     matplotlib.axes.Axes
     """
-    from matplotlib.collections import LineCollection
-
     from .errors import InputError
 
     bad = [s for s in show if s not in _STATUSES]
@@ -256,17 +290,17 @@ def plot_axis(
         if name not in show:
             continue
         sel = seg[names == name]
-        lines = np.stack([result.centers[sel[:, 0]], result.centers[sel[:, 1]]], axis=1)
-        ax.add_collection(
-            LineCollection(
-                lines,
-                colors=palette[name],
-                linewidths=linewidth,
-                zorder=zorder[name],
-                capstyle="round",
-                label=f"{name} ({len(sel)})",
-            ),  # fmt: skip
-            autolim=False,
+        _add_path(
+            ax,
+            _segments_path(result.centers[sel[:, 0]], result.centers[sel[:, 1]]),
+            facecolor="none",
+            edgecolor=palette[name],
+            linewidth=linewidth,
+            zorder=zorder[name],
+            capstyle="round",
+            joinstyle="round",
+            label=f"{name} ({len(sel)})",
+            gid=f"axis-{name}",
         )
     _frame(ax, result)
     return ax
