@@ -369,7 +369,12 @@ def test_svg_image_input_uses_the_pixel_grid(mask_case):
     root = ET.fromstring(axis_to_svg(res, title="a <b> & c"))
     assert root.find(f"{SVG}title").text == "a <b> & c"
     h, w = res.mask.shape
-    assert [float(v) for v in root.get("viewBox").split()] == [-0.5, -0.5, w, h]
+    s = 800 / max(h, w)
+    assert [float(v) for v in root.get("viewBox").split()] == pytest.approx([0, 0, w * s, h * s])
+    # pixel (row, col) covers [col, col + 1] x [row, row + 1] times the scale
+    assert [float(v) for v in root.get("data-affine").split()] == pytest.approx(
+        [s, 0, s / 2, 0, s, s / 2]
+    )
 
 
 # --- write_outputs ------------------------------------------------------------------------
