@@ -160,6 +160,8 @@ def test_quick_machinery_on_tiny_sizes():
         "skeletonize",
         "ours+geometry",
         "centerline",
+        "cli",
+        "outputs",
     }
     for _, sp, _ in plan:
         sp["repeats"] = 2  # keep the smoke test short; the median of two is still a median
@@ -187,6 +189,8 @@ def test_quick_machinery_on_tiny_sizes():
         "centerline s",
         "ours/floor",
         "ours growth/doubling",
+        "cli/ours",
+        "figure s",
     ):
         assert name in text
     assert "| holes | 96² |" in text and "| 2,000 |" in text
@@ -198,3 +202,23 @@ def test_polygon_outputs_are_sane():
     assert 0.9 < out["area_ratio"] < 1.01  # noise removed, shape kept
     assert 0 < out["kept"] < out["nodes"]
     assert shapely.Polygon(poly).area > 0
+
+
+@pytest.mark.parametrize("kind", ["mask", "polygon"])
+def test_cli_method_writes_every_format(kind):
+    if kind == "mask":
+        data = inputs.blob_mask(96, rng=1)
+        out = methods.cli_mask(data, _stage)
+    else:
+        data = inputs.noisy_polygon(500, rng=1)
+        out = methods.cli_polygon(data, _stage)
+    assert out["files"] == 5 and out["bytes"] > 1000
+
+
+def test_outputs_method_times_each_format():
+    from perf.child import _Stage
+
+    timer = _Stage()
+    out = methods.outputs_mask(inputs.blob_mask(96, rng=1), timer)
+    assert list(timer.times) == ["denoise", "mask", "axis", "geojson", "svg", "figure"]
+    assert all(n > 0 for n in out["bytes"].values())

@@ -34,6 +34,9 @@ __all__ = [
     "split_edges",
     "skeletonize_peer",
     "centerline_peer",
+    "cli_mask",
+    "cli_polygon",
+    "outputs_mask",
 ]
 
 THRESHOLD = 0.005
@@ -254,12 +257,81 @@ def centerline_peer(data, stage):
     return {"lines": len(cl.geometry.geoms)}
 
 
+def _run_cli(path, out_dir, stage):
+    """``medial-denoise -q denoise PATH -o OUT_DIR`` in this process (all formats)."""
+    from medial_denoise.cli import main
+
+    with stage("cli"):
+        code = main(["-q", "denoise", str(path), "-o", str(out_dir)], standalone_mode=False)
+    if code not in (0, None):
+        raise RuntimeError(f"medial-denoise exited with {code}")
+    files = sorted(out_dir.iterdir())
+    return {"files": len(files), "bytes": sum(f.stat().st_size for f in files)}
+
+
+def cli_mask(mask, stage):
+    """The command line end to end on the mask saved as ``.npy``, every output format.
+
+    Reading the file, ``denoise`` with the CLI's defaults (threshold 0.5 %), and writing the
+    mask PNG, axis JSON, GeoJSON, SVG and figure; the ``.npy`` is written outside the timing.
+    """
+    import tempfile
+    from pathlib import Path
+
+    with tempfile.TemporaryDirectory() as tmp:
+        src = Path(tmp) / "blob.npy"
+        np.save(src, mask)
+        out = Path(tmp) / "out"
+        return _run_cli(src, out, stage)
+
+
+def cli_polygon(data, stage):
+    """The command line end to end on the polygon saved as GeoJSON, every output format."""
+    import tempfile
+    from pathlib import Path
+
+    import shapely
+
+    poly, _ = data
+    with tempfile.TemporaryDirectory() as tmp:
+        src = Path(tmp) / "star.geojson"
+        src.write_text(shapely.to_geojson(poly))
+        out = Path(tmp) / "out"
+        return _run_cli(src, out, stage)
+
+
+def outputs_mask(mask, stage):
+    """``md.denoise`` then ``write_outputs`` one format at a time, each format its own stage.
+
+    Where the CLI's time goes beyond the library call (the CLI writes them all in one call).
+    """
+    import tempfile
+
+    import medial_denoise as md
+    from medial_denoise.io import FORMATS, write_outputs
+    from medial_denoise.io.inputs import InputShape
+
+    with stage("denoise"):
+        res = md.denoise(mask, threshold=THRESHOLD)
+        _ = res.mask
+    shape = InputShape(name="blob", data=mask, kind="mask")
+    sizes = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        for fmt in FORMATS:
+            with stage(fmt):
+                (path,) = write_outputs(res, shape, tmp, formats=[fmt])
+            sizes[fmt] = path.stat().st_size
+    return {"bytes": sizes}
+
+
 #: Methods on masks, in table order.
 MASK_METHODS = {
     "floor": floor_mask,
     "ours": ours_mask,
     "medial_axis": medial_axis_peer,
     "skeletonize": skeletonize_peer,
+    "cli": cli_mask,
+    "outputs": outputs_mask,
 }
 #: Methods on polygons, in table order.
 POLYGON_METHODS = {
@@ -267,6 +339,7 @@ POLYGON_METHODS = {
     "ours": ours_polygon,
     "ours+geometry": ours_geometry,
     "centerline": centerline_peer,
+    "cli": cli_polygon,
 }
 METHODS = {("mask", k): v for k, v in MASK_METHODS.items()} | {
     ("polygon", k): v for k, v in POLYGON_METHODS.items()

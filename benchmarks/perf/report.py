@@ -23,6 +23,8 @@ __all__ = [
     "polygon_table",
     "ratio",
     "cpu_ratio",
+    "cli_checks",
+    "cli_table",
     "stage_table",
     "target_checks",
     "write_section",
@@ -294,10 +296,9 @@ def large_table(outcomes, size):
     """Markdown table for the one large mask: time, peak extra memory, multiple of mask bytes."""
     idx = index(outcomes)
     rows = []
-    keys = [k for k in idx if k[0] == "mask" and k[1] == size]
-    for key in sorted(
-        keys, key=lambda k: ("floor", "ours", "medial_axis", "skeletonize").index(k[3])
-    ):
+    methods = ("floor", "ours", "medial_axis", "skeletonize")  # the CLI: cli_table
+    keys = [k for k in idx if k[0] == "mask" and k[1] == size and k[3] in methods]
+    for key in sorted(keys, key=lambda k: methods.index(k[3])):
         o = idx[key]
         if _ok(o):
             peak = f"{o['peak_bytes'] / MIB:.0f}"
@@ -400,6 +401,82 @@ def target_checks(outcomes, *, large=None):
                 f"({o['output']['samples']} samples) -> "
                 f"{'met' if m < 3 else 'NOT met'} (target < 3x plus the samples)."
             )
+    return lines
+
+
+#: The output formats, in the order the CLI writes them (``medial_denoise.io.FORMATS``).
+FORMATS = ("mask", "axis", "geojson", "svg", "figure")
+
+
+def _cli_keys(idx):
+    masks = [k for k in _mask_keys(idx) if k + ("cli",) in idx]
+    polys = sorted({k[:3] for k in idx if k[0] == "polygon" and k[3] == "cli"})
+    return masks + polys
+
+
+def cli_table(outcomes):
+    """Markdown table of the CLI end to end against ``md.denoise`` on the same inputs."""
+    idx = index(outcomes)
+    rows = []
+    for key in _cli_keys(idx):
+        cli = idx[key + ("cli",)]
+        ours = idx.get(key + ("ours",))
+        label = f"mask {key[2]} {key[1]}²" if key[0] == "mask" else f"polygon {key[1]:,}"
+        geom = idx.get(key + ("ours+geometry",))
+        outs = idx.get(key + ("outputs",))
+        fmt = [_r(_stage(outs, f)) if outs else "-" for f in FORMATS]
+        rows.append(
+            [
+                label,
+                _t(ours),
+                _t(cli),
+                _r(ratio(cli, ours)),
+                _r(cpu_ratio(cli, ours)),
+                _r(ratio(cli, geom)) if key[0] == "polygon" else "-",
+                _mib(ours),
+                _mib(cli),
+                *fmt,
+            ]
+        )
+    header = [
+        "input",
+        "ours s",
+        "cli s",
+        "cli/ours",
+        "CPU cli/ours",
+        "cli/ours+geometry",
+        "ours MiB",
+        "cli MiB",
+        *(f"{f} s" for f in FORMATS),
+    ]
+    return _table(header, rows)
+
+
+def cli_checks(outcomes, *, figure_target=2.0):
+    """One line each: the CLI/denoise ratios, and the figure's worst time against its target."""
+    idx = index(outcomes)
+    lines = []
+    rs = [(k, ratio(idx[k + ("cli",)], idx.get(k + ("ours",)))) for k in _cli_keys(idx)]
+    rs = [(k, r) for k, r in rs if r is not None]
+    if rs:
+        k, worst = max(rs, key=lambda x: x[1])
+        where = f"mask {k[2]} {k[1]}²" if k[0] == "mask" else f"polygon {k[1]:,}"
+        lines.append(
+            f"- cli/ours (all five formats against `md.denoise`): median "
+            f"{float(np.median([r for _, r in rs])):.2f}, worst {worst:.2f} ({where}), "
+            f"over {len(rs)} inputs."
+        )
+    figs = [
+        (k[1], _stage(o, "figure"), o)
+        for k, o in idx.items()
+        if k[3] == "outputs" and _stage(o, "figure") is not None
+    ]
+    if figs:
+        size, worst, _ = max(figs, key=lambda x: x[1])
+        lines.append(
+            f"- figure output <= {figure_target:g} s at every mask size: worst {worst:.2f} s "
+            f"({size}²) -> {'met' if worst <= figure_target else 'NOT met'}."
+        )
     return lines
 
 

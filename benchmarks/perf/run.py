@@ -76,8 +76,10 @@ def build_plan(cfg, *, methods=None):
     def mask_case(variant, size, *, repeats=None, peer_limit=None, budget=None):
         inp = mask_input(size, variant)
         reps = repeats or (5 if size <= 2048 else 3)
-        for m in ("floor", "ours"):
+        for m in ("floor", "ours", "cli"):
             add((m, variant), m, inp, reps, budget or 60, 300.0)
+        if variant == "plain":
+            add(("outputs", variant), "outputs", inp, reps, budget or 60, 300.0)
         peer = (peer_limit or cfg["peer_limit"], budget or cfg["peer_budget"])
         add(("medial_axis", variant), "medial_axis", inp, repeats or 3, peer[1], peer[0])
         add(
@@ -99,6 +101,7 @@ def build_plan(cfg, *, methods=None):
         add(("floor", "polygon"), "floor", inp, reps, 60, 300.0)
         add(("ours", "polygon"), "ours", inp, reps, 90, 300.0)
         add(("ours+geometry", "polygon"), "ours+geometry", inp, 3, 30, 120.0)
+        add(("cli", "polygon"), "cli", inp, 3, 30, 120.0)
         limit = cfg["centerline_limit"]
         add(("centerline", "polygon"), "centerline", inp, 3, limit, limit)
     if cfg.get("large"):
@@ -304,6 +307,23 @@ def render(outcomes, meta, cfg):
             "",
             report.large_table(outcomes, large),
         ]
+    parts += [
+        "",
+        "### The command line end to end",
+        "",
+        "cli: `medial-denoise -q denoise INPUT -o DIR` run in the measuring process (the "
+        "`main` of `medial_denoise.cli`, imports warm), every output format: reading the "
+        "`.npy` mask or GeoJSON polygon, `denoise` at the default 0.5 %, and writing the mask "
+        "PNG, axis JSON, axis GeoJSON, SVG and four-panel figure. ours: `md.denoise` on the "
+        "same input in the same run (masks: with `.mask`; polygons: ours+geometry adds "
+        "`res.geometry`, which every output but the axis JSON needs). The format columns "
+        "(plain masks) are `write_outputs` of one format at a time after the same "
+        "`md.denoise`.",
+        "",
+        *report.cli_checks(outcomes),
+        "",
+        report.cli_table(outcomes),
+    ]
     parts += [
         "",
         "### Where the floor's time goes",
