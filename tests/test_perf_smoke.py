@@ -191,6 +191,7 @@ def test_quick_machinery_on_tiny_sizes():
         "ours growth/doubling",
         "cli/ours",
         "figure s",
+        "figure CPU s",
     ):
         assert name in text
     assert "| holes | 96² |" in text and "| 2,000 |" in text

@@ -79,7 +79,8 @@ def measure(spec, *, emit=print):
     Returns
     -------
     dict
-        ``times`` (wall seconds), ``cpu_times`` (process CPU seconds), ``stages``,
+        ``times`` (wall seconds), ``cpu_times`` (process CPU seconds), ``stages`` (wall
+        seconds by stage, per run), ``stage_cpu`` (CPU seconds by stage, per run),
         ``peak_bytes``, ``baseline_rss``, ``memory_method``, ``output``.
     """
     from perf.methods import METHODS
@@ -96,7 +97,7 @@ def measure(spec, *, emit=print):
     gc.collect()
     resettable = peak_reset()
     emit("READY")
-    runs, cpu, peaks, stage_runs = [], [], [], []
+    runs, cpu, peaks, stage_runs, stage_cpu = [], [], [], [], []
     while True:
         timer = _Stage()
         gc.collect()
@@ -113,6 +114,7 @@ def measure(spec, *, emit=print):
             peaks.append(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024 - rss0)
         runs.append(dt)
         stage_runs.append(timer.times)
+        stage_cpu.append(timer.cpu)
         emit(f"RUN {dt:.6f}")
         if len(runs) >= spec["repeats"] or sum(runs) + max(runs) > spec["budget"]:
             break
@@ -120,6 +122,7 @@ def measure(spec, *, emit=print):
         "times": runs,
         "cpu_times": cpu,
         "stages": stage_runs,
+        "stage_cpu": stage_cpu,
         "peak_bytes": max(peaks),
         "baseline_rss": rss0,
         "memory_method": "VmHWM" if resettable else "ru_maxrss",
@@ -139,14 +142,16 @@ class _Stage:
 
     def __init__(self):
         self.times = {}
+        self.cpu = {}  # process CPU seconds of each stage (all threads)
 
     @contextlib.contextmanager
     def __call__(self, name):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         try:
             yield
         finally:
             self.times[name] = self.times.get(name, 0.0) + time.perf_counter() - t0
+            self.cpu[name] = self.cpu.get(name, 0.0) + time.process_time() - c0
 
 
 if __name__ == "__main__":

@@ -7,6 +7,12 @@ pruned axis, (3) the pruned axis with the restored features in a second colour, 
 shape with the original boundary superimposed. Results of mask inputs are drawn as images are
 (``y`` pointing down, pixel centres at integers); results of geometry inputs with ``y`` up.
 
+Everything is drawn at display resolution, so that a figure costs about the same for a
+256² mask and a 16384² one: a mask is cropped to the panel's view and, where it has more
+pixels than twice the panel's, shown as the share of object pixels in square blocks (a mask
+that fits is drawn pixel for pixel); the segments of each status and the boundary are each
+one compound path, drawn in one call.
+
 References
 ----------
 R. Tam and W. Heidrich, "Feature-Preserving Medial Axis Noise Removal", ECCV 2002,
@@ -118,7 +124,7 @@ def _add_path(ax, path, **kwargs):
 
 
 def _geometry_path(geometry):
-    """Return the Path of a polygonal shapely geometry (holes cut out, even-odd safe)."""
+    """Return the Path of a polygonal shapely geometry: shells counter-clockwise, holes cut out."""
     import shapely
     from shapely.geometry.polygon import orient
 
