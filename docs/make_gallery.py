@@ -1,0 +1,550 @@
+"""Make the gallery of the paper's experiments: ``docs/gallery/*.png`` and ``docs/gallery.md``.
+
+Each example is denoised twice at the threshold the paper used for it (Table 1 of Tam and
+Heidrich, ECCV 2002): with the package defaults, and with the paper's restoration rule
+(``restoration="paper"``: the per-segment test, ``direction="segment"``, ``tolerance=0``;
+everything else, speck and pinhole removal included, at the defaults, so only the
+restoration rule differs). One figure per example shows the unpruned and the pruned axis
+(shared by both runs), then the restored axis and the final shape of each run. The page lists
+the counts of both runs, and for the synthetic shapes the scores against their ground truth.
+
+Run from the repository root (about half a minute; the MPEG-7 examples are skipped with a
+message when ``../shared/data/mpeg7`` is absent)::
+
+    python docs/make_gallery.py                 # every example, page rewritten
+    python docs/make_gallery.py --only neck     # one example, into docs/gallery/ only
+
+The captions below say what the figures show; they were written looking at the figures of
+this script, so rerun it and read them again after changing the method.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+import medial_denoise as md
+
+__all__ = ["EXAMPLES", "Example", "main", "make_figure", "run_example", "write_page"]
+
+ROOT = Path(__file__).resolve().parent.parent
+MPEG7 = ROOT.parent / "shared" / "data" / "mpeg7"
+OUT = ROOT / "docs" / "gallery"
+PAGE = ROOT / "docs" / "gallery.md"
+
+#: The two runs of every example: label -> extra keyword arguments of ``md.denoise``.
+RULES = {"new defaults": {}, "paper's rule": {"restoration": "paper"}}
+
+
+# ----------------------------------------------------------------------------- inputs
+def mpeg7(stem):
+    """Return the MPEG-7 silhouette ``STEM.gif`` as a bool mask, or None when it is absent."""
+    from PIL import Image
+
+    path = MPEG7 / f"{stem}.gif"
+    if not path.is_file():
+        return None
+    with Image.open(path) as im:
+        return np.asarray(im.convert("L")) > 127
+
+
+def sample(name):
+    """Return a shipped sample and its ground truth (``medial_denoise.samples``)."""
+    from medial_denoise.samples import sample_synthetic
+
+    s = sample_synthetic(name)
+    return s.noisy_mask, s
+
+
+def synthetic(name, **kwargs):
+    """Return a noisy built-in shape (``medial_denoise.synthetic``) and its ground truth."""
+    from medial_denoise.synthetic import make_synthetic
+
+    s = make_synthetic(name, resolution=256, **kwargs)
+    return s.noisy_mask, s
+
+
+def phantom_head():
+    """The Shepp-Logan head phantom shipped with scikit-image, segmented, with seeded noise.
+
+    Three-class Otsu splits background and ventricles / tissue / skull; the clean mask is
+    everything above the lower level: the head with the two dark ventricles as holes. Its
+    outline has no noise, so 20 seeded bumps are glued to it
+    (:func:`medial_denoise.synthetic.synthetic_from_mask`), and the clean mask is the truth.
+    """
+    from skimage.data import shepp_logan_phantom
+    from skimage.filters import threshold_multiotsu
+
+    from medial_denoise.synthetic import synthetic_from_mask
+
+    im = shepp_logan_phantom()
+    clean = im > threshold_multiotsu(im, classes=3)[0]
+    s = synthetic_from_mask(clean, name="phantom", count=20, size=(3.0, 6.0), rng=2)
+    return s.noisy_mask, s
+
+
+def coins():
+    """Scikit-image's shipped ``coins`` photograph thresholded with Otsu (bright = object)."""
+    from skimage.data import coins as load
+    from skimage.filters import threshold_otsu
+
+    im = load()
+    return im > threshold_otsu(im), None
+
+
+@dataclass(frozen=True)
+class Example:
+    """One gallery entry.
+
+    Attributes
+    ----------
+    name : str
+        File stem of the figure.
+    title : str
+        Heading on the page.
+    source : str
+        Where the input comes from (shown on the page).
+    threshold : float
+        Relative pruning threshold (fraction of each object's area).
+    threshold_note : str
+        Where the threshold comes from.
+    load : callable
+        Returns ``(mask, truth)``: a bool mask and a ``SyntheticShape`` or None; the mask is
+        None when its data set is absent.
+    needs_data : bool
+        True when the input is read from ``../shared/data``.
+    """
+
+    name: str
+    title: str
+    source: str
+    threshold: float
+    threshold_note: str
+    load: object
+    needs_data: bool = False
+
+
+def _mpeg7_loader(stem):
+    return lambda: (mpeg7(stem), None)
+
+
+EXAMPLES = (
+    Example(
+        "pencil-2",
+        "Pencil (paper, Figs. 1-2)",
+        "MPEG-7 `pencil-2.gif` (186 x 487 px), a pencil with a sharp tip",
+        0.005,
+        "Table 1 has no pencil: the package default, 0.5 %",
+        _mpeg7_loader("pencil-2"),
+        needs_data=True,
+    ),
+    Example(
+        "pencil-sample",
+        "Pencil, shipped sample with ground truth",
+        "`load_sample('pencil')`: a 23 degree tip, 10 seeded bumps all around",
+        0.005,
+        "the package default, 0.5 %",
+        lambda: sample("pencil"),
+    ),
+    Example(
+        "lizzard-9",
+        "Lizard (paper, Table 1: 2.0 %)",
+        "MPEG-7 `lizzard-9.gif` (248 x 318 px), seen from above, toes spread; it touches "
+        "all four image borders (head, tail, feet), where its outline follows the frame",
+        0.02,
+        "Table 1, lizard: 2.0 %",
+        _mpeg7_loader("lizzard-9"),
+        needs_data=True,
+    ),
+    Example(
+        "lizzard-19",
+        "Lizard, second view (Table 1: 2.0 %)",
+        "MPEG-7 `lizzard-19.gif` (774 x 538 px), seen from above, clear of the image border",
+        0.02,
+        "Table 1, lizard: 2.0 %",
+        _mpeg7_loader("lizzard-19"),
+        needs_data=True,
+    ),
+    Example(
+        "leaf",
+        "Leaf on a thin stem (paper, Table 1: 0.3 %)",
+        "`load_sample('leaf')`: a lens-shaped leaf with 70 degree tips on a 6 px stem, "
+        "12 seeded bumps",
+        0.003,
+        "Table 1, leaf: 0.3 %",
+        lambda: sample("leaf"),
+    ),
+    Example(
+        "cattle-4",
+        "Four-legged animal with horns (paper's goat, Table 1: 0.4 %)",
+        "MPEG-7 `cattle-4.gif` (381 x 534 px), a bull with horns (MPEG-7 has no goat); it "
+        "touches the bottom and right image borders (hooves, snout)",
+        0.004,
+        "Table 1, goat: 0.4 %",
+        _mpeg7_loader("cattle-4"),
+        needs_data=True,
+    ),
+    Example(
+        "animal",
+        "Four-legged animal, synthetic with ground truth (goat's threshold 0.4 %)",
+        "`make_synthetic('animal', count=12, size=(3, 6), rng=2)`: legs, tail, two ears "
+        "(no horns), 12 seeded bumps",
+        0.004,
+        "Table 1, goat: 0.4 %",
+        lambda: synthetic("animal", count=12, size=(3.0, 6.0), rng=2),
+    ),
+    Example(
+        "noisy-rectangle",
+        "Rectangle with noise on one side only (paper, Fig. 15; Table 1: 2.0 %)",
+        "`load_sample('noisy-rectangle')`: 8 seeded bumps on the bottom long side only",
+        0.02,
+        "Table 1, rectangle: 2.0 %",
+        lambda: sample("noisy-rectangle"),
+    ),
+    Example(
+        "neck",
+        "Narrow neck (paper, Fig. 16)",
+        "`make_synthetic('neck', count=12, size=(3, 6), rng=2)`: two boxes joined by a "
+        "15 px neck, 12 seeded bumps",
+        0.02,
+        "Fig. 16 gives none: 2.0 %, as for the rectangle",
+        lambda: synthetic("neck", count=12, size=(3.0, 6.0), rng=2),
+    ),
+    Example(
+        "phantom",
+        "Head slice with two holes (the paper's brain, Table 1: 0.1 %)",
+        "`skimage.data.shepp_logan_phantom()` (shipped in the scikit-image wheel, 400 x 400), "
+        "above its lower three-class Otsu level: the head with the two ventricles as holes, "
+        "plus 20 seeded bumps (`synthetic_from_mask(..., count=20, size=(3, 6), rng=2)`). "
+        "A phantom, not a real scan: the scikit-image wheel ships no real brain slice "
+        "(`skimage.data.brain()` is downloaded)",
+        0.001,
+        "Table 1, brain: 0.1 %",
+        phantom_head,
+    ),
+    Example(
+        "coins",
+        "A real segmentation: Otsu-thresholded coins (many objects, specks and pinholes)",
+        "`skimage.data.coins()` (shipped, 303 x 384 photograph) > Otsu level",
+        0.005,
+        "the package default, 0.5 % (the brain's 0.1 % would prune almost nothing of "
+        "50 px coins)",
+        coins,
+    ),
+)
+
+
+# ----------------------------------------------------------------------------- figures
+def _counts(res):
+    n = np.bincount(res.status, minlength=3)
+    removed = res.removed.as_dict()
+    return {
+        "objects": int(res.n_objects),
+        "nodes": int(len(res.radii)),
+        "kept": int(n[1]),
+        "restored": int(n[2]),
+        "pruned": int(n[0]),
+        "specks": removed["specks"],
+        "holes_filled": removed["holes"],
+        "holes_left": int(len(res.axis.cycle_edges)),
+    }
+
+
+def _scores(res, truth):
+    from medial_denoise.evaluation.metrics import iou, noise_remaining, tip_reach
+
+    reach = tip_reach(res.mask, truth.corners)
+    corners = f"{int(np.count_nonzero(reach <= 2.0))} / {len(reach)}" if len(reach) else "none"
+    return {
+        "iou": iou(res.mask, truth.clean_mask),
+        "noise_left": noise_remaining(res.mask, truth.noise_mask),
+        "corners": corners,
+    }
+
+
+def _style(ax, title):
+    ax.set_title(title, fontsize=9)
+    ax.set_xticks([])
+    ax.set_yticks([])
+    for spine in ax.spines.values():
+        spine.set_color("#cccccc")
+
+
+def _layout(mask):
+    """Return ``(rows, cols, figsize)``: 2 x 3 panels, or 3 x 2 for a wide input."""
+    ys, xs = np.nonzero(mask)
+    h = ys.max() - ys.min() + 1 if len(ys) else 1
+    w = xs.max() - xs.min() + 1 if len(xs) else 1
+    rows, cols = (3, 2) if w > 1.6 * h else (2, 3)
+    pw = 3.2 if cols == 3 else 4.4
+    ph = float(np.clip(pw * h / w, 0.8, 4.5)) + 0.3
+    return rows, cols, (cols * pw, rows * ph + 0.4)
+
+
+def save_small(fig, path, *, dpi=100):
+    """Save a figure as a palette PNG (64 colours: a few tens of kB, fit to commit)."""
+    import io
+
+    from PIL import Image
+
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=dpi)
+    buf.seek(0)
+    with Image.open(buf) as im:
+        im.convert("RGB").quantize(colors=64).save(path, optimize=True)
+
+
+def make_figure(mask, *, threshold, path, title=None):
+    """Denoise `mask` with both rules and save the six-panel figure to `path`.
+
+    Parameters
+    ----------
+    mask : (H, W) ndarray of bool
+        The input.
+    threshold : float
+        Relative pruning threshold.
+    path : str or os.PathLike
+        Where the palette PNG is written.
+    title : str, optional
+        Figure title.
+
+    Returns
+    -------
+    dict
+        ``{label: DenoiseResult}`` for each rule of :data:`RULES`.
+    """
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    from medial_denoise.plotting import STATUS_COLORS, plot_axis, plot_shape
+
+    results = {label: md.denoise(mask, threshold=threshold, **kw) for label, kw in RULES.items()}
+    base = results["new defaults"]
+    rows, cols, size = _layout(mask)
+    fig = Figure(figsize=size, layout="constrained")
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(rows, cols)
+    if rows == 3:  # (1) (2) on the first row, then one column per rule
+        axes = axes.T
+    black = dict.fromkeys(STATUS_COLORS, STATUS_COLORS["kept"])
+    everything = ("kept", "restored", "pruned")
+    n = _counts(base)
+    plot_axis(base, ax=axes[0, 0], show=everything, colors=black, linewidth=0.6, background=mask)
+    _style(axes[0, 0], f"(1) unpruned axis: {n['nodes']} nodes")
+    plot_axis(base, ax=axes[1, 0], show=("kept",), linewidth=0.6, background=mask)
+    _style(axes[1, 0], f"(2) pruned at {100 * threshold:g} %: {n['kept']} kept")
+    for col, (label, res) in enumerate(results.items(), start=1):
+        c = _counts(res)
+        plot_axis(res, ax=axes[0, col], show=("kept", "restored"), linewidth=0.6,
+                  background=mask)  # fmt: skip
+        _style(axes[0, col], f"(3) {label}: {c['restored']} restored (red)")
+        plot_shape(res, ax=axes[1, col])
+        _style(axes[1, col], f"(4) {label}: final shape")
+    if title:
+        fig.suptitle(title, fontsize=10)
+    save_small(fig, path)
+    return results
+
+
+# ----------------------------------------------------------------------------- page
+def run_example(ex, out=OUT):
+    """Make one example's figure; return its counts, or None when its data is absent."""
+    mask, truth = ex.load()
+    if mask is None:
+        return None
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / f"{ex.name}.png"
+    t0 = time.perf_counter()
+    results = make_figure(mask, threshold=ex.threshold, path=path, title=ex.title)
+    results["prune only"] = md.denoise(mask, threshold=ex.threshold, restore=False)
+    rows = {}
+    for label, res in results.items():
+        rows[label] = _counts(res)
+        if truth is not None:
+            rows[label].update(_scores(res, truth))
+    return {"path": path, "rows": rows, "seconds": time.perf_counter() - t0}
+
+
+def _table(rows):
+    truth = "iou" in next(iter(rows.values()))
+    head = "| run | nodes | kept | restored | pruned | specks removed | holes filled | holes kept |"
+    rule = "|---|---:|---:|---:|---:|---:|---:|---:|"
+    if truth:
+        head += " IoU to clean | noise left | corners within 2 px |"
+        rule += "---:|---:|---:|"
+    lines = [head, rule]
+    for label, r in rows.items():
+        line = (
+            f"| {label} | {r['nodes']} | {r['kept']} | {r['restored']} | {r['pruned']} | "
+            f"{r['specks']} | {r['holes_filled']} | {r['holes_left']} |"
+        )
+        if truth:
+            line += f" {r['iou']:.4f} | {100 * r['noise_left']:.1f} % | {r['corners']} |"
+        lines.append(line)
+    return "\n".join(lines)
+
+
+INTRO = """\
+# Gallery: the paper's experiments
+
+The shapes of Tam and Heidrich's experiments (ECCV 2002), or the closest we have, each
+denoised at the threshold of the paper's Table 1 (leaf 0.3 %, goat 0.4 %, lizard 2.0 %,
+brain 0.1 %, rectangle 2.0 %), twice: with the package's **new defaults** and with the
+**paper's rule** (`md.denoise(mask, threshold=t, restoration="paper")`: the per-segment
+gradient test, `direction="segment"`, `tolerance=0`; speck and pinhole removal stay on in both
+runs, so only the restoration rule differs).
+
+Each figure: (1) the unpruned axis over the input (grey), (2) the axis pruned at the
+threshold (the same for both runs), then for each run (3) the pruned axis with the restored
+chains in red and (4) the final shape (blue) with the original boundary in orange.
+The table under each figure has the counts of both runs (axis nodes kept / restored /
+pruned, `res.removed.as_dict()` for specks and holes removed, holes kept as protected
+cycles); the synthetic shapes also have their scores against their ground truth (IoU with
+the clean shape, the share of noise pixels left, the true corners that the final shape
+reaches within 2 px).
+
+Regenerate the figures and this page from the repository root with
+
+```sh
+python docs/make_gallery.py
+```
+
+(about half a minute; the MPEG-7 figures need `../shared/data/mpeg7` beside the repository
+and are skipped with a message without it). The MPEG-7 CE-Shape-1 silhouettes are from
+Latecki, Lakämper and Eckhardt (CVPR 2000); cite them with the paper (README, "Citing") when
+you reuse these figures. The coins photograph and the Shepp-Logan phantom ship with
+scikit-image.
+"""
+
+
+def write_page(entries, path=PAGE, captions=None):
+    """Write the gallery page for ``[(Example, counts), ...]``."""
+    captions = captions or CAPTIONS
+    parts = [INTRO]
+    for ex, info in entries:
+        rel = info["path"].relative_to(path.parent).as_posix()
+        parts.append(
+            f"## {ex.title}\n\n"
+            f"Input: {ex.source}. Threshold: {ex.threshold_note}.\n\n"
+            f"![{ex.title}]({rel})\n\n"
+            f"{_table(info['rows'])}\n\n"
+            f"{captions.get(ex.name, '').strip()}\n"
+        )
+    path.write_text("\n".join(parts), encoding="utf-8")
+
+
+#: What each figure shows (written looking at the figures; rerun and reread after changes).
+CAPTIONS = {
+    "pencil-2": """
+Both rules keep the one long axis and regrow the two short chains into the back corners;
+the new defaults regrow 30 nodes against 13 and reach a little further into both back
+corners. The tip of this MPEG-7 pencil is blunt, so there is little to restore there, and
+the final shapes are nearly the same.
+""",
+    "pencil-sample": """
+The new defaults reach all 3 true corners within 2 px (the tip and both back corners), the
+paper's rule 1 and prune-only none. The price is visible in the table: restoration brings
+noise back (44.6 % of the noise pixels left against 32.3 % for prune-only), for both rules,
+since the bumps' own branches hang near the regrown chains. At 0.5 % of this small (256 px)
+shape the larger bumps survive pruning anyway (the bumps along the top edge in panel 4).
+""",
+    "lizzard-9": """
+At 2 % the toes are pruned and neither rule brings them back: only one chain is regrown
+from each end node, so each foot regains one short red chain at most and ends as a rounded
+stub (panel 4). The new defaults regrow somewhat longer chains into the tail tip and the
+feet (169 nodes against 125).
+""",
+    "lizzard-19": """
+Here the paper's rule does better: it regrows the left front leg and the right hind leg
+further (215 restored nodes against 194), while the new defaults stop short on both, so their
+final shape loses more of those legs. Toes are lost at 2 % with both rules.
+""",
+    "leaf": """
+At the paper's 0.3 % of this small leaf (about 36 px) most bumps are larger than the
+threshold and survive pruning (60.5 % of the noise pixels left even by prune-only); both
+rules then regrow more of them (75.6 % left). The new defaults reach both lens tips and the
+stem end (3 of 3 corners), the paper's rule 2 of 3. The thin stem survives pruning at this
+threshold.
+""",
+    "cattle-4": """
+Both rules restore the horns to their tips. The new defaults also regrow chains into the
+hooves and the tail end that the paper's rule leaves short (315 restored nodes against 249);
+the reconstructions differ mainly at the hooves. Where the bull touches the image border
+(hooves, snout) the outline follows the frame.
+""",
+    "animal": """
+The two rules give the same result on this shape (the same 141 restored nodes): the ears,
+the tail and the snout are restored, 7 of the 12 true corners reached, against none for
+prune-only. The square feet are not: each leg's end node regrows one chain, so only one
+of a foot's two corners can come back. Bumps on the legs above the threshold stay.
+""",
+    "noisy-rectangle": """
+The paper's Fig. 15 point: noise on one side only must not stop the far corners from being
+restored. With the new defaults all 4 corners are reached (IoU 0.9945). The paper's rule, as
+implemented here with single-segment gradients on pixel data, reaches only 1: on the right
+it stops well short of both corners and the final shape has rounded ends there; the
+per-segment gradient jitter stops the chains early.
+""",
+    "neck": """
+The paper's Fig. 16 warns that a narrow neck inflates `gmax` on its far side and lets
+branches over-extend there; this does not show here with either rule (noise left is the same
+8.4 % as prune-only). Instead the paper's rule stops short on the far (right) box and rounds
+3 of its corners off (4 of 8 corners reached); the new defaults reach all 8. The bumps on the
+neck survive pruning at 2 % in every run.
+""",
+    "phantom": """
+At the brain's 0.1 % the bumps on the head and on the ventricles are pruned (1.1 % of the
+noise pixels left) and the two holes are kept as protected cycles. No chain is restored, by
+either rule: the outline is smooth, so there is no corner to bring back, and the three runs
+are the same.
+""",
+    "coins": """
+Speck and pinhole removal cleans most of this mask: 72 specks dropped and 509 pinholes
+filled; the 24 holes at or above 0.5 % of their coin keep their cycles. Restoration does
+worse here with the new defaults: 621 restored nodes grow radial red chains into the round
+coins, which have no corner (the "stars" of issue 8); the paper's rule regrows 173. The
+final shapes differ little, since the chains run inside round regions the kept circles
+already cover.
+""",
+}
+
+
+def main(argv=None):
+    """Command line: make every figure (or those named by ``--only``) and the page."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--only", nargs="+", metavar="NAME", help="example names to redo")
+    parser.add_argument("--out", type=Path, default=OUT, help="folder of the figures")
+    args = parser.parse_args(argv)
+    names = [ex.name for ex in EXAMPLES]
+    bad = sorted(set(args.only or ()) - set(names))
+    if bad:
+        parser.error(f"--only: unknown example(s) {', '.join(bad)}; choose from {names}")
+    entries = []
+    for ex in EXAMPLES:
+        if args.only and ex.name not in args.only:
+            continue
+        info = run_example(ex, args.out)
+        if info is None:
+            print(f"skipped {ex.name}: {MPEG7} is absent", file=sys.stderr)
+            continue
+        kb = info["path"].stat().st_size / 1024
+        print(f"{info['path']} ({kb:.0f} kB, {info['seconds']:.1f} s)")
+        entries.append((ex, info))
+    if not args.only and len(entries) == len(EXAMPLES):
+        write_page(entries)
+        print(PAGE)
+    elif not args.only:
+        print(f"{PAGE} not rewritten: some examples were skipped", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
