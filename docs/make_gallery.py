@@ -8,7 +8,7 @@ restoration rule differs). One figure per example shows the unpruned and the pru
 (shared by both runs), then the restored axis and the final shape of each run. The page lists
 the counts of both runs, and for the synthetic shapes the scores against their ground truth.
 
-Run from the repository root (about half a minute; the MPEG-7 examples are skipped with a
+Run from the repository root (15 to 30 s; the MPEG-7 examples are skipped with a
 message when ``../shared/data/mpeg7`` is absent)::
 
     python docs/make_gallery.py                 # every example, page rewritten
@@ -232,8 +232,7 @@ EXAMPLES = (
         "A real segmentation: Otsu-thresholded coins (many objects, specks and pinholes)",
         "`skimage.data.coins()` (shipped, 303 x 384 photograph) > Otsu level",
         0.005,
-        "the package default, 0.5 % (the brain's 0.1 % would prune almost nothing of "
-        "50 px coins)",
+        "the package default, 0.5 % (the brain's 0.1 % would prune almost nothing of 50 px coins)",
         coins,
     ),
 )
@@ -372,7 +371,8 @@ def run_example(ex, out=OUT):
 
 def _table(rows):
     truth = "iou" in next(iter(rows.values()))
-    head = "| run | nodes | kept | restored | pruned | specks removed | holes filled | holes kept |"
+    head = "| run | nodes | kept | restored | pruned | specks removed | holes filled "
+    head += "| holes kept |"
     rule = "|---|---:|---:|---:|---:|---:|---:|---:|"
     if truth:
         head += " IoU to clean | noise left | corners within 2 px |"
@@ -414,7 +414,7 @@ Regenerate the figures and this page from the repository root with
 python docs/make_gallery.py
 ```
 
-(about half a minute; the MPEG-7 figures need `../shared/data/mpeg7` beside the repository
+(15 to 30 s; the MPEG-7 figures need `../shared/data/mpeg7` beside the repository
 and are skipped with a message without it). The MPEG-7 CE-Shape-1 silhouettes are from
 Latecki, Lakämper and Eckhardt (CVPR 2000); cite them with the paper (README, "Citing") when
 you reuse these figures. The coins photograph and the Shepp-Logan phantom ship with
@@ -456,8 +456,9 @@ shape the larger bumps survive pruning anyway (the bumps along the top edge in p
     "lizzard-9": """
 At 2 % the toes are pruned and neither rule brings them back: only one chain is regrown
 from each end node, so each foot regains one short red chain at most and ends as a rounded
-stub (panel 4). The new defaults regrow somewhat longer chains into the tail tip and the
-feet (169 nodes against 125).
+stub (panel 4). The new defaults regrow longer chains into the head and the tail tip, and
+into the upper front foot, which the paper's rule leaves unrestored (169 restored nodes
+against 125).
 """,
     "lizzard-19": """
 Here the paper's rule does better: it regrows the left front leg and the right hind leg
@@ -472,10 +473,10 @@ stem end (3 of 3 corners), the paper's rule 2 of 3. The thin stem survives pruni
 threshold.
 """,
     "cattle-4": """
-Both rules restore the horns to their tips. The new defaults also regrow chains into the
-hooves and the tail end that the paper's rule leaves short (315 restored nodes against 249);
-the reconstructions differ mainly at the hooves. Where the bull touches the image border
-(hooves, snout) the outline follows the frame.
+Both rules restore the horns to their tips and the tail. The new defaults regrow 315 nodes
+against 249: their final shape keeps the top corner of the rump and a front hoof that the
+paper's rule rounds off. Where the bull touches the image border (hooves, snout) the
+outline follows the frame.
 """,
     "animal": """
 The two rules give the same result on this shape (the same 141 restored nodes): the ears,
