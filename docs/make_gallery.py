@@ -28,12 +28,15 @@ from pathlib import Path
 
 import numpy as np
 
-import medial_denoise as md
+ROOT = Path(__file__).resolve().parent.parent
+if str(ROOT / "benchmarks") not in sys.path:  # data, ground truth and metrics: medial_bench
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+
+import medial_denoise as md  # noqa: E402
+from medial_bench.data import MPEG7, load_gif  # noqa: E402
 
 __all__ = ["EXAMPLES", "Example", "main", "make_figure", "run_example", "write_page"]
 
-ROOT = Path(__file__).resolve().parent.parent
-MPEG7 = ROOT.parent / "shared" / "data" / "mpeg7"
 OUT = ROOT / "docs" / "gallery"
 PAGE = ROOT / "docs" / "gallery.md"
 
@@ -44,13 +47,8 @@ RULES = {"new defaults": {}, "paper's rule": {"restoration": "paper"}}
 # ----------------------------------------------------------------------------- inputs
 def mpeg7(stem):
     """Return the MPEG-7 silhouette ``STEM.gif`` as a bool mask, or None when it is absent."""
-    from PIL import Image
-
     path = MPEG7 / f"{stem}.gif"
-    if not path.is_file():
-        return None
-    with Image.open(path) as im:
-        return np.asarray(im.convert("L")) > 127
+    return load_gif(path) if path.is_file() else None
 
 
 def sample(name):
@@ -75,12 +73,12 @@ def phantom_head():
     Three-class Otsu splits background and ventricles / tissue / skull; the clean mask is
     everything above the lower level: the head with the two dark ventricles as holes. Its
     outline has no noise, so 20 seeded bumps are glued to it
-    (:func:`medial_denoise.synthetic.synthetic_from_mask`), and the clean mask is the truth.
+    (``medial_bench.ground_truth.synthetic_from_mask``), and the clean mask is the truth.
     """
     from skimage.data import shepp_logan_phantom
     from skimage.filters import threshold_multiotsu
 
-    from medial_denoise.synthetic import synthetic_from_mask
+    from medial_bench.ground_truth import synthetic_from_mask
 
     im = shepp_logan_phantom()
     clean = im > threshold_multiotsu(im, classes=3)[0]
@@ -137,7 +135,8 @@ EXAMPLES = (
     Example(
         "pencil-2",
         "Pencil (paper, Figs. 1-2)",
-        "MPEG-7 `pencil-2.gif` (186 x 487 px), a pencil with a sharp tip",
+        "MPEG-7 `pencil-2.gif` (186 x 487 px), a thin pencil whose tip ends in a small "
+        "round point",
         0.005,
         "Table 1 has no pencil: the package default, 0.5 %",
         _mpeg7_loader("pencil-2"),
@@ -255,7 +254,7 @@ def _counts(res):
 
 
 def _scores(res, truth):
-    from medial_denoise.evaluation.metrics import iou, noise_remaining, tip_reach
+    from medial_bench.metrics import iou, noise_remaining, tip_reach
 
     reach = tip_reach(res.mask, truth.corners)
     corners = f"{int(np.count_nonzero(reach <= 2.0))} / {len(reach)}" if len(reach) else "none"
@@ -443,8 +442,8 @@ CAPTIONS = {
     "pencil-2": """
 Both rules keep the one long axis and regrow the two short chains into the back corners;
 the new defaults regrow 30 nodes against 13 and reach a little further into both back
-corners. The tip of this MPEG-7 pencil is blunt, so there is little to restore there, and
-the final shapes are nearly the same.
+corners. The tip of this MPEG-7 pencil ends in a small round point, so there is little to
+restore there, and the final shapes are nearly the same.
 """,
     "pencil-sample": """
 The new defaults reach all 3 true corners within 2 px (the tip and both back corners), the
