@@ -460,9 +460,9 @@ into the upper front foot, which the paper's rule leaves unrestored (169 restore
 against 125).
 """,
     "lizzard-19": """
-Here the paper's rule does better: it regrows the left front leg and the right hind leg
-further (215 restored nodes against 194), while the new defaults stop short on both, so their
-final shape loses more of those legs. Toes are lost at 2 % with both rules.
+Here the paper's rule does better: it regrows the front leg at the top left and the hind leg
+on the right further (215 restored nodes against 167), while the new defaults stop short on
+both, so their final shape loses more of those legs. Toes are lost at 2 % with both rules.
 """,
     "leaf": """
 At the paper's 0.3 % of this small leaf (about 36 px) most bumps are larger than the
