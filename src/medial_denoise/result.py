@@ -340,6 +340,35 @@ class DenoiseResult:
             depth=depths(self.parents),
         )
 
+    def branch_table(self):
+        """Return the kept axis's branches as a ``pandas.DataFrame``, one row per branch.
+
+        Columns and terms in :mod:`medial_denoise.branch_table` (pandas is imported lazily;
+        :func:`~medial_denoise.branch_table.branch_columns` gives NumPy arrays without it).
+        """
+        from .branch_table import branch_table
+
+        return branch_table(self)
+
+    def axis_lines(self):
+        """Return the kept axis as a ``shapely.MultiLineString`` in input coordinates.
+
+        One line per branch of :meth:`branch_table`; see :mod:`medial_denoise.skeleton`.
+        """
+        from .skeleton import axis_lines
+
+        return axis_lines(self)
+
+    def skeleton_image(self):
+        """Return the kept axis as a 1-pixel-wide, 8-connected (H, W) bool skeleton image.
+
+        On the input grid (the grid of ``STEM.mask.png`` for a geometry); the skeleton has
+        the axis's topology. See :mod:`medial_denoise.skeleton`.
+        """
+        from .skeleton import skeleton_image
+
+        return skeleton_image(self)
+
     @property
     def removed(self):
         """Removed: The specks dropped and the holes filled before the axis was built."""
