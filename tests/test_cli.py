@@ -20,7 +20,10 @@ from medial_denoise.cli import _process, main
 from medial_denoise.cli.options import FormatsType, ThresholdType
 from medial_denoise.samples import SAMPLE_NAMES
 
-ALL_SUFFIXES = (".mask.png", ".axis.json", ".axis.geojson", ".svg", ".figure.png")
+ALL_SUFFIXES = (
+    ".mask.png", ".axis.json", ".axis.geojson", ".svg", ".figure.png", ".branches.csv",
+    ".skeleton.png",
+)  # fmt: skip
 
 
 def runner():
@@ -102,7 +105,7 @@ def test_threshold_type_rejects(text):
         ("mask", ("mask",)),
         ("svg, mask", ("svg", "mask")),
         ("axis,axis,geojson", ("axis", "geojson")),
-        ("all", ("mask", "axis", "geojson", "svg", "figure")),
+        ("all", ("mask", "axis", "geojson", "svg", "figure", "branches", "skeleton")),
         ("FIGURE", ("figure",)),
     ],
 )

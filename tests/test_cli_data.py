@@ -15,7 +15,10 @@ from PIL import Image
 from medial_bench.data import load_gif
 from medial_denoise.cli import main
 
-SUFFIXES = (".mask.png", ".axis.json", ".axis.geojson", ".svg", ".figure.png")
+SUFFIXES = (
+    ".mask.png", ".axis.json", ".axis.geojson", ".svg", ".figure.png", ".branches.csv",
+    ".skeleton.png",
+)  # fmt: skip
 
 
 def runner():

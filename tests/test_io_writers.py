@@ -375,16 +375,17 @@ def test_svg_image_input_uses_the_pixel_grid(mask_case):
 # --- write_outputs ------------------------------------------------------------------------
 
 
-def test_write_outputs_writes_all_five(tmp_path, mask_case):
+def test_write_outputs_writes_all(tmp_path, mask_case):
     shape, res = mask_case
     out = tmp_path / "new" / "dir"
     paths = write_outputs(res, shape, out)
     assert [p.name for p in paths] == [
         "blob.mask.png", "blob.axis.json", "blob.axis.geojson", "blob.svg", "blob.figure.png",
+        "blob.branches.csv", "blob.skeleton.png",
     ]  # fmt: skip
     assert sorted(os.listdir(out)) == sorted(p.name for p in paths)
     assert all(p.stat().st_size > 0 for p in paths)
-    assert paths[-1].read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert paths[4].read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
 @pytest.mark.parametrize(
@@ -405,13 +406,13 @@ def test_write_outputs_subset(tmp_path, mask_case, formats, names):
 @pytest.mark.parametrize("formats", [["mask", "png"], "", ["axis", "Figure"]])
 def test_write_outputs_unknown_format(tmp_path, mask_case, formats):
     shape, res = mask_case
-    with pytest.raises(InputError, match="choose from mask, axis, geojson, svg, figure"):
+    with pytest.raises(InputError, match="choose from mask, axis, geojson, svg, figure, branches, skeleton"):
         write_outputs(res, shape, tmp_path, formats=formats)
     assert os.listdir(tmp_path) == []
 
 
 def test_formats_constant():
-    assert FORMATS == ("mask", "axis", "geojson", "svg", "figure")
+    assert FORMATS == ("mask", "axis", "geojson", "svg", "figure", "branches", "skeleton")
 
 
 @pytest.mark.parametrize("failing", ["render", "stage", "replace"])
@@ -478,7 +479,7 @@ def test_mpeg7_gif_writes_all_outputs(tmp_path, mpeg7_dir):
     (shape,) = read_inputs(mpeg7_dir / "device0-1.gif")
     res = md.denoise(shape.data, threshold=0.005)
     paths = write_outputs(res, shape, tmp_path)
-    assert len(paths) == 5 and all(p.is_file() for p in paths)
+    assert len(paths) == len(FORMATS) and all(p.is_file() for p in paths)
     np.testing.assert_array_equal(read_inputs(paths[0])[0].data, res.mask)
     check_feature_collection(strict_json(paths[2]))
     assert len(strict_json(paths[1])["nodes"]) == len(res.radii)
@@ -491,7 +492,8 @@ def test_lake_writes_all_outputs(tmp_path, lakes_path):
     res = md.denoise(shape.data, threshold=0.005)
     paths = write_outputs(res, shape, tmp_path)
     assert [p.name.removeprefix(shape.name) for p in paths] == [
-        ".mask.png", ".axis.json", ".axis.geojson", ".svg", ".figure.png",
+        ".mask.png", ".axis.json", ".axis.geojson", ".svg", ".figure.png", ".branches.csv",
+        ".skeleton.png",
     ]  # fmt: skip
     doc = strict_json(paths[2])
     check_feature_collection(doc)

@@ -13,6 +13,9 @@ format        file                   content
 ``geojson``   ``STEM.axis.geojson``  kept axis and shape (:mod:`~.axis_geojson`)
 ``svg``       ``STEM.svg``           outlines and axis by status (:mod:`~.svg`)
 ``figure``    ``STEM.figure.png``    the paper's four panels (:mod:`medial_denoise.plotting`)
+``branches``  ``STEM.branches.csv``  one row per branch of the kept axis (:mod:`~.branches_csv`)
+``skeleton``  ``STEM.skeleton.png``  the kept axis as a 1-pixel-wide skeleton on the grid of
+                                     ``STEM.mask.png`` (:mod:`medial_denoise.skeleton`)
 ============  =====================  ==================================================
 
 Writing is all or nothing: every file is first rendered in memory and written to a hidden
@@ -33,7 +36,7 @@ from ..errors import InputError
 __all__ = ["FORMATS", "SUFFIXES", "check_formats", "output_paths", "write_outputs"]
 
 #: The output formats, in the order they are written.
-FORMATS = ("mask", "axis", "geojson", "svg", "figure")
+FORMATS = ("mask", "axis", "geojson", "svg", "figure", "branches", "skeleton")
 
 #: File name suffix of each format (appended to the stem).
 SUFFIXES = {
@@ -42,6 +45,8 @@ SUFFIXES = {
     "geojson": ".axis.geojson",
     "svg": ".svg",
     "figure": ".figure.png",
+    "branches": ".branches.csv",
+    "skeleton": ".skeleton.png",
 }
 
 
@@ -119,6 +124,14 @@ def _render(fmt, result, shape, grid):
         return _dumps(axis_to_geojson(result, properties=props, source=source))
     if fmt == "svg":
         return axis_to_svg(result, title=f"{shape.name}: medial-denoise").encode()
+    if fmt == "branches":
+        from .branches_csv import branches_csv
+
+        return branches_csv(result, label=props.get("label")).encode()
+    if fmt == "skeleton":
+        from ..skeleton import skeleton_image
+
+        return mask_png_bytes(skeleton_image(result, grid=grid))
     from ..plotting import render_figure
 
     return render_figure(result, original=getattr(shape, "data", None))
@@ -168,7 +181,7 @@ def write_outputs(result, shape, out_dir, *, formats=FORMATS):
     """
     paths = output_paths(shape.name, out_dir, formats=formats)
     ordered = [f for f in FORMATS if f in paths]
-    grid = _grid(result, shape) if {"mask", "axis"} & set(ordered) else None
+    grid = _grid(result, shape) if {"mask", "axis", "skeleton"} & set(ordered) else None
     contents = {f: _render(f, result, shape, grid) for f in ordered}
     from .._atomic import stage_bytes
 

@@ -1,0 +1,55 @@
+"""The branch table of a result as CSV text: the ``STEM.branches.csv`` file.
+
+One header line with the columns of :mod:`medial_denoise.branch_table` (``branch``,
+``object``, ``node_src``, ``node_dst``, ``type``, ``nodes``, ``length``, ``euclidean``,
+``width_mean``, ``width_min``, ``width_max``, ``restored``), then one line per branch of the
+kept axis. Floats are written in Python's shortest round-trip form (``repr``), so the file
+reads back to the same numbers; lines end with ``\\n``. When the input carries a ``label``
+(a label image, ``--labels``), a first column ``label`` repeats it on every row.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+
+import numpy as np
+
+__all__ = ["branches_csv"]
+
+
+def branches_csv(result, *, label=None):
+    """Return the branch table of `result` as CSV text.
+
+    Parameters
+    ----------
+    result : DenoiseResult
+    label : int, optional
+        A label value to write as a first column ``label``.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> import numpy as np, medial_denoise as md
+    >>> mask = np.zeros((30, 80), dtype=bool)
+    >>> mask[5:25, 5:75] = True
+    >>> text = branches_csv(md.denoise(mask))
+    >>> text.splitlines()[0].split(",")[:5], len(text.splitlines())
+    (['branch', 'object', 'node_src', 'node_dst', 'type'], 6)
+    """
+    from ..branch_table import BRANCH_COLUMNS, branch_columns
+
+    cols = branch_columns(result)
+    names = list(BRANCH_COLUMNS)
+    values = [np.asarray(cols[c]).tolist() for c in names]
+    if label is not None:
+        names.insert(0, "label")
+        values.insert(0, [label] * len(values[0]))
+    out = io.StringIO()
+    writer = csv.writer(out, lineterminator="\n")
+    writer.writerow(names)
+    writer.writerows(zip(*values, strict=True))
+    return out.getvalue()
