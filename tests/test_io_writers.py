@@ -406,7 +406,9 @@ def test_write_outputs_subset(tmp_path, mask_case, formats, names):
 @pytest.mark.parametrize("formats", [["mask", "png"], "", ["axis", "Figure"]])
 def test_write_outputs_unknown_format(tmp_path, mask_case, formats):
     shape, res = mask_case
-    with pytest.raises(InputError, match="choose from mask, axis, geojson, svg, figure, branches, skeleton"):
+    with pytest.raises(
+        InputError, match="choose from mask, axis, geojson, svg, figure, branches, skeleton"
+    ):
         write_outputs(res, shape, tmp_path, formats=formats)
     assert os.listdir(tmp_path) == []
 

@@ -18,10 +18,10 @@ Columns (``B`` rows, in the order of the branches):
 ``node_dst``   last node id (equal to ``node_src`` for a ``cycle``)
 ``type``       ``'endpoint-endpoint'``, ``'endpoint-junction'``, ``'junction-junction'`` or
                ``'cycle'`` (the branch closes on itself)
-``nodes``      number of nodes on the branch
+``nodes``      number of nodes on the branch (a cycle's first node counted once)
 ``length``     length along the axis: the summed distances between consecutive circle centres
 ``euclidean``  straight distance between the first and last centre (0 for a cycle)
-``width_mean`` mean of ``2 * radius`` over the branch's nodes
+``width_mean`` mean of ``2 * radius`` over the branch's nodes (ends included)
 ``width_min``  smallest ``2 * radius``
 ``width_max``  largest ``2 * radius``
 ``restored``   share of the branch's nodes whose status is ``'restored'``, in [0, 1]
@@ -132,26 +132,31 @@ def branch_columns(result):
     inside[ends[:-1]] = False
     owner = np.repeat(np.arange(len(sizes)), sizes)[:-1]
     length = np.bincount(owner[inside], weights=seg[inside], minlength=len(sizes))
+    cycle = (src == dst) & (sizes > 1)
+    # A cycle lists its first node again at the end: count it once.
+    once = np.ones(len(flat))
+    once[ends[cycle]] = 0.0
+    count = sizes - cycle
     width = 2.0 * radii[flat]
-    restored = (result.status[flat] == RESTORED).astype(np.float64)
+    restored = (result.status[flat] == RESTORED) * once
     degree = np.bincount(result.edges().ravel(), minlength=len(radii))
     junction = degree >= 3
     kind = junction[src].astype(np.int64) + junction[dst]
     types = np.asarray(BRANCH_TYPES)[kind]
-    types[(src == dst) & (sizes > 1)] = "cycle"
+    types[cycle] = "cycle"
     return {
         "branch": np.arange(len(sizes), dtype=np.int64),
         "object": result.objects[src].astype(np.int64),
         "node_src": src.astype(np.int64),
         "node_dst": dst.astype(np.int64),
         "type": types,
-        "nodes": sizes,
+        "nodes": count,
         "length": length,
         "euclidean": np.hypot(*(centers[dst] - centers[src]).T),
-        "width_mean": np.add.reduceat(width, starts) / sizes,
+        "width_mean": np.add.reduceat(width * once, starts) / count,
         "width_min": np.minimum.reduceat(width, starts),
         "width_max": np.maximum.reduceat(width, starts),
-        "restored": np.add.reduceat(restored, starts) / sizes,
+        "restored": np.add.reduceat(restored, starts) / count,
     }
 
 

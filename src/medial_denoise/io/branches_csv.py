@@ -4,7 +4,7 @@ One header line with the columns of :mod:`medial_denoise.branch_table` (``branch
 ``object``, ``node_src``, ``node_dst``, ``type``, ``nodes``, ``length``, ``euclidean``,
 ``width_mean``, ``width_min``, ``width_max``, ``restored``), then one line per branch of the
 kept axis. Floats are written in Python's shortest round-trip form (``repr``), so the file
-reads back to the same numbers; lines end with ``\\n``. When the input carries a ``label``
+reads back to the same numbers; lines end with a newline. When the input carries a ``label``
 (a label image, ``--labels``), a first column ``label`` repeats it on every row.
 """
 
