@@ -112,7 +112,8 @@ def branch_columns(result):
     >>> mask = np.zeros((30, 80), dtype=bool)
     >>> mask[5:25, 5:75] = True
     >>> cols = branch_columns(md.denoise(mask))
-    >>> cols["type"].tolist().count("junction-junction"), round(float(cols["length"][0]))
+    >>> main = cols["type"] == "junction-junction"
+    >>> int(main.sum()), round(float(cols["length"][main][0]))   # W - H = 70 - 20
     (1, 50)
     """
     from .result import RESTORED

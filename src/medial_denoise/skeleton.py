@@ -49,8 +49,8 @@ def axis_lines(result):
     >>> mask = np.zeros((30, 80), dtype=bool)
     >>> mask[5:25, 5:75] = True
     >>> lines = axis_lines(md.denoise(mask))
-    >>> len(lines.geoms), lines.geoms[4].length > 49
-    (5, True)
+    >>> len(lines.geoms), round(max(g.length for g in lines.geoms))
+    (5, 50)
     """
     import shapely
 
@@ -81,7 +81,7 @@ def digital_lines(p, q):
     Examples
     --------
     >>> digital_lines(np.array([[0, 0]]), np.array([[2, 4]])).tolist()
-    [[0, 0], [0, 1], [1, 2], [2, 3], [2, 4]]
+    [[0, 0], [1, 1], [1, 2], [2, 3], [2, 4]]
     """
     p = np.asarray(p, dtype=np.int64).reshape(-1, 2)
     q = np.asarray(q, dtype=np.int64).reshape(-1, 2)

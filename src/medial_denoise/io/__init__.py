@@ -13,6 +13,7 @@ from .axis_json import AXIS_SCHEMA, axis_to_json
 from .inputs import InputShape, read_inputs
 from .outputs import FORMATS, SUFFIXES, check_formats, output_paths, write_outputs
 from .raster import mask_png_bytes, raster_grid, rasterize_geometry, write_mask_png
+from .read_axis import SavedAxis, read_axis_json
 from .read_image import FOREGROUNDS, read_image_mask, read_npy_mask, threshold_image
 from .read_vector import geometry_from_geojson, read_geojson, read_wkt
 from .svg import axis_to_svg, write_svg
@@ -23,6 +24,7 @@ __all__ = [
     "FOREGROUNDS",
     "FORMATS",
     "InputShape",
+    "SavedAxis",
     "SUFFIXES",
     "axis_to_geojson",
     "axis_to_json",
@@ -36,6 +38,7 @@ __all__ = [
     "rasterize_geometry",
     "read_geojson",
     "read_image_mask",
+    "read_axis_json",
     "read_inputs",
     "read_npy_mask",
     "read_wkt",

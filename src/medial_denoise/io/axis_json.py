@@ -15,7 +15,8 @@ Schema ``medial-denoise/axis/2``; the top level is an object::
       "nodes": [...],                     # one per axis node, in id order
       "edges": [[a, b], ...],             # every edge of the axis graph: tree, then cycle edges
       "cycle_edges": [[a, b], ...],       # the edges that close a cycle around a hole
-      "properties": {...}                 # the GeoJSON feature's properties, else {}
+      "properties": {...},                # the GeoJSON feature's properties, else {}
+      "boundary": {...}                   # the sampled boundary the axis was built from
     }
 
 Each node is ``{"id", "x", "y", "radius", "parent", "object", "status", "gradient",
@@ -37,6 +38,14 @@ object with ``h`` holes (those left after pinholes below the threshold are fille
 of them. The kept axis graph is the edges whose both ends are not ``"pruned"``. Schema 1
 had no ``edges`` nor ``cycle_edges`` (its axis was the tree).
 
+``boundary`` holds what :func:`~medial_denoise.build_axis` needs to build the same axis
+again (so :func:`~medial_denoise.io.read_axis.read_axis_json` gives back the whole result):
+``loops``, per object its sampled loops (outer first, then holes), each a list of ``[x, y]``
+without a repeated closing point; ``kept_as_is``, one ``{"object", "polygon", "pixels"}``
+per object too small to triangulate (its outline as a GeoJSON geometry, and for an image its
+pixel ``[[rows], [cols]]`` or null); ``specks`` and ``speck_area``, the objects dropped as
+noise before the axis was built.
+
 ``coordinates`` is ``"image"`` for a mask input: ``x`` is the column and ``y`` the row, pixel
 centres at integers, origin at the top-left pixel, ``y`` pointing down. It is ``"geometry"``
 for a polygon input: the input's own coordinates, ``y`` pointing up. ``raster_transform`` is
@@ -49,7 +58,7 @@ import math
 
 import numpy as np
 
-__all__ = ["AXIS_SCHEMA", "axis_to_json", "coordinate_system", "json_list"]
+__all__ = ["AXIS_SCHEMA", "axis_to_json", "boundary_to_json", "coordinate_system", "json_list"]
 
 #: The value of the ``schema`` member.
 AXIS_SCHEMA = "medial-denoise/axis/2"
@@ -134,4 +143,37 @@ def axis_to_json(result, *, properties=None, source=None, raster_transform=None)
         "edges": result.edges(kept_only=False).tolist(),
         "cycle_edges": result.axis.cycle_edges.tolist(),
         "properties": dict(properties or {}),
+        "boundary": boundary_to_json(result.axis.boundary, result.unprocessed),
+    }
+
+
+def boundary_to_json(boundary, unprocessed=()):
+    """Describe a sampled boundary as the ``boundary`` member (see the module docstring).
+
+    Parameters
+    ----------
+    boundary : Boundary
+    unprocessed : sequence of int, optional
+        Objects kept as they are, whose outline (and pixels) are written too.
+
+    Returns
+    -------
+    dict
+    """
+    from .axis_geojson import geometry_to_geojson
+
+    pixels = boundary.pixels or (None,) * boundary.n_objects
+    removed = boundary.removed
+    return {
+        "loops": [[np.asarray(r).tolist() for r in obj] for obj in boundary.loops],
+        "kept_as_is": [
+            {
+                "object": int(k),
+                "polygon": geometry_to_geojson(boundary.polygons[k]),
+                "pixels": None if pixels[k] is None else np.asarray(pixels[k]).tolist(),
+            }
+            for k in unprocessed
+        ],
+        "specks": 0 if removed is None else int(removed.specks),
+        "speck_area": 0.0 if removed is None else float(removed.speck_area),
     }

@@ -152,7 +152,7 @@ def _grid(result, shape):
     return raster_grid((*xy.min(axis=0), *xy.max(axis=0)))
 
 
-def write_outputs(result, shape, out_dir, *, formats=FORMATS):
+def write_outputs(result, shape, out_dir, *, formats=FORMATS, raster_transform=None):
     """Write the outputs of one input to `out_dir`, all or nothing.
 
     Parameters
@@ -166,6 +166,9 @@ def write_outputs(result, shape, out_dir, *, formats=FORMATS):
         The output folder, created if missing.
     formats : str or sequence of str, optional
         Which of :data:`FORMATS` to write (default all); a string is split at commas.
+    raster_transform : dict, optional
+        For a geometry input, the grid of ``STEM.mask.png`` (default: fitted to the input's
+        bounds); a result reloaded with :func:`~.read_axis.read_axis_json` passes its own.
 
     Returns
     -------
@@ -181,7 +184,9 @@ def write_outputs(result, shape, out_dir, *, formats=FORMATS):
     """
     paths = output_paths(shape.name, out_dir, formats=formats)
     ordered = [f for f in FORMATS if f in paths]
-    grid = _grid(result, shape) if {"mask", "axis", "skeleton"} & set(ordered) else None
+    grid = raster_transform
+    if grid is None and {"mask", "axis", "skeleton"} & set(ordered):
+        grid = _grid(result, shape)
     contents = {f: _render(f, result, shape, grid) for f in ordered}
     from .._atomic import stage_bytes
 
