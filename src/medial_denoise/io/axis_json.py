@@ -143,7 +143,7 @@ def axis_to_json(result, *, properties=None, source=None, raster_transform=None)
         "edges": result.edges(kept_only=False).tolist(),
         "cycle_edges": result.axis.cycle_edges.tolist(),
         "properties": dict(properties or {}),
-        "boundary": boundary_to_json(result.axis.boundary, result.unprocessed),
+        "boundary": boundary_to_json(result.axis.boundary, result.axis.unprocessed),
     }
 
 
