@@ -103,6 +103,15 @@ logger = logging.getLogger("medial_denoise.cli")
     show_default=True,
     help="Which pixels of an image are the object.",
 )
+@click.option(
+    "--labels",
+    is_flag=True,
+    default=False,
+    help=(
+        "Inputs are label images (PNG, TIFF, NPY): each distinct non-zero value N is one "
+        "input, written as STEM.label-N."
+    ),
+)
 @out_dir_option(".")
 @formats_option()
 @click.pass_obj
@@ -119,6 +128,7 @@ def denoise_command(
     fill_holes,
     connectivity,
     foreground,
+    labels,
     out_dir,
     formats,
 ):
@@ -154,7 +164,7 @@ def denoise_command(
     with progress(inputs, show=show_bar, label="Denoising") as bar:
         for path in bar:
             try:
-                shapes = read_inputs(path, foreground=foreground)
+                shapes = read_inputs(path, foreground=foreground, labels=labels)
             except Exception as exc:  # data error or bug: one line, then the next input
                 failures.report(path, exc)
                 continue

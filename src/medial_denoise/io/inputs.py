@@ -37,7 +37,7 @@ class InputShape:
         Which of the two `data` is.
     properties : dict
         The GeoJSON feature's properties; empty for other inputs.
-    reader : {'image', 'npy', 'geojson', 'wkt'}
+    reader : {'image', 'npy', 'labels', 'geojson', 'wkt'}
         The reader that was used.
     source : str
         The path that was read.
@@ -60,7 +60,7 @@ class InputShape:
         return tuple(self.data.shape) if self.kind == "mask" else None
 
 
-def read_inputs(path, *, foreground="auto"):
+def read_inputs(path, *, foreground="auto", labels=False):
     """Read every shape of one file.
 
     Parameters
@@ -73,6 +73,10 @@ def read_inputs(path, *, foreground="auto"):
     foreground : {'auto', 'white', 'black'}, optional
         For images: which pixels are object. ``'auto'`` (default) takes the colour held by
         most of the border pixels as the background.
+    labels : bool, optional
+        Read a label image (PNG, TIFF or ``.npy``): one input per distinct non-zero value
+        ``N``, named ``STEM.label-N`` with ``{"label": N}`` as its properties
+        (:mod:`~medial_denoise.io.read_labels`); `foreground` is then not used.
 
     Returns
     -------
@@ -116,6 +120,14 @@ def read_inputs(path, *, foreground="auto"):
         raise ReadError(f"{path}: the file is empty")
     kind = decide_kind(path, head)
     stem, source = path.stem, str(path)
+    if labels:
+        from .read_labels import read_label_array, split_labels
+
+        lab = read_label_array(path, kind)
+        return [
+            InputShape(f"{stem}.label-{v}", m, "mask", {"label": v}, "labels", source, kind)
+            for v, m in split_labels(lab)
+        ]
     if kind in IMAGE_KINDS:
         mask = read_image_mask(path, foreground=foreground)
         return [_mask_shape(stem, mask, "image", source, kind)]

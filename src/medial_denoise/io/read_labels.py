@@ -1,0 +1,105 @@
+"""Read label images: each distinct non-zero value of a PNG, TIFF or ``.npy`` is one object.
+
+A *label image* holds integer labels, 0 for the background (a segmentation, as
+``skimage.measure.label`` makes). Grey-level PNG and TIFF images (8, 16 or 32 bit) and
+palette PNGs (their palette indices are the labels) are read; colour images are refused,
+since a colour is not a label. A ``.npy`` file holds a 2D integer or boolean array.
+
+Each label value becomes its own input, so that labels that touch stay apart (in one binary
+mask they would merge into one object), and every output of it carries the label: the name
+``STEM.label-N``, ``label`` in the properties of ``STEM.axis.json`` and of the shape feature
+of ``STEM.axis.geojson``, and a ``label`` column in ``STEM.branches.csv``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import EmptyInputError, ReadError
+
+__all__ = ["read_label_array", "split_labels"]
+
+_MODES = ("L", "P", "I;16", "I;16B", "I;16L", "I", "1")
+
+
+def read_label_array(path, kind):
+    """Read the integer labels of a PNG, TIFF or ``.npy`` file.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+    kind : {'png', 'tiff', 'npy'}
+        The detected file format.
+
+    Returns
+    -------
+    (H, W) ndarray of int64
+
+    Raises
+    ------
+    ReadError
+        When the file is of another format, cannot be decoded, is not 2D, or holds colours,
+        fractions or negative values.
+    EmptyInputError
+        When every value is 0.
+    """
+    if kind == "npy":
+        try:
+            arr = np.load(path, allow_pickle=False)
+        except (ValueError, OSError, EOFError) as exc:
+            raise ReadError(f"{path}: cannot read the NumPy array ({exc})") from exc
+        if arr.dtype != bool and not np.issubdtype(arr.dtype, np.integer):
+            raise ReadError(f"{path}: labels must be integers, got dtype {arr.dtype}")
+    elif kind in ("png", "tiff"):
+        from PIL import Image, UnidentifiedImageError
+
+        try:
+            with Image.open(path) as im:
+                if getattr(im, "n_frames", 1) > 1:
+                    raise ReadError(f"{path}: the image has several frames; one is read")
+                if im.mode not in _MODES:
+                    raise ReadError(
+                        f"{path}: a {im.mode} image holds colours, not labels; save the labels "
+                        "as a grey-level (8/16/32-bit) or palette image"
+                    )
+                im.load()
+                arr = np.asarray(im)
+        except (UnidentifiedImageError, Image.DecompressionBombError, OSError) as exc:
+            raise ReadError(f"{path}: cannot decode the image ({exc})") from exc
+    else:
+        raise ReadError(
+            f"{path}: --labels reads PNG, TIFF or NumPy .npy label images, not {kind.upper()}"
+        )
+    if arr.ndim != 2 or arr.size == 0:
+        raise ReadError(f"{path}: expected a non-empty 2D label image, got shape {arr.shape}")
+    arr = arr.astype(np.int64)
+    if arr.min() < 0:
+        raise ReadError(f"{path}: labels must be 0 or more, found {int(arr.min())}")
+    if not arr.any():
+        raise EmptyInputError(f"{path}: no object (every label is 0)")
+    return arr
+
+
+def split_labels(labels):
+    """Yield ``(value, mask)`` for each distinct non-zero label, by increasing value.
+
+    Parameters
+    ----------
+    labels : (H, W) ndarray of int
+
+    Yields
+    ------
+    value : int
+    mask : (H, W) ndarray of bool
+        Read-only.
+
+    Examples
+    --------
+    >>> lab = np.array([[0, 2, 2], [5, 5, 0]])
+    >>> [(v, int(m.sum())) for v, m in split_labels(lab)]
+    [(2, 2), (5, 2)]
+    """
+    for value in np.unique(labels[labels != 0]).tolist():
+        mask = labels == value
+        mask.flags.writeable = False
+        yield int(value), mask
