@@ -29,7 +29,9 @@ __all__ = ["batch_command"]
 logger = logging.getLogger("medial_denoise.cli")
 
 #: Parameters of ``denoise`` that ``batch`` defines its own way.
-_OWN = {"inputs", "out_dir"}
+# Not passed on: ``--labels`` is not supported by ``batch`` yet (its tasks read one shape per
+# image file).
+_OWN = {"inputs", "out_dir", "labels"}
 
 # Temporary files of the atomic writers (".NAME.SUFFIX.RANDOM.tmp"), left by a killed run.
 _STALE = re.compile(r"\..+\.(png|json|geojson|svg|csv)\.[A-Za-z0-9_]+\.tmp\Z")
