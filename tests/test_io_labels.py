@@ -87,3 +87,11 @@ def test_bad_label_inputs(tmp_path, make, error, message):
     lines = res.stderr.strip().splitlines()
     assert len(lines) == 1 and str(path) in lines[0] and "Traceback" not in res.output
     assert not out.exists() or not any(out.iterdir())
+
+
+def test_batch_refuses_labels_as_a_usage_error(tmp_path):
+    path = tmp_path / "seg.npy"
+    np.save(path, touching_labels())
+    res = CliRunner().invoke(main, ["batch", str(path), "--labels", "-o", str(tmp_path / "o")])
+    assert res.exit_code == 2 and "--labels is not supported by batch" in res.stderr
+    assert not (tmp_path / "o").exists()

@@ -29,9 +29,7 @@ __all__ = ["batch_command"]
 logger = logging.getLogger("medial_denoise.cli")
 
 #: Parameters of ``denoise`` that ``batch`` defines its own way.
-# Not passed on: ``--labels`` is not supported by ``batch`` yet (its tasks read one shape per
-# image file).
-_OWN = {"inputs", "out_dir", "labels"}
+_OWN = {"inputs", "out_dir"}
 
 # Temporary files of the atomic writers (".NAME.SUFFIX.RANDOM.tmp"), left by a killed run.
 _STALE = re.compile(r"\..+\.(png|json|geojson|svg|csv)\.[A-Za-z0-9_]+\.tmp\Z")
@@ -92,6 +90,8 @@ def batch_command(obj, inputs, out_dir, jobs, scheduler, force, **params):
     verbosity = (obj or {}).get("verbosity", 0)
     show_bar = show_progress(verbosity)
     failures = Failures(verbosity=verbosity, clear_line=show_bar)
+    if params.pop("labels"):  # its tasks read one shape per image file
+        raise click.UsageError("--labels is not supported by batch yet; use denoise", ctx)
     formats, foreground = params.pop("formats"), params.pop("foreground")
     options = BatchOptions(out_dir, _denoise_kwargs(params), tuple(formats), foreground)
     jobs = jobs or default_jobs()
