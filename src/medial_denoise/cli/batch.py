@@ -99,6 +99,8 @@ def batch_command(obj, inputs, out_dir, jobs, scheduler, force, **params):
             raise click.UsageError(f"batch does not take {flag} yet; use 'denoise'", ctx)
     show_bar = show_progress(verbosity)
     failures = Failures(verbosity=verbosity, clear_line=show_bar)
+    if params.pop("labels"):  # its tasks read one shape per image file
+        raise click.UsageError("--labels is not supported by batch yet; use denoise", ctx)
     formats, foreground = params.pop("formats"), params.pop("foreground")
     options = BatchOptions(out_dir, _denoise_kwargs(params), tuple(formats), foreground)
     jobs = jobs or default_jobs()

@@ -136,6 +136,15 @@ logger = logging.getLogger("medial_denoise.cli")
         f"(default {DEFAULT_MAX_SAMPLES:,}, about 3 GB of memory)."
     ),
 )
+@click.option(
+    "--labels",
+    is_flag=True,
+    default=False,
+    help=(
+        "Inputs are label images (PNG, TIFF, NPY): each distinct non-zero value N is one "
+        "input, written as STEM.label-N."
+    ),
+)
 @out_dir_option(".")
 @formats_option()
 @verbosity_options
@@ -155,6 +164,7 @@ def denoise_command(
     foreground,
     level,
     max_samples,
+    labels,
     out_dir,
     formats,
     sub_verbose,
@@ -195,7 +205,7 @@ def denoise_command(
                 try:
                     with captured_warnings(failures, path):
                         shapes = read_inputs(
-                            path, foreground=foreground, level=level, errors="keep"
+                            path, foreground=foreground, level=level, errors="keep", labels=labels
                         )
                 except Exception as exc:  # data error or bug: one line, then the next input
                     failures.report(path, exc)

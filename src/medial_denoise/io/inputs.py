@@ -37,7 +37,7 @@ class InputShape:
         Which of the two `data` is.
     properties : dict
         The GeoJSON feature's properties; empty for other inputs.
-    reader : {'image', 'npy', 'geojson', 'wkt'}
+    reader : {'image', 'npy', 'labels', 'geojson', 'wkt'}
         The reader that was used.
     source : str
         The path that was read.
@@ -71,7 +71,7 @@ class InputShape:
 ERRORS = ("raise", "keep")
 
 
-def read_inputs(path, *, foreground="auto", level=None, errors="raise"):
+def read_inputs(path, *, foreground="auto", level=None, errors="raise", labels=False):
     """Read every shape of one file.
 
     Parameters
@@ -92,6 +92,10 @@ def read_inputs(path, *, foreground="auto", level=None, errors="raise"):
         (default) raises its error; ``'keep'`` returns it in the shape's `error` (with
         ``data=None``) and reads the other features, so that each one succeeds or fails on
         its own. Errors about the whole file are raised either way.
+    labels : bool, optional
+        Read a label image (PNG, TIFF or ``.npy``): one input per distinct non-zero value
+        ``N``, named ``STEM.label-N`` with ``{"label": N}`` as its properties
+        (:mod:`~medial_denoise.io.read_labels`); `foreground` is then not used.
 
     Returns
     -------
@@ -137,6 +141,14 @@ def read_inputs(path, *, foreground="auto", level=None, errors="raise"):
         raise ReadError(f"{path}: the file is empty")
     kind = decide_kind(path, head)
     stem, source = path.stem, str(path)
+    if labels:
+        from .read_labels import read_label_array, split_labels
+
+        lab = read_label_array(path, kind)
+        return [
+            InputShape(f"{stem}.label-{v}", m, "mask", {"label": v}, "labels", source, kind)
+            for v, m in split_labels(lab)
+        ]
     if kind in IMAGE_KINDS:
         mask = read_image_mask(path, foreground=foreground, level=level)
         return [_mask_shape(stem, mask, "image", source, kind)]
