@@ -213,7 +213,9 @@ def test_cli_method_writes_every_format(kind):
     else:
         data = inputs.noisy_polygon(500, rng=1)
         out = methods.cli_polygon(data, _stage)
-    assert out["files"] == 5 and out["bytes"] > 1000
+    from medial_denoise.io import FORMATS
+
+    assert out["files"] == len(FORMATS) and out["bytes"] > 1000
 
 
 def test_outputs_method_times_each_format():
@@ -221,5 +223,7 @@ def test_outputs_method_times_each_format():
 
     timer = _Stage()
     out = methods.outputs_mask(inputs.blob_mask(96, rng=1), timer)
-    assert list(timer.times) == ["denoise", "mask", "axis", "geojson", "svg", "figure"]
+    from medial_denoise.io import FORMATS
+
+    assert list(timer.times) == ["denoise", *FORMATS]
     assert all(n > 0 for n in out["bytes"].values())
