@@ -54,9 +54,12 @@ def check_nonnegative(name, value):
 def check_thresholds(threshold, threshold_area):
     """Check that exactly one threshold form is given and that it is in range.
 
+    `threshold` may also be ``'auto'``: a threshold chosen per object from its axis
+    (:mod:`medial_denoise.auto_threshold`).
+
     Returns
     -------
-    (threshold, threshold_area) : tuple of float or None
+    (threshold, threshold_area) : tuple of float, 'auto' or None
     """
     if threshold is None and threshold_area is None:
         raise ThresholdError(
@@ -67,6 +70,13 @@ def check_thresholds(threshold, threshold_area):
         raise ThresholdError(
             f"give either threshold= or threshold_area=, not both "
             f"(got threshold={threshold!r}, threshold_area={threshold_area!r})"
+        )
+    if isinstance(threshold, str):
+        if threshold == "auto":
+            return "auto", None
+        raise ThresholdError(
+            f"threshold={threshold!r} is not valid; give a fraction of each object's area in "
+            f"[0, 1) (e.g. 0.005) or 'auto'"
         )
     if threshold is not None:
         t = _real("threshold", threshold, ThresholdError)

@@ -38,10 +38,13 @@ def denoise(
     shape : (H, W) array_like, shapely.Polygon, shapely.MultiPolygon or sequence of loops
         A mask (non-zero is object; several objects and holes allowed), a polygonal
         geometry, or explicit boundary loops (see :func:`sample_boundary`). Not modified.
-    threshold : float, optional
+    threshold : float or 'auto', optional
         Pruning threshold as a fraction of each object's own area, in [0, 1): ``0.005``
         (the default when neither threshold is given, as on the command line) prunes every
-        subtree smaller than 0.5 % of its object. ``0`` keeps the whole axis.
+        subtree smaller than 0.5 % of its object. ``0`` keeps the whole axis. ``'auto'``
+        chooses each object's threshold from its unpruned axis
+        (:func:`~medial_denoise.auto_threshold.auto_thresholds`); the values chosen are
+        ``result.object_thresholds``. Specks and pinholes are then judged at 0.5 %.
     threshold_area : float, optional
         Pruning threshold as an absolute area in input units squared (pixels for masks).
         Give at most one of `threshold` and `threshold_area`.

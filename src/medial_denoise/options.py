@@ -49,9 +49,10 @@ class DenoiseOptions:
 
     Attributes
     ----------
-    threshold : float or None
-        Pruning threshold as a fraction of each object's area, in [0, 1). When neither
-        threshold is given it is ``DEFAULT_THRESHOLD`` (0.005, i.e. 0.5 %).
+    threshold : float, 'auto' or None
+        Pruning threshold as a fraction of each object's area, in [0, 1), or ``'auto'``
+        (chosen per object from its axis, :mod:`medial_denoise.auto_threshold`). When
+        neither threshold is given it is ``DEFAULT_THRESHOLD`` (0.005, i.e. 0.5 %).
     threshold_area : float or None
         Pruning threshold as an absolute area in input units squared, >= 0.
         Exactly one of `threshold` and `threshold_area` is set.
@@ -83,9 +84,11 @@ class DenoiseOptions:
         Largest distance between a circle and its polygon in the output geometry; None means
         ``spacing / 10``.
     remove_specks : bool
-        Drop objects smaller than the threshold (relative: of the largest object) as noise.
+        Drop objects smaller than the threshold (relative: of the largest object) as noise;
+        with ``threshold='auto'``, smaller than ``DEFAULT_THRESHOLD`` of the largest object.
     fill_holes : bool
-        Fill holes smaller than the threshold (relative: of the object around them).
+        Fill holes smaller than the threshold (relative: of the object around them; with
+        ``'auto'``, ``DEFAULT_THRESHOLD`` of it).
 
     Examples
     --------

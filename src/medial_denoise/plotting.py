@@ -342,6 +342,8 @@ def plot_shape(result, *, ax=None, boundary=True, color=_SHAPE, boundary_color=_
 
 def _threshold_text(result):
     opts = result.options
+    if opts.threshold == "auto":
+        return "t = auto (per object)"
     if opts.threshold is not None:
         return f"t = {100 * opts.threshold:g}% of area"
     return f"t = {opts.threshold_area:g} units\N{SUPERSCRIPT TWO}"

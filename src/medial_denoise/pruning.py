@@ -18,8 +18,9 @@ def object_thresholds(axis, *, threshold=None, threshold_area=None):
     Parameters
     ----------
     axis : Axis
-    threshold : float, optional
-        Fraction of each object's own area, in [0, 1).
+    threshold : float or 'auto', optional
+        Fraction of each object's own area, in [0, 1), or ``'auto'``: chosen per object by
+        :func:`~medial_denoise.auto_threshold.auto_thresholds`.
     threshold_area : float, optional
         Absolute area in input units squared, >= 0. Exactly one of the two is given.
 
@@ -33,6 +34,10 @@ def object_thresholds(axis, *, threshold=None, threshold_area=None):
 
 def _object_thresholds(axis, threshold, threshold_area):
     """Kernel of :func:`object_thresholds` for checked values."""
+    if threshold == "auto":
+        from .auto_threshold import _auto_thresholds
+
+        return _auto_thresholds(axis)
     if threshold is not None:
         return threshold * np.asarray(axis.object_areas, dtype=np.float64)
     return np.full(len(axis.object_areas), threshold_area)
@@ -45,8 +50,9 @@ def prune(axis, *, threshold=None, threshold_area=None):
     ----------
     axis : Axis
         The unpruned axis (from :func:`medial_denoise.build_axis`).
-    threshold : float, optional
-        Threshold as a fraction of each object's area, e.g. ``0.005`` for 0.5 %.
+    threshold : float or 'auto', optional
+        Threshold as a fraction of each object's area, e.g. ``0.005`` for 0.5 %, or
+        ``'auto'`` (chosen per object from its axis).
     threshold_area : float, optional
         Threshold as an absolute area. Exactly one of `threshold` and `threshold_area`.
 

@@ -209,7 +209,10 @@ class DenoiseResult:
 
     @functools.cached_property
     def object_thresholds(self):
-        """(K,) ndarray of float: The absolute area threshold applied to each object."""
+        """(K,) ndarray of float: The absolute area threshold applied to each object.
+
+        With ``threshold='auto'``, the value chosen for each object.
+        """
         from .pruning import _object_thresholds
 
         t = _object_thresholds(self.axis, self.options.threshold, self.options.threshold_area)

@@ -12,6 +12,10 @@ the axis is built:
   times that object's area, or the absolute threshold. It is filled: its loop is dropped and
   the object is triangulated without it.
 
+With ``threshold='auto'`` the axis, from which the automatic threshold is chosen, does not
+exist yet: specks and pinholes are then judged at the default relative threshold
+(:data:`~medial_denoise.options.DEFAULT_THRESHOLD`, 0.5 %).
+
 Areas are those of the sampled loops (an object's area has its holes taken out). Comparisons
 are strict, as in pruning: a part whose area equals the threshold is kept.
 """
@@ -28,6 +32,7 @@ from ._arrays import freeze_arrays
 from ._validate import check_choice, check_thresholds
 from .boundary import Boundary
 from .errors import InputTypeError
+from .options import DEFAULT_THRESHOLD
 
 __all__ = ["Removed", "remove_specks"]
 
@@ -86,9 +91,9 @@ def remove_specks(boundary, *, threshold=None, threshold_area=None, specks=True,
     ----------
     boundary : Boundary
         From :func:`medial_denoise.sample_boundary`.
-    threshold : float, optional
+    threshold : float or 'auto', optional
         Relative threshold in [0, 1): specks are compared with the largest object, holes
-        with their own object.
+        with their own object. ``'auto'`` judges them at the default relative threshold.
     threshold_area : float, optional
         Absolute threshold in input units squared. Exactly one of the two is given.
     specks, holes : bool, optional
@@ -124,6 +129,8 @@ def remove_specks(boundary, *, threshold=None, threshold_area=None, specks=True,
 
 def _remove(boundary, threshold, threshold_area, specks, holes):
     """Kernel of :func:`remove_specks` for checked arguments."""
+    if threshold == "auto":  # chosen from the axis, which is built after this step
+        threshold = DEFAULT_THRESHOLD
     k_count = boundary.n_objects
     flat = [r for obj in boundary.loops for r in obj]
     per_obj = np.array([len(obj) for obj in boundary.loops], dtype=np.int64)

@@ -185,6 +185,9 @@ def denoise_and_write(shape, *, denoise_kwargs, out_dir, formats, name=None, max
     message = _root_only_warning(result)
     if message is not None:
         warnings.warn(message, UserWarning, stacklevel=2)
+    if denoise_kwargs.get("threshold") == "auto":
+        chosen = ", ".join(f"{a:.4g}" for a in result.object_thresholds)
+        logger.info("%s: automatic threshold area per object: %s", shape.name, chosen)
     written = write_outputs(result, shape, out_dir, formats=formats)
     return written
 

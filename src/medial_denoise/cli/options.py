@@ -4,7 +4,7 @@ The parameter types turn what the user typed into library arguments and reject b
 click usage errors (exit status 2) whose message repeats the bad value:
 
 - :class:`ThresholdType`: ``0.5%`` is a fraction of each object's area, ``12`` an absolute
-  area in input units squared;
+  area in input units squared, ``auto`` a threshold chosen per object;
 - :class:`FormatsType`: a comma list of output format names;
 - :class:`PositiveFloatType`: a finite number greater than zero;
 - :class:`LevelType`: an image's grey-level threshold, a number or ``otsu``;
@@ -50,13 +50,14 @@ class Threshold:
 
     Attributes
     ----------
-    value : float
-        A fraction of each object's area (``relative``) or an absolute area.
+    value : float or 'auto'
+        A fraction of each object's area (``relative``), an absolute area, or ``'auto'``
+        (chosen per object; ``relative`` is then True).
     relative : bool
-        True when the user gave a percentage.
+        True when the user gave a percentage or ``auto``.
     """
 
-    value: float
+    value: float | str
     relative: bool
 
     def as_kwargs(self):
@@ -64,6 +65,8 @@ class Threshold:
         return {"threshold": self.value} if self.relative else {"threshold_area": self.value}
 
     def __str__(self):
+        if self.value == "auto":
+            return "auto"
         return f"{self.value * 100:g}%" if self.relative else f"{self.value:g}"
 
 
@@ -76,20 +79,24 @@ def _finite_float(text):
 
 
 class ThresholdType(click.ParamType):
-    """A threshold: ``P%`` with ``0 <= P < 100``, or an area ``A >= 0``."""
+    """A threshold: ``P%`` with ``0 <= P < 100``, an area ``A >= 0``, or ``auto``."""
 
     name = "threshold"
 
     def convert(self, value, param, ctx):
-        """Convert ``'0.5%'`` or ``'12'`` to a :class:`Threshold`."""
+        """Convert ``'0.5%'``, ``'12'`` or ``'auto'`` to a :class:`Threshold`."""
         if isinstance(value, Threshold):
             return value
         text = str(value).strip()
+        if text.lower() == "auto":
+            return Threshold("auto", True)
         relative = text.endswith("%")
         number = _finite_float(text[:-1].strip() if relative else text)
         if number is None:
             self.fail(
-                f"{value!r} is not a percentage (like 0.5%) or an area (like 12)", param, ctx
+                f"{value!r} is not a percentage (like 0.5%), an area (like 12) or auto",
+                param,
+                ctx,
             )
         threshold = Threshold(number / 100 if relative else number, relative)
         try:  # the library decides what is in range; the message speaks the CLI's units
@@ -202,8 +209,8 @@ def threshold_option():
         show_default=True,
         help=(
             "Pruning threshold: 'P%' prunes branches whose area is below P percent of their "
-            "object's area; a bare number is an absolute area in input units squared. "
-            "0 keeps the whole axis."
+            "object's area; a bare number is an absolute area in input units squared; "
+            "'auto' chooses it per object from its axis. 0 keeps the whole axis."
         ),
     )
 
