@@ -34,9 +34,8 @@ import numpy as np
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
-from quality import run as quality  # noqa: E402  (the quality benchmark's cases and metrics)
-
 import medial_denoise as md  # noqa: E402
+from quality import run as quality  # noqa: E402  (the quality benchmark's cases and metrics)
 
 NEAR = 0.001  # IoU within this of the oracle counts as matching it
 DEFAULT = md.DenoiseOptions().threshold
