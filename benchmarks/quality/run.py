@@ -581,18 +581,30 @@ Why, as far as we can tell:
   radius, and then the corner branches go too (the trade-off panel: no threshold gives a peer
   both). Where a peer beats ours on tip reach or missing corners at 0.5 %, it is because it
   keeps nearly everything, noise included.
-- **Ours on MPEG-7 reaches fewer corners than on the synthetic set.** Real silhouettes have
-  many small sharp features (claws, toes, feather tips) below 0.5 % of the area. Restoration
-  only extends one chain from each end node of the pruned axis (the paper's rule), so a
-  pruned side branch off a kept branch, or the second toe of a foot, is never restored. The
-  short wide-angle branches of a blunt limb end (the animal's feet) are the paper's own
-  limit (section 4.1): they stop 1.4-2.2 px short, with no end branch in the corner (most of
-  our synthetic "missing corners"; the peers keep such tiny branches). Fixing this would
-  change the method (restoring from branch nodes, a look-ahead), so it is left as reported.
-- **Restoration re-adds some noise on MPEG-7**: a protrusion on the continuation of an end
-  (e.g. a bump on a rounded limb end, where no corner is detected) passes the gradient test
-  and is restored as a feature. The paper's rule (tolerance 0) re-adds less but stops short
-  of more corners: single-segment gradient jitter on pixel data.
+- **The restoration rules lie on one trade-off curve.** Every variant measured here (the
+  paper's per-segment test with tolerance 0 to 0.2, the chain-averaged gradient with 0 to
+  0.2, the heaviest instead of the smoothest child, chains from every kept node) trades
+  MPEG-7 corners reached against noise left along roughly the same curve: about 40 % of
+  corners at 9-10 % noise, 53-55 % at 15-17 %, 65 % at 27 %. The issue's goal (80 % of
+  corners with no more noise than prune-only, 6.9 %) is not met, by about 27 points of
+  corners at that noise. The injected protrusions (triangles, spikes and bumps of 2.5-5 % of
+  sqrt(area)) are sharp features of the same size as the claws, toes and feather tips that
+  make up most unreached MPEG-7 corners; the gradient test sees the same thing in both.
+- **Where the unreached MPEG-7 corners are.** Of the corners the default misses, about three
+  in four hang from a pruned side branch off a kept branch, not from an end node (83 of the
+  106 unreached corners of the first silhouette of each class:
+  `python benchmarks/quality/unreached.py`): the paper's rule only regrows from end nodes.
+  `chains='all'` regrows them too and reaches 65 % of the corners, but side branches are
+  where most protrusions grow, so it leaves 27 % of the noise.
+- **What the default changes.** The chain-averaged test with tolerance 0.1 replaces 0.1.0's
+  per-segment test with tolerance 0.2: the same synthetic corners, 1.5 points less MPEG-7
+  noise and 1.3 points fewer protrusions, the same IoU and Hausdorff distance, 2 points fewer
+  corners, and no restored chain that grows again past a narrowing (9 with the per-segment
+  test, which lets every `g >= 0` segment through: the long chains across octopus heads).
+- **Shapes without corners keep restored noise** (heart, brick, bell in `per_class.md`):
+  a protrusion on the continuation of a rounded or blunt end has the end's own taper, so it
+  passes the gradient test. The paper's rule (tolerance 0) re-adds less there, and stops short
+  of more corners elsewhere.
 - **`direction`** ('stretch' vs 'segment') changes almost nothing on these sets: the
   branch-angle scaling rarely decides whether a chain is extended here.
 - Thin shapes (pencil, leaf) keep some noise at 0.5 %: their area is small, so the same
