@@ -57,3 +57,12 @@ def test_default_threshold_is_the_command_lines():
     res = md.denoise(SQUARE)
     assert res.options.threshold == md.DEFAULT_THRESHOLD == 0.005
     assert res == md.denoise(SQUARE, threshold=0.005)
+
+
+def test_denoise_passes_the_sample_cap_on():
+    import shapely
+
+    with pytest.raises(md.InputError, match="max_samples=1,000"):
+        md.denoise(shapely.box(0, 0, 1000, 1), spacing=0.001, max_samples=1000)
+    res = md.denoise(shapely.box(0, 0, 10, 1), spacing=0.1, max_samples=1000)
+    assert "max_samples" not in res.options.as_dict()

@@ -1,7 +1,7 @@
 """The whole pipeline in one call: sample, build the axis, prune, restore, reconstruct."""
 
 from .axis import build_axis
-from .boundary import sample_boundary
+from .boundary import DEFAULT_MAX_SAMPLES, sample_boundary
 from .options import DenoiseOptions
 from .pruning import _object_thresholds, _prune
 from .restoration import _restore
@@ -30,6 +30,7 @@ def denoise(
     circle_tolerance=_D.circle_tolerance,
     remove_specks=_D.remove_specks,
     fill_holes=_D.fill_holes,
+    max_samples=DEFAULT_MAX_SAMPLES,
 ):
     """Denoise the medial axis and the outline of a shape (Tam & Heidrich, ECCV 2002).
 
@@ -84,6 +85,10 @@ def denoise(
     fill_holes : bool, optional
         Fill holes below the threshold (default): smaller than `threshold` times the area of
         the object around them. Pruning alone never removes a hole.
+    max_samples : int, optional
+        Geometries: refuse (``SampleLimitError``) an input that needs more boundary samples
+        than this (default 2 million, about 3 GB); see :func:`sample_boundary`. A limit, not
+        an option of the result: it is not recorded in ``result.options``.
 
     Returns
     -------
@@ -127,7 +132,9 @@ def denoise(
         remove_specks=remove_specks,
         fill_holes=fill_holes,
     )
-    boundary = sample_boundary(shape, spacing=options.spacing, connectivity=connectivity)
+    boundary = sample_boundary(
+        shape, spacing=options.spacing, connectivity=connectivity, max_samples=max_samples
+    )
     if options.remove_specks or options.fill_holes:
         boundary = _remove(
             boundary,
