@@ -122,3 +122,20 @@ def test_restoration_only_regrows_single_chains_from_end_nodes(restoration):
     assert sel[axis.parents[r]].all()
     counts = np.bincount(axis.parents[r], minlength=axis.n_nodes)
     assert counts.max() <= 1
+
+
+def test_min_gain_drops_the_spokes_restored_inside_round_coins():
+    from skimage import data, filters
+
+    im = data.coins()
+    mask = im > filters.threshold_otsu(im)
+    base = md.denoise(mask)
+    lean = md.denoise(mask, min_gain=1.0)
+    restored = base.status == md.RESTORED
+    kept_lean = lean.status == md.RESTORED
+    assert not (kept_lean & ~restored).any()  # a subset of the chains
+    assert kept_lean.sum() < 0.5 * restored.sum()
+    # What it drops adds little: the masks differ by fewer pixels than were restored.
+    assert (base.mask != lean.mask).sum() < restored.sum()
+    with pytest.raises(md.InputError, match="min_gain"):
+        md.denoise(mask, min_gain=-1)

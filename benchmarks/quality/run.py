@@ -67,6 +67,7 @@ OURS = {
     "average tol=0.1": {"restoration": "average", "tolerance": 0.1},
     "average tol=0.2": {"restoration": "average", "tolerance": 0.2},
     "average tol=0.1 follow=heavy": {"restoration": "average", "follow": "heavy"},
+    "average tol=0.1 min_gain=1": {"restoration": "average", "min_gain": 1.0},
     "average tol=0 chains=all": {"restoration": "average", "tolerance": 0.0, "chains": "all"},
     "average tol=0.1 chains=all": {"restoration": "average", "chains": "all"},
     "segment stretch-gradient tol=0.2": {

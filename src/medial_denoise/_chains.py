@@ -13,7 +13,9 @@ Terms, on the tree of an axis and a selection of kept nodes:
   ``(r_e - r_v) / |c_v - c_e|``, is at most ``gmax_e + tolerance``; nodes closer than two
   spacings to the anchor are tested on growth only. The ``'segment'`` test is the paper's:
   each segment has ``g >= 0`` or ``|g| <= gmax_e + tolerance``.
-- a chain is restored up to its first failing node.
+- a chain is restored up to its first failing node; with ``min_gain > 0`` a restored chain
+  none of whose circles reaches more than ``min_gain`` spacings beyond the anchor's circle
+  (``|c_v - c_e| + r_v - r_e``) is dropped whole: it adds nothing to the shape.
 
 ``starts='ends'`` regrows chains only from the end nodes of the pruned axis (the paper);
 ``'all'`` from every kept node, so pruned side branches (claws, toes, the second corner
@@ -55,6 +57,7 @@ def restore_chains(
     test="average",
     starts="ends",
     tolerance=0.1,
+    min_gain=0.0,
 ):
     """Select the pruned nodes restored by the chain rule (module docstring); vectorised.
 
@@ -113,4 +116,16 @@ def restore_chains(
         fail = (g < 0) & (np.abs(g) > limit)
     bad = np.where(on, fail.astype(np.float64), 0.0)
     _, worst = chain_tops(link, bad)
-    return on & (worst == 0)
+    restored = on & (worst == 0)
+    if min_gain > 0 and restored.any():
+        # A chain whose circles all stay within its anchor's circle (up to min_gain spacings)
+        # adds nothing to the shape: a spoke of a disc, not a feature. Drop it whole.
+        link_head = link.copy()
+        link_head[first] = np.flatnonzero(first)
+        head, _ = chain_tops(link_head, np.zeros(n))
+        gain = (d + r - r[e]) / spacing
+        best = np.full(n, -np.inf)
+        ids = np.flatnonzero(restored)
+        np.maximum.at(best, head[ids], gain[ids])
+        restored &= best[head] > min_gain
+    return restored

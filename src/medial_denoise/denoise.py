@@ -27,6 +27,7 @@ def denoise(
     restoration=_D.restoration,
     chains=_D.chains,
     follow=_D.follow,
+    min_gain=_D.min_gain,
     circle_tolerance=_D.circle_tolerance,
     remove_specks=_D.remove_specks,
     fill_holes=_D.fill_holes,
@@ -75,6 +76,10 @@ def denoise(
         with a pruned child.
     follow : {'smooth', 'heavy'}, optional
         Chains follow the smoothest child (default, as in the paper) or the heaviest.
+    min_gain : float, optional
+        Drop restored chains whose circles reach no more than this many sample spacings
+        beyond the circle of the end node they grow from: they add nothing to the shape,
+        like the radial spokes restored inside round coins. 0 (default) drops none.
     circle_tolerance : float, optional
         Largest distance between a circle and its polygon in ``result.geometry``; default a
         tenth of the spacing.
@@ -128,6 +133,7 @@ def denoise(
         restoration=restoration,
         chains=chains,
         follow=follow,
+        min_gain=min_gain,
         circle_tolerance=circle_tolerance,
         remove_specks=remove_specks,
         fill_holes=fill_holes,

@@ -80,6 +80,10 @@ class DenoiseOptions:
         from every kept node with a pruned child (side branches and second corners too).
     follow : {'smooth', 'heavy'}
         The child a chain follows: the smoothest (default, the paper) or the heaviest.
+    min_gain : float
+        A restored chain none of whose circles reaches more than `min_gain` sample spacings
+        beyond its anchor's circle adds nothing to the shape (a spoke of a disc) and is
+        dropped; 0 (default) keeps every chain that passes the test.
     circle_tolerance : float or None
         Largest distance between a circle and its polygon in the output geometry; None means
         ``spacing / 10``.
@@ -109,6 +113,7 @@ class DenoiseOptions:
     restoration: str = "average"
     chains: str = "ends"
     follow: str = "smooth"
+    min_gain: float = 0.0
     circle_tolerance: float | None = None
     remove_specks: bool = True
     fill_holes: bool = True
@@ -138,6 +143,7 @@ class DenoiseOptions:
             "remove_specks": bool(self.remove_specks),
             "fill_holes": bool(self.fill_holes),
             "tolerance": tolerance,
+            "min_gain": check_nonnegative("min_gain", self.min_gain),
         }
         for name in ("spacing", "circle_tolerance"):
             value = getattr(self, name)

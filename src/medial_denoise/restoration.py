@@ -155,6 +155,7 @@ def restore_features(
     restoration=DenoiseOptions.restoration,
     chains=DenoiseOptions.chains,
     follow=DenoiseOptions.follow,
+    min_gain=DenoiseOptions.min_gain,
 ):
     """Select the pruned nodes that feature restoration brings back.
 
@@ -181,6 +182,9 @@ def restore_features(
         Regrow from end nodes only (default) or from every kept node with a pruned child.
     follow : {'smooth', 'heavy'}, optional
         Follow the smoothest child (default) or the heaviest.
+    min_gain : float, optional
+        Drop a restored chain whose circles reach at most this many sample spacings beyond
+        its anchor's circle (it adds nothing to the shape); 0 (default) drops none.
 
     Returns
     -------
@@ -213,6 +217,7 @@ def restore_features(
         restoration=restoration,
         chains=chains,
         follow=follow,
+        min_gain=min_gain,
     )
     return _restore(axis, kept, opts)
 
@@ -230,4 +235,5 @@ def _restore(axis, kept, options):
         test=options.restoration,
         starts=options.chains,
         tolerance=options.tolerance,
+        min_gain=options.min_gain,
     )
