@@ -50,6 +50,10 @@ GEOMETRY_SPACING_FRACTION = 0.01
 #: thin it is (the ``sqrt(area)`` of a sliver is near zero).
 GEOMETRY_MAX_SPLITS = 100_000
 
+#: Largest coordinate magnitude of a geometry: circumcentres use cubes of coordinates,
+#: which overflow float64 beyond about 1e102.
+MAX_COORDINATE = 1e100
+
 #: A part of a multi-part geometry whose mean width ``2 * area / perimeter`` is below this
 #: fraction of ``sqrt(area)`` of the largest part is a sliver (what ``make_valid`` leaves of a
 #: self-overlapping outline) and is dropped as noise.
@@ -439,6 +443,11 @@ def _from_geometry(geom, spacing, max_samples=DEFAULT_MAX_SAMPLES):
     coords = shapely.get_coordinates(geom)
     if not np.isfinite(coords).all():
         raise InputError("geometry has a NaN or infinite coordinate")
+    if np.abs(coords).max() > MAX_COORDINATE:
+        raise InputError(
+            f"geometry has a coordinate of magnitude {np.abs(coords).max():.3g}, beyond "
+            f"{MAX_COORDINATE:.0e} (areas and circles would overflow)"
+        )
     for p in _polygon_parts(geom):
         if not _has_three_distinct(np.asarray(p.exterior.coords)):
             raise GeometryError(f"polygon has fewer than three distinct points: {p.wkt[:80]}")

@@ -30,6 +30,10 @@ from __future__ import annotations
 
 import logging
 import math
+import os
+import struct
+import tokenize
+import warnings
 
 import numpy as np
 
@@ -39,6 +43,21 @@ __all__ = ["FOREGROUNDS", "read_image_mask", "read_npy_mask", "threshold_image"]
 
 #: Valid values of the `foreground` option.
 FOREGROUNDS = ("auto", "white", "black")
+
+# What Pillow raises on damaged data: the classes its own format identification catches
+# (SyntaxError, IndexError, TypeError, struct.error) and what decoders raise while loading
+# (OSError for truncated data, ValueError, EOFError; a TIFF without dimensions: TypeError).
+_PILLOW_DECODE_ERRORS = (
+    OSError,
+    SyntaxError,
+    ValueError,
+    TypeError,
+    IndexError,
+    KeyError,
+    EOFError,
+    ZeroDivisionError,
+    struct.error,
+)
 
 logger = logging.getLogger("medial_denoise.io")
 
@@ -198,21 +217,35 @@ def read_image_mask(path, *, foreground="auto", level=None):
     _check_foreground(foreground)
     level = _check_level(level)
     try:
-        with Image.open(path) as im:
-            frames = getattr(im, "n_frames", 1)
-            if frames > 1:
-                raise ReadError(
-                    f"{path}: the image has {frames} frames; only single-frame images are read"
-                )
-            im.load()
-            try:
-                levels, full_scale = _grey_levels(im)
-            except ReadError as exc:
-                raise ReadError(f"{path}: {exc}") from None
-    except (UnidentifiedImageError, Image.DecompressionBombError) as exc:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            # Pillow only warns between MAX_IMAGE_PIXELS and twice that: refuse it all.
+            warnings.simplefilter("error", Image.DecompressionBombWarning)
+            with Image.open(path) as im:
+                frames = getattr(im, "n_frames", 1)
+                if frames > 1:
+                    raise ReadError(
+                        f"{path}: the image has {frames} frames; only single-frame images are read"
+                    )
+                im.load()
+                # Pillow warns while decoding when it skips damaged data (a TIFF tag larger
+                # than the file, corrupt EXIF): what it decoded may not be the image.
+                if caught:
+                    damage = " ".join(str(caught[0].message).split())
+                    raise ReadError(f"{path}: damaged image file ({damage})")
+                try:
+                    levels, full_scale = _grey_levels(im)
+                except ReadError as exc:
+                    raise ReadError(f"{path}: {exc}") from None
+    except (Image.DecompressionBombWarning, Image.DecompressionBombError) as exc:
+        raise ReadError(
+            f"{path}: refused as a possible decompression bomb ({exc}); save a larger mask "
+            "as a .npy file"
+        ) from exc
+    except UnidentifiedImageError as exc:
         raise ReadError(f"{path}: cannot decode the image ({exc})") from exc
-    except (OSError, SyntaxError, ValueError) as exc:
-        raise ReadError(f"{path}: cannot decode the image ({exc})") from exc
+    except _PILLOW_DECODE_ERRORS as exc:
+        raise ReadError(f"{path}: cannot decode the image ({exc or type(exc).__name__})") from exc
     if levels.ndim != 2:
         raise ReadError(f"{path}: unsupported image layout {levels.shape}")
     return threshold_image(
@@ -239,12 +272,7 @@ def read_npy_mask(path):
     EmptyInputError
         When the array is empty or all zero.
     """
-    try:
-        arr = np.load(path, allow_pickle=False)
-    except (ValueError, OSError, EOFError) as exc:
-        raise ReadError(f"{path}: cannot read the NumPy array ({exc})") from exc
-    if not isinstance(arr, np.ndarray):  # pragma: no cover - np.load on .npy returns arrays
-        raise ReadError(f"{path}: does not hold a single array")
+    arr = _load_npy(path)
     if arr.ndim != 2:
         raise ReadError(f"{path}: expected a 2D array, got shape {arr.shape}")
     if arr.dtype != bool and not (
@@ -257,3 +285,63 @@ def read_npy_mask(path):
     if not mask.any():
         raise EmptyInputError(f"{path}: no object (the array is empty or all zero)")
     return mask
+
+
+# What numpy's header parser raises on damaged bytes: a bad literal fails in ast
+# (SyntaxError, ValueError), in its Python 2 fallback in tokenize (TokenError), or on a
+# nesting too deep for the parser (RecursionError, MemoryError on a 10 kB header).
+_NPY_HEADER_ERRORS = (
+    ValueError,
+    TypeError,
+    SyntaxError,
+    tokenize.TokenError,
+    EOFError,
+    OSError,
+    RecursionError,
+    MemoryError,
+)
+
+
+def _load_npy(path):
+    """Load a ``.npy`` array after checking that its header agrees with the file size.
+
+    The header is checked before any data is allocated, so a small file whose header claims
+    a huge shape is refused instead of allocating that shape.
+    """
+    fmt = np.lib.format
+    try:
+        size = os.path.getsize(path)
+        with open(path, "rb") as fh, warnings.catch_warnings():
+            # Headers numpy can only parse with its Python 2 fallback load all the same.
+            warnings.filterwarnings("ignore", message="Reading `.npy`", category=UserWarning)
+            version = fmt.read_magic(fh)
+            if version == (1, 0):
+                shape, _, dtype = fmt.read_array_header_1_0(fh)
+            elif version in ((2, 0), (3, 0)):
+                shape, _, dtype = fmt.read_array_header_2_0(fh)
+            else:
+                raise ReadError(f"{path}: unsupported .npy format version {version}")
+            _check_npy_header(path, shape, dtype, size - fh.tell())
+            fh.seek(0)
+            arr = fmt.read_array(fh, allow_pickle=False)
+    except _NPY_HEADER_ERRORS as exc:
+        reason = " ".join(str(exc).split()) or type(exc).__name__
+        raise ReadError(f"{path}: cannot read the NumPy array ({reason})") from None
+    if not isinstance(arr, np.ndarray):  # pragma: no cover - read_array returns arrays
+        raise ReadError(f"{path}: does not hold a single array")
+    return arr
+
+
+def _check_npy_header(path, shape, dtype, available):
+    if len(shape) != 2 or min(shape) < 0:
+        raise ReadError(f"{path}: expected a 2D array, got shape {shape}")
+    if dtype.hasobject:
+        raise ReadError(f"{path}: holds Python objects (pickled data is not read)")
+    if dtype.kind not in "biuf" or dtype.shape:
+        raise ReadError(f"{path}: expected a boolean or numeric array, got dtype {dtype}")
+    needed = math.prod(shape) * dtype.itemsize
+    if needed > available:
+        raise ReadError(
+            f"{path}: the header claims a {shape[0]} x {shape[1]} {dtype} array "
+            f"({needed} bytes) but the file holds {max(available, 0)} bytes of data"
+        )

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import json
 import re
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -177,6 +178,8 @@ def read_geojson_items(path):
         obj = json.loads(text)
     except json.JSONDecodeError as exc:
         raise ReadError(f"{path}: invalid JSON ({exc})") from exc
+    except RecursionError:
+        raise ReadError(f"{path}: invalid JSON (nested too deeply)") from None
     if not isinstance(obj, dict) or not isinstance(obj.get("type"), str):
         raise ReadError(f"{path}: not a GeoJSON object (no 'type' member)")
     crs = _legacy_crs(path, obj)
@@ -290,7 +293,10 @@ def read_wkt(path):
 
     text = _SRID.sub("", _read_text(path)).strip()
     try:
-        geom = shapely.from_wkt(text)
+        with warnings.catch_warnings():
+            # A number beyond float range reads as inf, refused below with a message.
+            warnings.simplefilter("ignore", RuntimeWarning)
+            geom = shapely.from_wkt(text)
     except shapely.errors.GEOSException as exc:
         raise ReadError(f"{path}: invalid WKT ({exc})") from exc
     if geom is None:
