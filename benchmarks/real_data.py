@@ -1,0 +1,142 @@
+"""Run the command line over every real data set in ../shared/data and assert zero failures.
+
+The data: the 1400 MPEG-7 CE-Shape-1 silhouettes (``mpeg7/*.gif``) and the 412 Natural Earth
+1:50m lakes (``gis/ne_50m_lakes.geojson``, one result per feature). Each set is one CLI call
+(``python -m medial_denoise.cli denoise ... -f mask,axis``, in a subprocess, as a user runs
+it); a second pass writes every format (``-f all``) for a subset (one silhouette per class,
+every tenth lake). A failure is a non-zero exit, anything on stderr, or an expected output
+file that is missing, empty or unreadable.
+
+Run from the repository root (about 10 minutes on a quiet 2-core machine)::
+
+    python benchmarks/real_data.py                  # everything
+    python benchmarks/real_data.py --every 10       # every tenth file and feature
+
+The test ``tests/test_real_data.py`` runs the same check on 20 silhouettes and 30 lakes.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import pathlib
+import subprocess
+import sys
+import tempfile
+import time
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+DATA = ROOT.parent / "shared" / "data"
+MPEG7 = DATA / "mpeg7"
+LAKES = DATA / "gis" / "ne_50m_lakes.geojson"
+SUFFIXES = {
+    "mask": ".mask.png",
+    "axis": ".axis.json",
+    "geojson": ".axis.geojson",
+    "svg": ".svg",
+    "figure": ".figure.png",
+}
+
+
+def mpeg7_files(every=1):
+    """The MPEG-7 GIFs in name order, every `every`-th one."""
+    return sorted(MPEG7.glob("*.gif"))[::every]
+
+
+def lake_subset(path, indexes):
+    """Write the lakes of `indexes` (feature order) to `path` as a FeatureCollection."""
+    data = json.loads(LAKES.read_text(encoding="utf-8"))
+    data["features"] = [data["features"][i] for i in indexes]
+    path.write_text(json.dumps(data), encoding="utf-8")
+    return path
+
+
+def n_lakes():
+    return len(json.loads(LAKES.read_text(encoding="utf-8"))["features"])
+
+
+def run_cli(inputs, out_dir, formats):
+    """Run ``denoise`` on `inputs` in a subprocess; return ``(returncode, stdout, stderr, s)``."""
+    cmd = [sys.executable, "-m", "medial_denoise.cli", "-q", "denoise", *map(str, inputs)]
+    cmd += ["-o", str(out_dir), "-f", ",".join(formats)]
+    t0 = time.perf_counter()
+    proc = subprocess.run(cmd, capture_output=True, text=True, check=False)
+    return proc.returncode, proc.stdout, proc.stderr, time.perf_counter() - t0
+
+
+def check_outputs(out_dir, stems, formats):
+    """Return a list of problems: missing, empty or unreadable output files."""
+    problems = []
+    for stem in stems:
+        for fmt in formats:
+            path = out_dir / f"{stem}{SUFFIXES[fmt]}"
+            if not path.is_file() or path.stat().st_size == 0:
+                problems.append(f"{path.name}: missing or empty")
+            elif fmt in ("axis", "geojson"):
+                try:
+                    json.loads(path.read_text(encoding="utf-8"))
+                except ValueError as exc:
+                    problems.append(f"{path.name}: not JSON ({exc})")
+    return problems
+
+
+def run_set(name, inputs, stems, formats, work):
+    """One CLI call over a data set; return a summary dict (``failures`` is a list)."""
+    out_dir = work / name
+    code, _, stderr, seconds = run_cli(inputs, out_dir, formats)
+    failures = [line for line in stderr.splitlines() if line.strip()]
+    if code != 0:
+        failures.insert(0, f"exit status {code}")
+    failures += check_outputs(out_dir, stems, formats)
+    return {
+        "set": name,
+        "shapes": len(stems),
+        "formats": ",".join(formats),
+        "seconds": seconds,
+        "failures": failures,
+    }
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--every", type=int, default=1, help="take every n-th file/feature")
+    args = parser.parse_args(argv)
+    if not MPEG7.is_dir() or not LAKES.is_file():
+        print(f"real data not found under {DATA}", file=sys.stderr)
+        return 2
+    quick = ["mask", "axis"]
+    everything = list(SUFFIXES)
+    rows = []
+    with tempfile.TemporaryDirectory(prefix="real-data-") as tmp:
+        work = pathlib.Path(tmp)
+        gifs = mpeg7_files(args.every)
+        rows.append(run_set("mpeg7", gifs, [p.stem for p in gifs], quick, work))
+        lakes = range(0, n_lakes(), args.every)
+        path = lake_subset(work / "lakes.geojson", lakes)
+        stems = [f"lakes.{i}" for i in range(len(lakes))]
+        rows.append(run_set("lakes", [path], stems, quick, work))
+        # Every format on a subset: one silhouette per class (the "-1" file), every 10th lake.
+        per_class = [p for p in gifs if p.stem.endswith("-1") or p.stem.endswith("-01")]
+        rows.append(run_set("mpeg7-all", per_class, [p.stem for p in per_class], everything, work))
+        lakes10 = range(0, n_lakes(), max(10, args.every))
+        path = lake_subset(work / "lakes10.geojson", lakes10)
+        stems = [f"lakes10.{i}" for i in range(len(lakes10))]
+        rows.append(run_set("lakes-all", [path], stems, everything, work))
+    print(f"{'set':10} {'shapes':>6} {'formats':28} {'seconds':>8} {'per shape':>9} failures")
+    for r in rows:
+        per = r["seconds"] / max(r["shapes"], 1)
+        print(
+            f"{r['set']:10} {r['shapes']:6} {r['formats']:28} {r['seconds']:8.1f} "
+            f"{per:9.3f} {len(r['failures'])}"
+        )
+    failures = [f"{r['set']}: {f}" for r in rows for f in r["failures"]]
+    for line in failures[:50]:
+        print("  " + line)
+    total = sum(r["shapes"] for r in rows)
+    print(f"{total} shapes, {len(failures)} failures")
+    assert not failures, f"{len(failures)} failures"
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
