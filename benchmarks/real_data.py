@@ -25,17 +25,12 @@ import sys
 import tempfile
 import time
 
+from medial_denoise.io import FORMATS, SUFFIXES
+
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 DATA = ROOT.parent / "shared" / "data"
 MPEG7 = DATA / "mpeg7"
 LAKES = DATA / "gis" / "ne_50m_lakes.geojson"
-SUFFIXES = {
-    "mask": ".mask.png",
-    "axis": ".axis.json",
-    "geojson": ".axis.geojson",
-    "svg": ".svg",
-    "figure": ".figure.png",
-}
 
 
 def mpeg7_files(every=1):
@@ -105,7 +100,7 @@ def main(argv=None):
         print(f"real data not found under {DATA}", file=sys.stderr)
         return 2
     quick = ["mask", "axis"]
-    everything = list(SUFFIXES)
+    everything = list(FORMATS)
     rows = []
     with tempfile.TemporaryDirectory(prefix="real-data-") as tmp:
         work = pathlib.Path(tmp)
