@@ -4,7 +4,8 @@ Each mutated file goes through ``medial_denoise.io.read_inputs`` and then
 ``medial_denoise.denoise`` (threshold 1 %) on every shape it returns. The only acceptable
 outcomes are a result or a :class:`medial_denoise.MedialDenoiseError`; anything else (another
 exception, a warning from a third-party library, a run over the time limit, a MemoryError under
-the address-space cap) is a *finding*, grouped by exception type and the frame that raised it.
+the address-space cap, a crash of the worker process that runs the inputs) is a *finding*,
+grouped by exception type and the frame that raised it.
 
 Two engines:
 
@@ -328,7 +329,75 @@ def address_space_cap(extra_bytes):
         resource.setrlimit(resource.RLIMIT_AS, (soft, hard))
 
 
-def fuzz(executions, *, seed=0, kinds=KINDS, workdir=None, seconds=20.0, progress=None):
+def _worker(conn, seconds, memory_bytes):
+    with address_space_cap(memory_bytes):
+        while (path := conn.recv()) is not None:
+            conn.send(run_one(pathlib.Path(path), seconds=seconds))
+
+
+class Runner:
+    """Run inputs in a forked worker process that is killed and replaced when it hangs.
+
+    The alarm of :func:`run_one` cannot interrupt a long call inside C code (Qhull, GEOS,
+    a decoder); the parent waits `seconds` plus a margin and then kills the worker. A worker
+    that dies (a segfault) is a finding too. The worker's address space is capped at its
+    size plus `memory_bytes`.
+    """
+
+    def __init__(self, *, seconds=20.0, memory_bytes=2 * 2**30):
+        import multiprocessing
+
+        self._ctx = multiprocessing.get_context("fork")
+        self.seconds = seconds
+        self.memory_bytes = memory_bytes
+        self.hard_timeout = 1.5 * seconds + 5
+        self._start()
+
+    def _start(self):
+        self._conn, child = self._ctx.Pipe()
+        self._proc = self._ctx.Process(
+            target=_worker, args=(child, self.seconds, self.memory_bytes), daemon=True
+        )
+        self._proc.start()
+
+    def __call__(self, path):
+        self._conn.send(str(path))
+        try:
+            if self._conn.poll(self.hard_timeout):
+                return self._conn.recv()
+        except EOFError:
+            self._proc.join()
+            code = self._proc.exitcode
+            self._start()
+            return "finding", f"Crash of the worker (exit code {code})"
+        self._proc.kill()
+        self._proc.join()
+        self._start()
+        return "finding", f"Hang over {self.hard_timeout:g} s (worker killed)"
+
+    def close(self):
+        self._conn.send(None)
+        self._proc.join(timeout=10)
+        if self._proc.is_alive():
+            self._proc.kill()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+def fuzz(
+    executions,
+    *,
+    seed=0,
+    kinds=KINDS,
+    workdir=None,
+    seconds=20.0,
+    memory_bytes=2 * 2**30,
+    progress=None,
+):
     """Run `executions` mutated files, spread evenly over `kinds`; return a summary dict.
 
     The summary has ``executions``, ``outcomes`` (``{kind: Counter}``), ``findings``
@@ -345,6 +414,7 @@ def fuzz(executions, *, seed=0, kinds=KINDS, workdir=None, seconds=20.0, progres
         if workdir is None:
             workdir = stack.enter_context(tempfile.TemporaryDirectory(prefix="fuzz-"))
         workdir = pathlib.Path(workdir)
+        runner = stack.enter_context(Runner(seconds=seconds, memory_bytes=memory_bytes))
         for i in range(executions):
             kind = kinds[i % len(kinds)]
             seeds = corpus[kind]
@@ -357,12 +427,14 @@ def fuzz(executions, *, seed=0, kinds=KINDS, workdir=None, seconds=20.0, progres
             path = workdir / f"input{EXTENSION[kind]}"
             path.write_bytes(data)
             t0 = time.perf_counter()
-            outcome, detail = run_one(path, seconds=seconds)
+            outcome, detail = runner(path)
             dt = time.perf_counter() - t0
             if dt > slowest[0]:
                 slowest = (dt, kind)
             outcomes[kind][outcome] += 1
             if outcome == "finding":
+                if detail not in findings and progress:
+                    print(f"  new finding [{kind}] at execution {i + 1}: {detail}", flush=True)
                 count, example, _ = findings.get(detail, (0, data, kind))
                 findings[detail] = (count + 1, example, kind)
             if progress and (i + 1) % progress == 0:
@@ -417,17 +489,18 @@ def main(argv=None):
     args = parser.parse_args(argv)
     kinds = tuple(args.kind or KINDS)
     with tempfile.TemporaryDirectory(prefix="fuzz-") as workdir:
-        with address_space_cap(args.memory_gb * 2**30):
-            if args.engine == "atheris":
+        if args.engine == "atheris":
+            with address_space_cap(args.memory_gb * 2**30):
                 run_atheris(kinds[0], args.seconds, workdir)
-                return 0
-            summary = fuzz(
-                args.executions,
-                seed=args.seed,
-                kinds=kinds,
-                workdir=workdir,
-                progress=max(1, args.executions // 10),
-            )
+            return 0
+        summary = fuzz(
+            args.executions,
+            seed=args.seed,
+            kinds=kinds,
+            workdir=workdir,
+            memory_bytes=args.memory_gb * 2**30,
+            progress=max(1, args.executions // 10),
+        )
     print(
         f"{summary['executions']} executions in {summary['elapsed']:.0f} s "
         f"(seed {args.seed}; slowest input {summary['slowest'][0]:.2f} s, "

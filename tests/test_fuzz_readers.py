@@ -44,7 +44,7 @@ def test_seed_corpus_is_read_and_denoised(tmp_path, capped):
 
 
 @pytest.mark.parametrize("kind", fuzz_readers.KINDS)
-def test_short_seeded_fuzz_run_finds_nothing(kind, tmp_path, capped):
+def test_short_seeded_fuzz_run_finds_nothing(kind, tmp_path):
     summary = fuzz_readers.fuzz(60, seed=20260, kinds=(kind,), workdir=tmp_path, seconds=10)
     counts = summary["outcomes"][kind]
     assert counts["ok"] + counts["refused"] + counts["finding"] == 60
@@ -268,3 +268,16 @@ def test_geojson_seed_is_what_the_fuzzer_reads():
     seeds = fuzz_readers.seed_corpus()["geojson"]
     collection = json.loads(seeds[2])
     assert [f["geometry"]["type"] for f in collection["features"]] == ["Polygon", "MultiPolygon"]
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="issue 9: Delaunay (Qhull) of the ~170k samples of a valid needle triangle "
+    "(3600 x 6, area 18, default spacing 0.042) does not finish; 3.6k samples take 4.6 s, "
+    "14.4k take 45 s (quadratic); found by the fuzzer as a hang no alarm can interrupt",
+)
+def test_needle_polygon_finishes(tmp_path):
+    path = tmp_path / "needle.wkt"
+    path.write_text("POLYGON ((30 0, 36 0, 3630 6, 30 0))")
+    with fuzz_readers.Runner(seconds=6) as run:
+        assert run(path) == ("ok", "")
