@@ -150,6 +150,21 @@ def test_small_png_claiming_a_huge_size_is_refused(tmp_path, capped):
         read_inputs(path)
 
 
+def test_png_chunk_claiming_four_gib_is_a_read_error(tmp_path, capped):
+    import struct
+
+    # Found by the fuzzer: Pillow reads the rest of a chunk at once, so a damaged IDAT
+    # length of 4 GiB raised MemoryError (under the address-space cap) after decoding.
+    buf = io.BytesIO()
+    Image.fromarray(SQUARE.astype(np.uint8) * 255).save(buf, format="PNG")
+    data = buf.getvalue()
+    at = data.index(b"IDAT") - 4
+    path = tmp_path / "a.png"
+    path.write_bytes(data[:at] + struct.pack(">I", 0xFFFFFF00) + data[at + 4 :])
+    with pytest.raises(ReadError, match="cannot decode the image"):
+        read_inputs(path)
+
+
 def tiff_bytes():
     buf = io.BytesIO()
     Image.fromarray(SQUARE.astype(np.uint8) * 255).save(buf, format="TIFF")

@@ -47,7 +47,10 @@ FOREGROUNDS = ("auto", "white", "black")
 # What Pillow raises on damaged data: the classes its own format identification catches
 # (SyntaxError, IndexError, TypeError, struct.error) and what decoders raise while loading
 # (OSError for truncated data, ValueError, EOFError; a TIFF without dimensions: TypeError).
+# MemoryError too: images are capped at MAX_IMAGE_PIXELS, so it comes from a damaged length
+# field (a PNG chunk claiming 4 GiB makes Pillow read that much at once).
 _PILLOW_DECODE_ERRORS = (
+    MemoryError,
     OSError,
     SyntaxError,
     ValueError,
