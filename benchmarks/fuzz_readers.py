@@ -278,6 +278,19 @@ def _where(exc):
     return f"{pathlib.Path(frame.filename).name}:{frame.lineno}"
 
 
+def _library_warnings():
+    """The warning classes medial_denoise defines (messages to the user, not findings)."""
+    import medial_denoise.boundary
+    import medial_denoise.errors
+
+    return [
+        obj
+        for module in (medial_denoise.errors, medial_denoise.boundary)
+        for obj in vars(module).values()
+        if isinstance(obj, type) and issubclass(obj, Warning)
+    ]
+
+
 def run_one(path, *, seconds=20.0):
     """Read `path` and denoise every shape; return ``(outcome, detail)``.
 
@@ -286,7 +299,6 @@ def run_one(path, *, seconds=20.0):
     for a refusal, and for a finding a one-line key ``"Type at file:line: message"``.
     """
     import medial_denoise as md
-    from medial_denoise.boundary import GeometryRepairWarning
     from medial_denoise.io import read_inputs
 
     try:
@@ -294,7 +306,8 @@ def run_one(path, *, seconds=20.0):
             # A warning of the library itself is a message to the user; a foreign one
             # (numpy, shapely, Pillow) reaching the user is a finding.
             warnings.simplefilter("error")
-            warnings.simplefilter("default", GeometryRepairWarning)
+            for category in _library_warnings():
+                warnings.simplefilter("ignore", category)
             with time_limit(seconds):
                 for shape in read_inputs(path):
                     md.denoise(shape.data, threshold=THRESHOLD)

@@ -247,8 +247,9 @@ def test_polygon_coordinate_that_overflows_is_refused(coordinate, tmp_path):
             md.denoise(shape.data, threshold=0.01)
 
 
-# Unbounded sample count (issue 9, "GIS inputs": the default spacing of a polygon depends on
-# its area only). Core code outside the readers; kept here so that the fix is seen.
+# Unbounded sample count (issue 9, "GIS inputs": the default spacing depended on the area
+# only): a MemoryError under the 2 GiB cap, the OOM killer without one, before the spacing
+# bound and the sample cap landed.
 HUGE_SAMPLE_COUNT = {
     # A valid needle 2e12 long and about 10 wide: spacing sqrt(area)/100 ~ 4e4 gives ~1e8
     # samples along its 4e12 perimeter (a 1 GiB array, then more).
@@ -259,18 +260,13 @@ HUGE_SAMPLE_COUNT = {
 }
 
 
-@pytest.mark.xfail(
-    strict=True,
-    raises=MemoryError,
-    reason="issue 9: the sample count of a polygon is not bounded (MemoryError under a 2 GiB "
-    "cap, the kernel's OOM killer without one); needs a bounded spacing and a sample cap",
-)
 @pytest.mark.parametrize("name", sorted(HUGE_SAMPLE_COUNT))
 def test_polygon_with_a_huge_sample_count_is_refused_cleanly(name, tmp_path, capped):
     path = tmp_path / "a.wkt"
     path.write_text(HUGE_SAMPLE_COUNT[name])
     with warnings.catch_warnings():
-        warnings.simplefilter("ignore", md.boundary.GeometryRepairWarning)
+        for category in fuzz_readers._library_warnings():
+            warnings.simplefilter("ignore", category)
         try:
             for shape in read_inputs(path):
                 md.denoise(shape.data, threshold=0.01)
@@ -287,7 +283,7 @@ def test_geojson_seed_is_what_the_fuzzer_reads():
 
 @pytest.mark.xfail(
     strict=True,
-    reason="issue 9: Delaunay (Qhull) of the ~170k samples of a valid needle triangle "
+    reason="issue 9: Delaunay (Qhull) of the ~100k samples (the split cap) of a valid needle triangle "
     "(3600 x 6, area 18, default spacing 0.042) does not finish; 3.6k samples take 4.6 s, "
     "14.4k take 45 s (quadratic); found by the fuzzer as a hang no alarm can interrupt",
 )

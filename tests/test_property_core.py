@@ -97,7 +97,8 @@ def test_pruning_keeps_a_subset_and_is_monotone_in_the_threshold(shape, t1, t2):
     assert unpruned.all()
     assert not (kept_high & ~kept_low).any()
     # Every kept non-root node has a kept parent: the kept axis stays one tree per object.
-    res = denoise(shape, threshold=high, restore=False)
+    # Specks and pinholes are removed before the axis by default: compare on the raw shape.
+    res = denoise(shape, threshold=high, restore=False, remove_specks=False, fill_holes=False)
     np.testing.assert_array_equal(res.kept, kept_high)
     child = np.flatnonzero(res.parents >= 0)
     assert res.kept[res.parents[child[res.kept[child]]]].all()
@@ -106,8 +107,9 @@ def test_pruning_keeps_a_subset_and_is_monotone_in_the_threshold(shape, t1, t2):
 @PROPERTY
 @given(shapes, thresholds)
 def test_restored_nodes_are_pruned_nodes_that_hang_on_the_kept_axis(shape, t):
-    pruned_only = denoise(shape, threshold=t, restore=False)
-    res = denoise(shape, threshold=t)
+    raw = {"remove_specks": False, "fill_holes": False}  # the stage functions take the raw shape
+    pruned_only = denoise(shape, threshold=t, restore=False, **raw)
+    res = denoise(shape, threshold=t, **raw)
     np.testing.assert_array_equal(res.status == md.KEPT, pruned_only.kept)
     restored = res.status == md.RESTORED
     assert not (restored & pruned_only.kept).any()
