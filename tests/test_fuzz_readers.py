@@ -283,8 +283,8 @@ def test_geojson_seed_is_what_the_fuzzer_reads():
 
 @pytest.mark.xfail(
     strict=True,
-    reason="issue 9: Delaunay (Qhull) of the ~100k samples (the split cap) of a valid needle triangle "
-    "(3600 x 6, area 18, default spacing 0.042) does not finish; 3.6k samples take 4.6 s, "
+    reason="issue 9: Delaunay (Qhull) of the ~100k samples (the split cap) of a valid "
+    "needle triangle (3600 x 6, area 18) does not finish; 3.6k samples take 4.6 s, "
     "14.4k take 45 s (quadratic); found by the fuzzer as a hang no alarm can interrupt",
 )
 def test_needle_polygon_finishes(tmp_path):
