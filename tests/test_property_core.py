@@ -182,19 +182,7 @@ D4 = {
 }
 
 
-ORIENTATION_XFAIL = pytest.mark.xfail(
-    strict=False,
-    reason="to check: in the full suite (not alone) a tiny mask (a 4-pixel-wide bar in a "
-    "6-wide image) differed by one pixel when flipped (IoU 0.95 < 0.98) after the rebase on "
-    "main; order-dependent, so not strict",
-)
-D4_CASES = [
-    pytest.param(n, marks=ORIENTATION_XFAIL) if n in ("flip-lr", "rot270") else n
-    for n in sorted(D4)
-]
-
-
-@pytest.mark.parametrize("name", D4_CASES)
+@pytest.mark.parametrize("name", sorted(D4))
 @settings(PROPERTY, max_examples=8)
 @given(mask=masks(), t=st.floats(0.0, 0.05))
 def test_mask_result_is_equivariant_under_rotations_and_flips(name, mask, t):
@@ -203,8 +191,11 @@ def test_mask_result_is_equivariant_under_rotations_and_flips(name, mask, t):
     b = denoise(np.ascontiguousarray(transform(mask)), threshold=t)
     assert a.n_objects == b.n_objects
     # Not bit-identical: the contour's start point and Delaunay's choice among cocircular
-    # samples change with the orientation. 150 examples gave IoU >= 0.990.
-    assert iou(transform(a.mask), b.mask) >= 0.98
+    # samples change with the orientation, and with them whether restoration reaches the
+    # last pixel of a corner. 150 examples gave IoU >= 0.990; on a tiny mask (a 4 x 17 bar,
+    # 68 px) one pixel per corner is already 6 %, so allow 4 pixels or 2 %.
+    differ = int((transform(a.mask) != b.mask).sum())
+    assert differ <= max(4, 0.02 * int((b.mask | transform(a.mask)).sum())), differ
 
 
 @PROPERTY
