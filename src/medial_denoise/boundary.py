@@ -20,7 +20,7 @@ import numpy as np
 import shapely
 
 from ._arrays import freeze_arrays
-from ._contours import mask_contours
+from ._contours import contour_loops
 from ._validate import check_choice, check_points, check_positive
 from .errors import (
     DroppedPartsWarning,
@@ -265,33 +265,192 @@ def _from_mask(mask, spacing, connectivity):
         raise EmptyInputError(f"mask of shape {mask.shape} has no object (no non-zero pixel)")
     h = 1.0 if spacing is None else spacing
     # Marching squares over the zero-padded mask, in tiles: outer loops have positive signed
-    # area in (x, y) = (col, row), holes negative.
-    rings = mask_contours(mask, connectivity=connectivity)
-    areas = np.array([_signed_area(r) for r in rings])
+    # area in (x, y) = (col, row), holes negative. All loops are kept in one flat array.
+    xy, starts = contour_loops(mask, connectivity=connectivity)
+    areas = _loop_areas(xy, starts)
     outer = np.flatnonzero(areas > 0)
     holes = np.flatnonzero(areas < 0)
-    owner = _hole_owners(rings, outer, holes, areas)
-    by_owner = np.argsort(owner, kind="stable")
-    cuts = np.searchsorted(owner[by_owner], np.arange(len(outer) + 1))
-    loops, polys, pixels = [], [], []
-    for j, i in enumerate(outer):
-        raw = [rings[i]] + [rings[k] for k in holes[by_owner[cuts[j] : cuts[j + 1]]]]
-        polys.append(shapely.Polygon(raw[0], raw[1:]))
-        loops.append(tuple(_orient(resample_loop(r, h), q == 0) for q, r in enumerate(raw)))
-        if len(raw[0]) <= 4:  # a lone pixel: keep it in case it cannot be triangulated
-            centre = np.rint(raw[0].mean(axis=0)).astype(np.int64)
-            pixels.append(centre[::-1].reshape(2, 1))
-        else:
-            pixels.append(None)
+    owner = _hole_owners(xy, starts, outer, holes, areas)
+    # Rings object after object, each outer loop first, then its holes by increasing index;
+    # holes without an owner are dropped.
+    obj = np.full(len(areas), -1, dtype=np.int64)
+    obj[outer] = np.arange(len(outer))
+    obj[holes] = owner
+    used = np.flatnonzero(obj >= 0)
+    ring_order = used[np.lexsort((used, areas[used] < 0, obj[used]))]
     n = len(outer)
+    first = np.searchsorted(obj[ring_order], np.arange(n + 1))  # each object's rings
+    lengths = np.diff(starts)[ring_order]
+    raw = xy[_ring_gather(starts, ring_order)]
+    raw_starts = _offsets(lengths)
+    rings = shapely.linearrings(raw, indices=np.repeat(np.arange(len(ring_order)), lengths))
+    polys = shapely.polygons(rings, indices=obj[ring_order])
+    shell = np.zeros(len(ring_order), dtype=bool)
+    shell[first[:-1]] = True
+    samples, sample_starts = _resample_oriented(raw, raw_starts, h, shell)
+    views = [
+        samples[i:j]
+        for i, j in zip(sample_starts[:-1].tolist(), sample_starts[1:].tolist(), strict=True)
+    ]
+    loops = [
+        tuple(views[i:j]) for i, j in zip(first[:-1].tolist(), first[1:].tolist(), strict=True)
+    ]
+    # A lone pixel (4 vertices) is kept in case it cannot be triangulated.
+    lone = np.flatnonzero(lengths[first[:-1]] <= 4)
+    pixels = [None] * n
+    if len(lone):
+        centre = _segment_means(raw, raw_starts[first[lone]], lengths[first[lone]])
+        for k, c in zip(lone.tolist(), np.rint(centre).astype(np.int64), strict=True):
+            pixels[k] = c[::-1].reshape(2, 1)
     return Boundary(
         loops=tuple(loops),
         spacings=np.full(n, h),
-        polygons=tuple(polys),
+        polygons=tuple(polys.tolist()),
         image_shape=tuple(int(s) for s in mask.shape),
         kind="mask",
         pixels=tuple(pixels),
     )
+
+
+def _offsets(lengths):
+    return np.concatenate([[0], np.cumsum(lengths, dtype=np.int64)])
+
+
+def _ring_gather(starts, order):
+    """Indices of the vertices of rings `order` (of a flat array with `starts`), in order."""
+    lengths = np.diff(starts)[order]
+    first = np.repeat(starts[order] - _offsets(lengths)[:-1], lengths)
+    return first + np.arange(int(lengths.sum()))
+
+
+def _ring_ids(starts):
+    return np.repeat(np.arange(len(starts) - 1), np.diff(starts))
+
+
+def _next_index(starts):
+    """Index of the next vertex of the same ring, for every vertex of a flat array."""
+    ids = _ring_ids(starts)
+    nxt = np.arange(1, int(starts[-1]) + 1)
+    nxt[starts[1:] - 1] = starts[:-1]
+    return nxt, ids
+
+
+def _segment_means(xy, s0, lengths):
+    """Mean vertex of short rings (summed in order, as ``mean`` does for up to 7 points)."""
+    total = np.zeros((len(s0), 2))
+    for k in range(int(lengths.max(initial=0))):
+        live = k < lengths
+        total[live] += xy[s0[live] + k]
+    return total / lengths[:, None]
+
+
+#: Rings of at most this many vertices are shoelaced together (exact on pixel contours).
+_EXACT_AREA_VERTICES = 4096
+
+
+def _loop_areas(xy, starts):
+    """Signed area of every ring of a flat array, equal to :func:`_signed_area` of each.
+
+    Pixel contours have half-integer vertices, so the shoelace terms and their sums are exact
+    for rings of up to ``_EXACT_AREA_VERTICES`` vertices (whatever the order of summation);
+    longer rings are summed as :func:`_signed_area` sums them.
+    """
+    if len(starts) < 2:
+        return np.zeros(0)
+    nxt, ids = _next_index(starts)
+    x, y = xy[:, 0], xy[:, 1]
+    terms = x * y[nxt] - x[nxt] * y
+    areas = 0.5 * np.add.reduceat(terms, starts[:-1])
+    lengths = np.diff(starts)
+    for i in np.flatnonzero(lengths > _EXACT_AREA_VERTICES):
+        areas[i] = _signed_area(xy[starts[i] : starts[i + 1]])
+    return areas
+
+
+#: Rings of at most this many vertices are resampled together, grouped by vertex count.
+_GROUP_VERTICES = 32
+
+
+def _resample_oriented(xy, starts, spacing, positive):
+    """``_orient(resample_loop(ring, spacing), positive)`` of every ring of a flat array.
+
+    Returns the samples flat, with their ring starts. Bit-identical to the ring-by-ring
+    functions: short rings are processed together, grouped by vertex count, with the same
+    arithmetic (the same pairwise sum of the lengths, the same sequential cumulative sum);
+    long rings one by one.
+    """
+    nr = len(starts) - 1
+    # _open_ring: drop every vertex equal to its predecessor (a ring of one point keeps one).
+    nxt, ids = _next_index(starts)
+    prev = np.empty_like(nxt)
+    prev[nxt] = np.arange(len(nxt))
+    keep = np.any(xy != xy[prev], axis=1)
+    if nr:
+        keep[starts[:-1][~np.logical_or.reduceat(keep, starts[:-1])]] = True
+    m = np.bincount(ids[keep], minlength=nr)
+    opened = xy[keep]
+    ostarts = _offsets(m)
+    out = [None] * nr
+    small = m <= _GROUP_VERTICES
+    for size in np.unique(m[small]).tolist():
+        group = np.flatnonzero(m == size)
+        R = opened[ostarts[group][:, None] + np.arange(size)]  # (G, size, 2)
+        for g, ring in zip(group.tolist(), _resample_group(R, spacing), strict=True):
+            out[g] = ring
+    for g in np.flatnonzero(~small).tolist():
+        out[g] = resample_loop(opened[ostarts[g] : ostarts[g + 1]], spacing)
+    n = np.fromiter(map(len, out), dtype=np.int64, count=nr)
+    samples = np.concatenate(out) if nr else np.zeros((0, 2))
+    sstarts = _offsets(n)
+    flip = _needs_flip(samples, sstarts, positive)
+    if flip.any():
+        idx = np.arange(len(samples))
+        rid = _ring_ids(sstarts)
+        rev = flip[rid]
+        idx[rev] = (sstarts[rid + 1] - 1 - (idx - sstarts[rid]))[rev]
+        samples = samples[idx]
+    return samples, sstarts
+
+
+def _resample_group(R, spacing):
+    """:func:`resample_loop` (arc-length mode) of ``G`` open rings of one size ``(G, m, 2)``."""
+    G, size = R.shape[:2]
+    seg = np.roll(R, -1, axis=1) - R
+    lengths = np.hypot(seg[..., 0], seg[..., 1])
+    total = lengths.sum(axis=1)
+    n = np.maximum(3, np.rint(total / spacing).astype(np.int64))
+    cum = np.concatenate([np.zeros((G, 1)), np.cumsum(lengths, axis=1)], axis=1)
+    ring = np.repeat(np.arange(G), n)
+    j = np.arange(int(n.sum())) - np.repeat(_offsets(n)[:-1], n)
+    s = j * (total / n)[ring]
+    i = np.clip((cum[ring] <= s[:, None]).sum(axis=1) - 1, 0, size - 1)
+    li = lengths[ring, i]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        t = np.where(li > 0, (s - cum[ring, i]) / li, 0.0)
+    pts = R[ring, i] + seg[ring, i] * t[:, None]
+    return np.split(pts, _offsets(n)[1:-1])
+
+
+def _needs_flip(samples, starts, positive):
+    """Whether each ring's orientation differs from `positive`, as :func:`_orient` decides.
+
+    The shoelace sums are taken together; where rounding could change the sign of a sum
+    (an area within a safe bound of the rounding error), the ring's area is recomputed as
+    :func:`_signed_area` computes it.
+    """
+    if len(starts) < 2:
+        return np.zeros(0, dtype=bool)
+    nxt, ids = _next_index(starts)
+    x, y = samples[:, 0], samples[:, 1]
+    a, b = x * y[nxt], x[nxt] * y
+    twice = np.add.reduceat(a - b, starts[:-1])
+    scale = np.add.reduceat(np.abs(a) + np.abs(b), starts[:-1])
+    lengths = np.diff(starts)
+    unsure = np.abs(twice) <= 16.0 * (lengths + 2) * np.finfo(float).eps * scale
+    pos = twice > 0
+    for i in np.flatnonzero(unsure).tolist():
+        pos[i] = _signed_area(samples[starts[i] : starts[i + 1]]) > 0
+    return pos != positive
 
 
 def _has_three_distinct(pts):
@@ -300,14 +459,24 @@ def _has_three_distinct(pts):
     return len(rest) > 0 and bool(np.any(rest != rest[0], axis=1).any())
 
 
-def _hole_owners(rings, outer, holes, areas):
-    """For each hole, the index (into `outer`) of the smallest outer loop around it."""
+def _hole_owners(xy, starts, outer, holes, areas):
+    """For each hole, the index (into `outer`) of the smallest outer loop around it.
+
+    The hole's first vertex is the probe. The probes go in the tree and each outer loop,
+    prepared, queries it: O(log) per probe, where testing each probe against an unprepared
+    outer loop would cost that loop's length.
+    """
     if len(holes) == 0:
         return np.zeros(0, dtype=np.int64)
-    polys = np.array([shapely.Polygon(rings[i]) for i in outer], dtype=object)
-    tree = shapely.STRtree(polys)
-    probe = shapely.points(np.array([rings[k][0] for k in holes]))
-    hole_idx, outer_idx = tree.query(probe, predicate="within")
+    lengths = np.diff(starts)[outer]
+    shells = shapely.polygons(
+        shapely.linearrings(
+            xy[_ring_gather(starts, outer)],
+            indices=np.repeat(np.arange(len(outer)), lengths),
+        )
+    )
+    tree = shapely.STRtree(shapely.points(xy[starts[holes]]))
+    outer_idx, hole_idx = tree.query(shells, predicate="contains")
     order = np.lexsort((outer_idx, areas[outer[outer_idx]], hole_idx))
     hole_idx, outer_idx = hole_idx[order], outer_idx[order]
     first = np.concatenate([[True], hole_idx[1:] != hole_idx[:-1]])
