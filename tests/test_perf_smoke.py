@@ -49,6 +49,25 @@ def test_blob_mask_topology(kind, objects, holes):
     assert (bg > 30).sum() == 1 + holes
 
 
+@pytest.mark.parametrize("size", [1, 6, 64])
+def test_checkerboard_is_one_object_and_every_background_pixel_apart(size):
+    from skimage.measure import label
+
+    a = inputs.make_mask(size, "checker")
+    assert a.sum() == (size * size + 1) // 2 and a[0, 0] and (size < 2 or not a[0, 1])
+    assert label(a, connectivity=2).max() == 1
+    assert label(~a, connectivity=1).max() == size * size // 2
+
+
+def test_salt_and_pepper_is_seeded_and_half_full():
+    a = inputs.make_mask(256, "salt", rng=3)
+    assert a.dtype == bool and 0.48 < a.mean() < 0.52
+    assert np.array_equal(a, inputs.noise_mask(256, kind="salt", rng=3))
+    assert not np.array_equal(a, inputs.make_mask(256, "salt", rng=4))
+    with pytest.raises(ValueError, match="kind"):
+        inputs.noise_mask(8, kind="stripes")
+
+
 @pytest.mark.parametrize("n", [100, 1000, 50_000])
 def test_noisy_polygon(n):
     poly, spacing = inputs.noisy_polygon(n, rng=2)

@@ -53,10 +53,10 @@ def peak_reset():
 
 def build_input(inp):
     """Build the input described by ``inp`` (a dict from :func:`perf.measure.spec`)."""
-    from perf.inputs import blob_mask, noisy_polygon
+    from perf.inputs import make_mask, noisy_polygon
 
     if inp["kind"] == "mask":
-        return blob_mask(inp["size"], kind=inp["variant"], rng=inp["seed"])
+        return make_mask(inp["size"], inp["variant"], rng=inp["seed"])
     return noisy_polygon(inp["n"], rng=inp["seed"])
 
 

@@ -17,10 +17,21 @@ from __future__ import annotations
 import numpy as np
 from scipy.ndimage import gaussian_filter1d
 
-__all__ = ["MASK_KINDS", "blob_mask", "noisy_polygon", "radius_table"]
+__all__ = [
+    "MASK_KINDS",
+    "NOISE_KINDS",
+    "blob_mask",
+    "make_mask",
+    "noise_mask",
+    "noisy_polygon",
+    "radius_table",
+]
 
 #: The mask variants: one plain blob, one blob with five holes, an 8 x 8 grid of blobs.
 MASK_KINDS = ("plain", "holes", "many")
+#: Pure-noise masks: a one-pixel checkerboard (one object, a hole at every other pixel at
+#: connectivity 2) and 50 % salt-and-pepper (a noisy threshold: many objects and holes).
+NOISE_KINDS = ("checker", "salt")
 
 _BLOCK_PIXELS = 1 << 22
 
@@ -138,6 +149,38 @@ def blob_mask(size, *, kind="plain", rng=0):
             th = np.minimum(radius_table(_table_size(rh), rh, 1.0, rng), 0.055 * size)
             _paint(mask, c + 0.17 * size * np.cos(a), c + 0.17 * size * np.sin(a), th, False)
     return mask
+
+
+def noise_mask(size, *, kind="salt", rng=0):
+    """Return a ``size`` x ``size`` noise mask: a checkerboard or seeded salt-and-pepper.
+
+    Parameters
+    ----------
+    size : int
+        Side of the square mask in pixels.
+    kind : {'checker', 'salt'}, optional
+        ``'checker'``: pixel ``(r, c)`` is set when ``r + c`` is even; ``'salt'``: each pixel
+        is set with probability 0.5.
+    rng : int or numpy.random.Generator, optional
+        Seed or generator (salt only).
+
+    Returns
+    -------
+    (size, size) ndarray of bool
+    """
+    if kind not in NOISE_KINDS:
+        raise ValueError(f"kind must be one of {NOISE_KINDS}, got {kind!r}")
+    if kind == "checker":
+        r = np.arange(size)
+        return (r[:, None] + r[None, :]) % 2 == 0
+    return np.random.default_rng(rng).random((size, size)) < 0.5
+
+
+def make_mask(size, kind, *, rng=0):
+    """Return the mask of any kind of :data:`MASK_KINDS` or :data:`NOISE_KINDS`."""
+    if kind in NOISE_KINDS:
+        return noise_mask(size, kind=kind, rng=rng)
+    return blob_mask(size, kind=kind, rng=rng)
 
 
 def noisy_polygon(n, *, rng=0, radius=1000.0):

@@ -1,9 +1,11 @@
 """Performance benchmark of medial-denoise (issue 5): ``python benchmarks/perf/run.py --quick``.
 
-``--quick`` (under 2 minutes): masks 1024² and 2048², polygons of 10k to 80k samples.
-``--full`` (under about 20 minutes): masks 512² to 8192², polygons of 10k to 1M samples and a
-16384² mask; writes the perf section of ``BENCHMARKS.md``. ``--profile`` writes pyinstrument
-profiles of ours on the 8192² plain mask and the 1M-sample polygon. Every case runs in a fresh
+``--quick`` (a few minutes): masks 1024² and 2048², polygons of 10k to 80k samples, noise
+masks (checkerboard 256², salt-and-pepper 512²). ``--full`` (under about 30 minutes): masks
+512² to 8192², polygons of 10k to 1M samples, noise masks (checkerboard 256² and 512²,
+salt-and-pepper 1024² and 2048²) and a 16384² mask; writes the perf section of
+``BENCHMARKS.md``. ``--profile`` writes pyinstrument profiles of ours on the 8192² plain mask
+and the 1M-sample polygon. Every case runs in a fresh
 subprocess (see :mod:`perf.child`); timings are medians of up to 3 (5 for cheap cases) runs.
 """
 
@@ -38,6 +40,7 @@ QUICK = {
     "variants": MASK_KINDS,
     "skan_sizes": (2048,),
     "polygon_sizes": (10_000, 20_000, 40_000, 80_000),
+    "noise_sizes": {"checker": (256,), "salt": (512,)},
     "large": None,
     "peer_limit": 30.0,
     "peer_budget": 15.0,
@@ -50,6 +53,7 @@ FULL = {
     "variants": MASK_KINDS,
     "skan_sizes": (2048, 4096, 8192, 16384),
     "polygon_sizes": (10_000, 20_000, 40_000, 80_000, 160_000, 320_000, 640_000, 1_000_000),
+    "noise_sizes": {"checker": (256, 512), "salt": (1024, 2048)},
     "large": 16384,
     "peer_limit": 60.0,
     "peer_budget": 40.0,
@@ -95,6 +99,10 @@ def build_plan(cfg, *, methods=None):
     for variant in cfg["variants"]:
         for size in cfg["mask_sizes"]:
             mask_case(variant, size)
+    for variant, sizes in cfg.get("noise_sizes", {}).items():  # floor and ours only
+        for size in sizes:
+            for m in ("floor", "ours"):
+                add((m, variant), m, mask_input(size, variant), 3, 60, 600.0)
     for n in cfg["polygon_sizes"]:
         inp = polygon_input(n)
         reps = 5 if n <= 100_000 else 3
