@@ -126,11 +126,89 @@ class Axis:
 
 
 def _object_polygon(loops):
+    """The prepared polygon of an object's loops (repaired if invalid), and its validity."""
     poly = shapely.Polygon(loops[0], loops[1:])
-    if not poly.is_valid:
+    valid = bool(poly.is_valid)
+    if not valid:
         poly = shapely.make_valid(poly)
     shapely.prepare(poly)
-    return poly
+    return poly, valid
+
+
+#: Objects with more holes than this are tested hole by hole (see :class:`_Inside`).
+GROUPED_HOLES = 32
+
+
+class _Inside:
+    """``shapely.contains_xy(poly, x, y)`` for the prepared polygon of one object's loops.
+
+    A point-in-polygon query of GEOS counts the crossings of a ray with every edge at the
+    point's height: on an object with many holes that is every hole across the object, so
+    the cost grows with the object's width. For a valid polygon with more than
+    ``GROUPED_HOLES`` holes, a point is inside exactly when it is inside the outer loop and
+    on or inside no hole (holes are disjoint and within the outer loop); each point is tested
+    against the outer loop and, exactly (GEOS), against the few holes whose bounding box
+    holds it, found on a grid. Same answers, with work proportional to the points.
+    """
+
+    def __init__(self, loops, poly, valid):
+        self.poly = poly
+        self.grouped = valid and len(loops) - 1 > GROUPED_HOLES
+        if self.grouped:
+            self.shell = shapely.Polygon(loops[0])
+            shapely.prepare(self.shell)
+            holes = loops[1:]
+            lengths = np.fromiter(map(len, holes), dtype=np.int64, count=len(holes))
+            flat = np.concatenate(holes)
+            ids = np.repeat(np.arange(len(holes)), lengths)
+            self.holes = shapely.polygons(shapely.linearrings(flat, indices=ids))
+            starts = np.concatenate([[0], np.cumsum(lengths)[:-1]])
+            self.lo = np.minimum.reduceat(flat, starts)
+            self.hi = np.maximum.reduceat(flat, starts)
+            self.origin = self.lo.min(axis=0)
+            extent = (self.hi - self.lo).max(axis=1)
+            self.cell = float(max(np.median(extent), np.finfo(float).tiny))
+
+    def __call__(self, x, y):
+        if not self.grouped:
+            return shapely.contains_xy(self.poly, x, y)
+        return shapely.contains_xy(self.shell, x, y) & ~self._in_holes(x, y)
+
+    def _cells(self, xy, top=None):
+        """Grid cell of each point; with `top`, -1 for points outside cells 0..top."""
+        f = np.floor((xy - self.origin) / self.cell)
+        if top is None:
+            return f.astype(np.int64)
+        ok = ((f >= 0) & (f <= top)).all(axis=1)
+        return np.where(ok[:, None], f, -1).astype(np.int64)
+
+    def _in_holes(self, x, y):
+        """Whether each point is on or inside a hole."""
+        out = np.zeros(len(x), dtype=bool)
+        c0, c1 = self._cells(self.lo), self._cells(self.hi)
+        span = c1 - c0 + 1
+        ncol = int(c1[:, 1].max()) + 2
+        # Every (hole, cell) pair of each hole's bounding box, as a cell key.
+        count = span[:, 0] * span[:, 1]
+        hole = np.repeat(np.arange(len(count)), count)
+        k = np.arange(int(count.sum())) - np.repeat(np.cumsum(count) - count, count)
+        cx = c0[hole, 0] + k // span[hole, 1]
+        cy = c0[hole, 1] + k % span[hole, 1]
+        key = cx * ncol + cy
+        pts = np.column_stack([x, y])
+        pc = self._cells(pts, top=c1.max(axis=0))
+        pkey = np.where(pc[:, 0] >= 0, pc[:, 0] * ncol + pc[:, 1], -1)
+        order = np.argsort(pkey, kind="stable")
+        sk = pkey[order]
+        a, b = np.searchsorted(sk, key, "left"), np.searchsorted(sk, key, "right")
+        n = b - a
+        h = np.repeat(hole, n)
+        p = order[np.repeat(a - np.cumsum(n) + n, n) + np.arange(int(n.sum()))]
+        box = ((pts[p] >= self.lo[h]) & (pts[p] <= self.hi[h])).all(axis=1)
+        p, h = p[box], h[box]
+        hit = shapely.intersects_xy(self.holes[h], x[p], y[p])
+        out[p[hit]] = True
+        return out
 
 
 def _triangulate(pts):
@@ -181,9 +259,10 @@ def _object_triangles(loops, offset):
     L2 = (e**2).sum(-1)
     a2 = e[:, 2, 0] * (-e[:, 1, 1]) - e[:, 2, 1] * (-e[:, 1, 0])  # (p1-p0) x (p2-p0)
     flat = np.abs(a2) <= FLAT_TOLERANCE * L2.max(axis=1)
-    poly = _object_polygon(loops)
+    poly, valid = _object_polygon(loops)
+    contains = _Inside(loops, poly, valid)
     cen = P.mean(axis=1)
-    inside = shapely.contains_xy(poly, cen[:, 0], cen[:, 1]) & ~flat
+    inside = contains(cen[:, 0], cen[:, 1]) & ~flat
     # Merge each flat triangle into the triangle across its longest edge (chains resolved).
     rep = np.arange(len(simp))
     host = nb[np.arange(len(simp)), np.argmax(L2, axis=1)]
@@ -221,7 +300,7 @@ def _object_triangles(loops, offset):
     # circle is the circumcircle itself.
     l2 = L2[nodes]
     obtuse = 2 * l2.max(axis=1) > l2.sum(axis=1)
-    clipped = obtuse & ~shapely.contains_xy(poly, centers[:, 0], centers[:, 1])
+    clipped = obtuse & ~contains(centers[:, 0], centers[:, 1])
     if clipped.any():
         cc, rr = _enclosing_circles(P[nodes[clipped]])
         centers[clipped] = cc
