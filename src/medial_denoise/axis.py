@@ -127,12 +127,21 @@ class Axis:
 
 def _object_polygon(loops):
     """The prepared polygon of an object's loops (repaired if invalid), and its validity."""
-    poly = shapely.Polygon(loops[0], loops[1:])
+    if len(loops) > 1:  # all rings in one call: the Polygon constructor makes each in Python
+        rings = shapely.linearrings(np.concatenate(loops), indices=_loop_ids(loops))
+        poly = shapely.polygons(rings, indices=np.zeros(len(loops), dtype=np.int64))[0]
+    else:
+        poly = shapely.Polygon(loops[0])
     valid = bool(poly.is_valid)
     if not valid:
         poly = shapely.make_valid(poly)
     shapely.prepare(poly)
     return poly, valid
+
+
+def _loop_ids(loops):
+    lengths = np.fromiter(map(len, loops), dtype=np.int64, count=len(loops))
+    return np.repeat(np.arange(len(loops)), lengths)
 
 
 #: Objects with more holes than this are tested hole by hole (see :class:`_Inside`).
@@ -158,11 +167,10 @@ class _Inside:
             self.shell = shapely.Polygon(loops[0])
             shapely.prepare(self.shell)
             holes = loops[1:]
-            lengths = np.fromiter(map(len, holes), dtype=np.int64, count=len(holes))
             flat = np.concatenate(holes)
-            ids = np.repeat(np.arange(len(holes)), lengths)
+            ids = _loop_ids(holes)
             self.holes = shapely.polygons(shapely.linearrings(flat, indices=ids))
-            starts = np.concatenate([[0], np.cumsum(lengths)[:-1]])
+            starts = np.flatnonzero(np.r_[True, ids[1:] != ids[:-1]])
             self.lo = np.minimum.reduceat(flat, starts)
             self.hi = np.maximum.reduceat(flat, starts)
             self.origin = self.lo.min(axis=0)
