@@ -109,20 +109,12 @@ def contour_loops(mask, *, connectivity=2, tile=512):
 
 
 def mask_contours(mask, *, connectivity=2, tile=512):
-    """Closed sub-pixel contours (level 0.5) of the non-zero pixels of `mask`.
-
-    Parameters
-    ----------
-    mask : (H, W) ndarray
-        Non-zero pixels are the object.
-    connectivity : {1, 2}, optional
-        2: diagonally touching object pixels are joined ('high' values fully connected).
-    tile : int, optional
-        Side of the tiles, in pixels.
+    """The loops of :func:`contour_loops` (same parameters) as a list.
 
     Returns
     -------
     list of (M, 2) ndarray of float
+        Views into one array, loop after loop.
     """
     xy, starts = contour_loops(mask, connectivity=connectivity, tile=tile)
     return [xy[s:e] for s, e in zip(starts[:-1].tolist(), starts[1:].tolist(), strict=True)]
