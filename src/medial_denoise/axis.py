@@ -448,12 +448,12 @@ def _traverse(n, edges, roots, centers, radii):
     unreached = unreached[~np.isin(unreached, roots)]
     if len(unreached):
         # Pieces not connected to their object's root become trees of their own.
+        # Each gets its largest circle (lowest id on ties) as root, by component label.
         _, comp = connected_components(graph[:n, :n], directed=False)
-        extra = []
-        for c in np.unique(comp[unreached]):
-            members = np.flatnonzero(comp == c)
-            extra.append(members[np.argmax(radii[members])])
-        return _traverse(n, edges, np.concatenate([roots, extra]), centers, radii)
+        members = np.flatnonzero(np.isin(comp, comp[unreached]))
+        members = members[np.lexsort((members, -radii[members], comp[members]))]
+        first = np.concatenate([[True], comp[members[1:]] != comp[members[:-1]]])
+        return _traverse(n, edges, np.concatenate([roots, members[first]]), centers, radii)
     child = np.flatnonzero(parents >= 0)
     gradients = np.zeros(n)
     d = np.hypot(*(centers[child] - centers[parents[child]]).T)
