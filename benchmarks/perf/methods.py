@@ -177,12 +177,12 @@ def _ours_summary(res):
     }
 
 
-def ours_mask(mask, stage):
-    """``md.denoise(mask, threshold=0.005)``, the axis and the reconstructed mask."""
+def ours_mask(mask, stage, **options):
+    """``md.denoise(mask, threshold=0.005, **options)``, the axis and the reconstructed mask."""
     import medial_denoise as md
 
     with stage("denoise"):
-        res = md.denoise(mask, threshold=THRESHOLD)
+        res = md.denoise(mask, threshold=THRESHOLD, **options)
         out = res.mask
     summary = _ours_summary(res)
     summary["mask_pixels"] = int(np.count_nonzero(out))
