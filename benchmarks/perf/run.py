@@ -99,10 +99,12 @@ def build_plan(cfg, *, methods=None):
     for variant in cfg["variants"]:
         for size in cfg["mask_sizes"]:
             mask_case(variant, size)
+    keep = {"remove_specks": False, "fill_holes": False}  # the whole axis of the noise
     for variant, sizes in cfg.get("noise_sizes", {}).items():  # floor and ours only
         for size in sizes:
             for m in ("floor", "ours"):
-                add((m, variant), m, mask_input(size, variant), 3, 60, 600.0)
+                opts = keep if m == "ours" else None
+                add((m, variant), m, mask_input(size, variant), 3, 60, 600.0, opts)
     for n in cfg["polygon_sizes"]:
         inp = polygon_input(n)
         reps = 5 if n <= 100_000 else 3
