@@ -384,9 +384,10 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n", 1)[0])
     mode = ap.add_mutually_exclusive_group()
     mode.add_argument("--quick", action="store_true", help="small sizes, under 2 minutes")
-    mode.add_argument("--full", action="store_true", help="all sizes, under ~20 minutes")
+    mode.add_argument("--full", action="store_true", help="all sizes, under ~30 minutes")
     ap.add_argument("--profile", action="store_true", help="only write pyinstrument profiles")
     ap.add_argument("--methods", nargs="+", help="only these methods (floor, ours, ...)")
+    ap.add_argument("--noise", action="store_true", help="only the noise-mask families")
     ap.add_argument(
         "--write",
         action=argparse.BooleanOptionalAction,
@@ -419,6 +420,8 @@ def main(argv=None):
         profile(args.out)
         return 0
     cfg = FULL if args.full else QUICK
+    if args.noise:
+        cfg = dict(cfg, mask_sizes=(), polygon_sizes=(), large=None, name=cfg["name"] + "-noise")
     t0 = time.monotonic()
     meta = {
         "date": dt.datetime.now(dt.UTC).strftime("%Y-%m-%d %H:%M UTC"),
@@ -437,7 +440,7 @@ def main(argv=None):
         json.dumps({"meta": meta, "config": cfg, "outcomes": outcomes}, indent=1)
     )
     print(text)
-    if args.write or (args.write is None and args.full):
+    if args.write or (args.write is None and args.full and not args.noise):
         report.write_section(REPO / "BENCHMARKS.md", text)
         print(f"wrote the perf section of {REPO / 'BENCHMARKS.md'}", file=sys.stderr)
     return 0
