@@ -164,3 +164,19 @@ def test_absolute_threshold_and_result_helpers():
     branches = res.branches()
     assert sum(len(b) - 1 for b in branches) == len(seg)
     assert set(res.status_names) <= {"kept", "restored", "pruned"}
+
+
+@pytest.mark.parametrize("offset", [1e3, 1e5, 1e6])
+def test_small_polygon_far_from_the_origin_keeps_its_axis(offset):
+    # Qhull on raw coordinates lost most triangles of a 1-unit shape 1e6 away (nybb's
+    # islands in feet): the axis and the reconstruction must not depend on where it lies.
+    from shapely import affinity
+
+    shape = shapely.Polygon([(0, 0), (1, 0.2), (1.3, 1), (0.4, 1.4), (-0.2, 0.8)])
+    near = md.denoise(shape, threshold=0.0)
+    far_shape = affinity.translate(shape, offset, -offset / 3)
+    far = md.denoise(far_shape, threshold=0.0)
+    # (At 1e7 and beyond, the input's own coordinates are too coarse for spacing 0.01:
+    # collinear samples are no longer collinear and their caps stick out by a few %.)
+    assert abs(far.axis.n_nodes - near.axis.n_nodes) <= 0.05 * near.axis.n_nodes
+    assert far.geometry.symmetric_difference(far_shape).area < 0.01 * shape.area

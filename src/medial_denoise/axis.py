@@ -219,11 +219,25 @@ class _Inside:
         return out
 
 
+#: Objects farther from the origin than this many times their extent are triangulated
+#: about a corner of their own (Qhull works in absolute coordinates and collapses them).
+FAR_FROM_ORIGIN = 16.0
+
+
 def _triangulate(pts):
+    """Delaunay triangulation of `pts`, or None if Qhull cannot make one.
+
+    An object far from the origin compared with its size (a small island in projected
+    coordinates, ~1e6 feet away) is moved to the origin first, by a whole-number offset so
+    that the move is exact; Qhull on the raw coordinates silently loses most triangles.
+    """
     from scipy.spatial import Delaunay, QhullError
 
     if len(pts) < 3:
         return None
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    if np.abs(lo).max() > FAR_FROM_ORIGIN * max(float((hi - lo).max()), 1e-300):
+        pts = pts - np.floor(lo)
     try:
         return Delaunay(pts)
     except QhullError:
