@@ -20,6 +20,7 @@ from ._process import LEVELS as _LEVELS
 from .batch import batch_command
 from .demo import demo_command
 from .denoise import denoise_command
+from .view import view_command
 
 __all__ = ["main", "configure_logging"]
 
@@ -129,3 +130,4 @@ def main(ctx, verbose, quiet):
 main.add_command(denoise_command)
 main.add_command(demo_command)
 main.add_command(batch_command)
+main.add_command(view_command)

@@ -1,0 +1,95 @@
+"""``medial-denoise view INPUT...``: choose the threshold on a local web page.
+
+The inputs are read once (each feature of a GeoJSON is an input of its own); the server
+binds the loopback address unless ``--host`` says otherwise, prints its URL as the first
+line on stdout, opens a browser unless ``--no-browser``, and serves until Ctrl-C (exit 0).
+An unreadable input is reported on stderr and left out; with none left the exit status is 1.
+"""
+
+from __future__ import annotations
+
+import logging
+
+import click
+
+from ..io.read_image import FOREGROUNDS
+from .options import LevelType, verbosity, verbosity_options
+
+__all__ = ["view_command"]
+
+logger = logging.getLogger("medial_denoise.cli")
+
+
+def _read(inputs, foreground, level):
+    from ..errors import MedialDenoiseError
+    from ..io import read_inputs
+
+    shapes = []
+    for path in inputs:
+        try:
+            items = read_inputs(path, foreground=foreground, level=level, errors="keep")
+        except MedialDenoiseError as exc:
+            click.echo(f"medial-denoise view: {path}: {exc}", err=True)
+            continue
+        for item in items:
+            if item.error is not None:
+                click.echo(f"medial-denoise view: {item.name}: {item.error}", err=True)
+            else:
+                shapes.append(item)
+    return shapes
+
+
+@click.command("view")
+@click.argument("inputs", nargs=-1, required=True, type=click.Path(path_type=str))
+@click.option(
+    "--host",
+    default="127.0.0.1",
+    show_default=True,
+    help="Address to bind; anything but the loopback address exposes the inputs (warns).",
+)
+@click.option(
+    "--port",
+    type=click.IntRange(0, 65535),
+    default=0,
+    show_default=True,
+    help="Port to listen on; 0 picks a free one.",
+)
+@click.option("--no-browser", is_flag=True, help="Do not open a web browser.")
+@click.option(
+    "--foreground",
+    type=click.Choice(FOREGROUNDS),
+    default="auto",
+    show_default=True,
+    help="Which pixels of an image are the object (as for 'denoise').",
+)
+@click.option("--level", type=LevelType(), default=None, help="Grey-level threshold of images.")
+@verbosity_options
+@click.pass_obj
+def view_command(obj, inputs, host, port, no_browser, foreground, level, sub_verbose, sub_quiet):
+    """Open a page to choose the threshold of INPUT files interactively."""
+    verbosity(obj, sub_verbose, sub_quiet)
+    from ..viewer import make_server
+
+    shapes = _read(inputs, foreground, level)
+    if not shapes:
+        raise click.ClickException("no input could be read")
+    if host not in ("127.0.0.1", "localhost", "::1"):
+        logger.warning("serving on %s: anyone who can reach it can see the inputs", host)
+    try:
+        server = make_server(shapes, host=host, port=port)
+    except OSError as exc:
+        raise click.ClickException(f"cannot listen on {host}:{port}: {exc.strerror}") from None
+    bound_port = server.server_address[1]
+    shown = f"[{host}]" if ":" in host else host
+    url = f"http://{shown}:{bound_port}/"
+    click.echo(url)
+    if not no_browser:
+        import webbrowser
+
+        webbrowser.open(url)
+    try:
+        server.serve_forever()
+    except KeyboardInterrupt:
+        click.echo("medial-denoise view: stopped", err=True)
+    finally:
+        server.server_close()

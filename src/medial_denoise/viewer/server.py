@@ -1,0 +1,178 @@
+"""The viewer's HTTP server: the page, its script and a JSON API, nothing else.
+
+Routes (``GET`` and ``HEAD`` only):
+
+- ``/`` (or ``/index.html``): the page; ``/page.js``: its script (package data);
+- ``/api/inputs``: the inputs served, ``[{index, name, kind, source}]``;
+- ``/api/result?input=I&...``: the axis JSON document of a view (schema
+  ``medial-denoise/axis/2``, :func:`medial_denoise.io.axis_to_json`) plus ``axis_id`` and
+  ``counts``; with ``compact=1`` only the statuses (:func:`.session.compact_document`).
+  The query is described in :mod:`.params`.
+
+Every other path is a 404: no path is ever mapped to a file, so ``..``, encoded or absolute
+paths cannot reach one. Errors are JSON ``{"error": message}`` with a 4xx status (500 for a
+bug, with a fixed message); no traceback is ever sent. With a loopback address the ``Host``
+header must name the server, which stops DNS-rebinding pages from reading the API.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
+from importlib import resources
+from urllib.parse import urlsplit
+
+from ..errors import MedialDenoiseError
+from .params import ViewerRequestError, parse_result_query
+from .session import Session, compact_document, counts
+
+__all__ = ["make_server"]
+
+logger = logging.getLogger("medial_denoise.viewer")
+
+_ASSETS = {
+    "/": ("page.html", "text/html; charset=utf-8"),
+    "/index.html": ("page.html", "text/html; charset=utf-8"),
+    "/page.js": ("page.js", "text/javascript; charset=utf-8"),
+}
+_LOOPBACK = ("127.0.0.1", "localhost", "::1")
+
+
+def _asset(name):
+    return resources.files(__package__).joinpath(name).read_bytes()
+
+
+class _Handler(BaseHTTPRequestHandler):
+    """Answer one request; the server holds the :class:`Session`."""
+
+    server_version = "medial-denoise-viewer"
+    sys_version = ""
+
+    def log_message(self, format, *args):  # noqa: A002 - the base class's signature
+        logger.debug("%s %s", self.address_string(), format % args)
+
+    def _send(self, status, body, content_type="application/json"):
+        self.send_response(status)
+        self.send_header("Content-Type", content_type)
+        self.send_header("Content-Length", str(len(body)))
+        self.send_header("Cache-Control", "no-store")
+        self.send_header("X-Content-Type-Options", "nosniff")
+        self.send_header(
+            "Content-Security-Policy",
+            "default-src 'self'; style-src 'self' 'unsafe-inline'; connect-src 'self'",
+        )
+        self.end_headers()
+        if self.command != "HEAD":
+            self.wfile.write(body)
+
+    def _json(self, status, obj):
+        self._send(status, json.dumps(obj, allow_nan=False).encode())
+
+    def send_error(self, code, message=None, explain=None):
+        """Answer an error as JSON (never the default HTML page)."""
+        self.close_connection = True
+        try:
+            self._json(code, {"error": message or self.responses.get(code, ("error",))[0]})
+        except OSError:  # the client went away
+            pass
+
+    def _host_ok(self):
+        host = self.server.server_address[0]
+        if host not in _LOOPBACK:
+            return True
+        given = (self.headers.get("Host") or "").strip().lower()
+        name = given.rsplit(":", 1)[0] if not given.endswith("]") else given
+        return name.strip("[]") in _LOOPBACK
+
+    def do_HEAD(self):  # noqa: N802 - the base class's naming
+        """Answer a HEAD request like a GET, without the body."""
+        self.do_GET()
+
+    def do_GET(self):  # noqa: N802 - the base class's naming
+        """Answer a GET request."""
+        try:
+            self._route()
+        except ViewerRequestError as exc:
+            self._json(exc.status, {"error": str(exc)})
+        except MedialDenoiseError as exc:
+            self._json(422, {"error": " ".join(str(exc).split())})
+        except Exception:  # a bug: log it here, never show it to the client
+            logger.exception("viewer: internal error on %r", self.path[:200])
+            self._json(500, {"error": "internal error (see the server's log)"})
+
+    def _not_allowed(self):
+        self._json(405, {"error": f"method {self.command} not allowed"})
+
+    do_POST = do_PUT = do_DELETE = do_PATCH = do_OPTIONS = _not_allowed
+
+    def _route(self):
+        if not self._host_ok():
+            raise ViewerRequestError("unexpected Host header", 403)
+        parts = urlsplit(self.path)
+        path = parts.path
+        if path in _ASSETS:
+            name, content_type = _ASSETS[path]
+            self._send(200, _asset(name), content_type)
+        elif path == "/api/inputs":
+            self._json(200, self.server.session.describe())
+        elif path == "/api/result":
+            self._result(parts.query)
+        else:
+            raise ViewerRequestError("not found", 404)
+
+    def _result(self, query):
+        from ..io import axis_to_json
+
+        session = self.server.session
+        index, view, compact = parse_result_query(query, len(session.shapes))
+        result, axis_id = session.result(index, view)
+        if compact:
+            self._json(200, compact_document(result, axis_id))
+            return
+        shape = session.shapes[index]
+        doc = axis_to_json(
+            result, properties=shape.properties, source=shape.source or None, crs=shape.crs
+        )
+        doc["axis_id"] = axis_id
+        doc["counts"] = counts(result)
+        self._json(200, doc)
+
+
+class _Server(ThreadingHTTPServer):
+    daemon_threads = True
+
+    def __init__(self, address, session):
+        self.session = session
+        super().__init__(address, _Handler)
+
+
+def make_server(shapes, *, host="127.0.0.1", port=0):
+    """Make (without starting) a viewer server for some input shapes.
+
+    Parameters
+    ----------
+    shapes : sequence of medial_denoise.io.InputShape
+        The inputs served, addressed by index.
+    host : str, optional
+        Address to bind (default the loopback address).
+    port : int, optional
+        Port; 0 (default) picks a free one.
+
+    Returns
+    -------
+    http.server.ThreadingHTTPServer
+        Call ``serve_forever()``; ``server.server_address`` holds the bound port.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from medial_denoise.io import InputShape
+    >>> mask = np.zeros((20, 30), dtype=bool)
+    >>> mask[5:15, 5:25] = True
+    >>> server = make_server([InputShape("box", mask, "mask")])
+    >>> server.server_address[0]
+    '127.0.0.1'
+    >>> server.server_close()
+    """
+    return _Server((host, port), Session(shapes))
