@@ -1,0 +1,186 @@
+"""The viewer's page in a real browser: Playwright driving Debian's chromium.
+
+Skipped unless the ``playwright`` package (extra ``view-test``) and ``/usr/bin/chromium`` are
+both there; browsers are never downloaded (no ``playwright install``).
+"""
+
+import os
+import threading
+
+import numpy as np
+import pytest
+
+import medial_denoise as md
+from medial_denoise.io import InputShape
+
+CHROMIUM = "/usr/bin/chromium"
+sync_api = pytest.importorskip("playwright.sync_api")
+if not os.access(CHROMIUM, os.X_OK):
+    pytest.skip(f"{CHROMIUM} is not installed", allow_module_level=True)
+
+
+def _shapes():
+    box = np.zeros((80, 120), dtype=bool)
+    box[15:65, 15:105] = True
+    box[38:42, 105:112] = True  # a spur
+    box[5:7, 5:7] = True  # a speck
+    ell = np.zeros((60, 60), dtype=bool)
+    ell[5:55, 5:22] = True
+    ell[38:55, 5:55] = True
+    return [InputShape("box", box, "mask", source="box.png"), InputShape("ell", ell, "mask")]
+
+
+def _edge_classes(result):
+    """Numbers of axis edges drawn pruned, kept and restored (the page's rule)."""
+    edges = result.edges(kept_only=False)
+    st = result.status[edges]
+    pruned = (st == md.PRUNED).any(axis=1)
+    restored = ~pruned & (st == md.RESTORED).any(axis=1)
+    return int(pruned.sum()), int((~pruned & ~restored).sum()), int(restored.sum())
+
+
+@pytest.fixture(scope="module")
+def url():
+    from medial_denoise.viewer import make_server
+
+    srv = make_server(_shapes())
+    thread = threading.Thread(target=srv.serve_forever, daemon=True)
+    thread.start()
+    yield f"http://127.0.0.1:{srv.server_address[1]}/"
+    srv.shutdown()
+    srv.server_close()
+
+
+@pytest.fixture(scope="module")
+def browser():
+    with sync_api.sync_playwright() as pw:
+        try:
+            chromium = pw.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox"])
+        except Exception as exc:  # a broken browser install: skip, do not fail CI
+            pytest.skip(f"cannot start {CHROMIUM}: {str(exc).splitlines()[0]}")
+        yield chromium
+        chromium.close()
+
+
+@pytest.fixture
+def page(browser, url):
+    # the page's CSP forbids eval, which Playwright's string predicates use
+    page = browser.new_page(viewport={"width": 1000, "height": 640}, bypass_csp=True)
+    errors = []
+    page.on("pageerror", lambda exc: errors.append(str(exc)))
+    page.on("requestfailed", lambda req: errors.append(req.url))
+    page.goto(url)
+    page.wait_for_function("document.getElementById('view').dataset.drawn >= '1'")
+    yield page
+    assert errors == []
+    page.close()
+
+
+def _drawn(page):
+    return page.evaluate(
+        """() => { const d = document.getElementById('view').dataset;
+                   return [Number(d.prunedEdges), Number(d.keptEdges), Number(d.restoredEdges),
+                           Number(d.drawn)]; }"""
+    )
+
+
+def _counts(page):
+    keys = ("kept", "restored", "pruned", "specks", "holes")
+    return {k: int(page.text_content(f"#count-{k}")) for k in keys}
+
+
+def _wait_redraw(page, before):
+    page.wait_for_function(f"Number(document.getElementById('view').dataset.drawn) > {before}")
+
+
+def _set_threshold(page, value):
+    before = _drawn(page)[3]
+    page.fill("#threshold", value)
+    page.dispatch_event("#threshold", "change")
+    _wait_redraw(page, before)
+
+
+@pytest.mark.parametrize(
+    ("text", "kwargs"), [("0", {"threshold_area": 0.0}), ("2%", {"threshold": 0.02})]
+)
+def test_drawn_axis_and_counts_match_the_library(page, text, kwargs):
+    _set_threshold(page, text)
+    expected = md.denoise(_shapes()[0].data, **kwargs)
+    assert tuple(_drawn(page)[:3]) == _edge_classes(expected)
+    per = np.bincount(expected.status, minlength=3)
+    assert _counts(page) == {
+        "kept": per[1],
+        "restored": per[2],
+        "pruned": per[0],
+        "specks": expected.removed.specks,
+        "holes": int(expected.removed.holes.sum()),
+    }
+
+
+def test_dragging_the_slider_prunes_more(page):
+    kept = []
+    for value in ("0", "500", "1000"):  # 0.01 %, ~0.3 %, 10 %
+        before = _drawn(page)[3]
+        page.eval_on_selector(
+            "#slider",
+            "(el, v) => { el.value = v; el.dispatchEvent(new Event('input')); }",
+            value,
+        )
+        _wait_redraw(page, before)
+        page.wait_for_load_state("networkidle")
+        kept.append(_drawn(page)[1] + _drawn(page)[2])
+    assert page.input_value("#threshold") == "10%"
+    expected = md.denoise(_shapes()[0].data, threshold=0.1)
+    assert tuple(_drawn(page)[:3]) == _edge_classes(expected)
+    assert kept[0] > kept[-1]
+
+
+def test_restore_off_draws_no_red(page):
+    _set_threshold(page, "2%")
+    before = _drawn(page)[3]
+    page.uncheck("#restore")
+    _wait_redraw(page, before)
+    assert _drawn(page)[2] == 0 and _counts(page)["restored"] == 0
+    assert "--no-restore" in page.input_value("#cli")
+
+
+def test_bad_threshold_shows_the_error(page):
+    page.fill("#threshold", "-3")
+    page.dispatch_event("#threshold", "change")
+    page.wait_for_function("document.getElementById('error').textContent.length > 0")
+    assert "negative" in page.text_content("#error")
+
+
+def test_input_switching_and_hover(page):
+    before = _drawn(page)[3]
+    page.select_option("#input", "1")
+    _wait_redraw(page, before)
+    expected = md.denoise(_shapes()[1].data)
+    assert tuple(_drawn(page)[:3]) == _edge_classes(expected)
+    root = int(expected.axis.roots[0])
+    box = page.locator("#view").bounding_box()
+    pos = page.evaluate(
+        """(i) => { const g = state.geom, v = state.view;
+                    return [v.s * g.x[i] + v.tx, v.s * g.flip * g.y[i] + v.ty]; }""",
+        root,
+    )
+    page.mouse.move(box["x"] + pos[0], box["y"] + pos[1])
+    tip = page.locator("#tip")
+    tip.wait_for(state="visible")
+    assert int(tip.get_attribute("data-node")) == root
+    assert f"radius {float(f'{expected.radii[root]:.4g}'):g}" in tip.text_content()
+
+
+def test_cli_command_reproduces_the_view(page):
+    _set_threshold(page, "1.5%")
+    page.select_option("#restoration", "paper")
+    assert page.input_value("#cli") == (
+        "medial-denoise denoise box.png -t 1.5% --tolerance 0.1 --restoration paper"
+    )
+
+
+def test_screenshot(page, tmp_path):
+    _set_threshold(page, "1%")
+    path = os.environ.get("VIEWER_SCREENSHOT") or str(tmp_path / "viewer.png")
+    page.screenshot(path=path)
+    assert os.path.getsize(path) > 1000
