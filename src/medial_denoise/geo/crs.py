@@ -1,0 +1,151 @@
+"""Coordinate reference systems: local metric projections and the unit of a CRS.
+
+A *geographic* CRS has angular coordinates (longitude and latitude, the GeoJSON default):
+distances and areas in degrees mean nothing on the ground. Each feature of such data is
+therefore processed in a *local projection*: an azimuthal equidistant projection centred on
+the feature's centroid, on the CRS's own datum, in metres. Distances from the centre are
+exact and distortion stays below 0.1 % within about 250 km of it (the scale error at angular
+distance ``c`` is ``c / sin(c) - 1``), which covers a lake or a river reach. A projected CRS
+is used as it is, in its own unit. pyproj is imported when a function here is called.
+"""
+
+from __future__ import annotations
+
+import re
+
+import numpy as np
+
+from ._deps import require
+
+__all__ = ["LocalProjection", "as_crs", "is_geographic", "local_projection", "unit_suffix"]
+
+_UNIT_SUFFIXES = {
+    "metre": "m",
+    "meter": "m",
+    "kilometre": "km",
+    "foot": "ft",
+    "US survey foot": "ftUS",
+    "degree": "deg",
+}
+
+
+def as_crs(crs):
+    """Return `crs` (anything :meth:`pyproj.CRS.from_user_input` takes) as a pyproj CRS.
+
+    None stays None.
+    """
+    if crs is None:
+        return None
+    pyproj = require("pyproj", "reading a coordinate reference system")
+    return pyproj.CRS.from_user_input(crs)
+
+
+def is_geographic(crs):
+    """Whether `crs` has angular (longitude, latitude) coordinates; False for None."""
+    crs = as_crs(crs)
+    return bool(crs is not None and crs.is_geographic)
+
+
+def unit_suffix(crs):
+    """Return the unit of a CRS's first axis as a column-name suffix (``'m'``, ``'deg'``...).
+
+    Parameters
+    ----------
+    crs : pyproj.CRS, str or None
+        The CRS.
+
+    Returns
+    -------
+    str
+        ``'m'``, ``'km'``, ``'ft'``, ``'ftUS'``, ``'deg'``, the unit's name made
+        identifier-safe, or ``''`` when there is no CRS or its axes have no unit.
+
+    Examples
+    --------
+    >>> unit_suffix("EPSG:32633"), unit_suffix("EPSG:4326"), unit_suffix(None)
+    ('m', 'deg', '')
+    """
+    crs = as_crs(crs)
+    if crs is None or not crs.axis_info:
+        return ""
+    name = crs.axis_info[0].unit_name or ""
+    if name in _UNIT_SUFFIXES:
+        return _UNIT_SUFFIXES[name]
+    return re.sub(r"\W+", "_", name).strip("_")
+
+
+class LocalProjection:
+    """A local azimuthal equidistant projection centred on a point of a geographic CRS.
+
+    Parameters
+    ----------
+    crs : pyproj.CRS
+        The geographic CRS of the data.
+    lon, lat : float
+        The centre, in `crs`'s longitude and latitude (degrees).
+
+    Attributes
+    ----------
+    crs : pyproj.CRS
+        The geographic CRS.
+    local : pyproj.CRS
+        The local projected CRS (metres, origin at the centre).
+    """
+
+    def __init__(self, crs, lon, lat):
+        pyproj = require("pyproj", "a local projection")
+        from pyproj.crs import ProjectedCRS
+        from pyproj.crs.coordinate_operation import AzimuthalEquidistantConversion
+
+        self.crs = crs
+        self.local = ProjectedCRS(
+            conversion=AzimuthalEquidistantConversion(
+                latitude_natural_origin=lat, longitude_natural_origin=lon
+            ),
+            geodetic_crs=crs.geodetic_crs,
+        )
+        self._forward = pyproj.Transformer.from_crs(crs, self.local, always_xy=True)
+        self._inverse = pyproj.Transformer.from_crs(self.local, crs, always_xy=True)
+
+    def _apply(self, transformer, geometry):
+        import shapely
+
+        def fn(xy):
+            x, y = transformer.transform(xy[:, 0], xy[:, 1])
+            return np.column_stack([x, y])
+
+        return shapely.transform(geometry, fn)
+
+    def forward(self, geometry):
+        """Return a shapely geometry (or array of them) in the local projection."""
+        return self._apply(self._forward, geometry)
+
+    def inverse(self, geometry):
+        """Return a shapely geometry (or array of them) from the local projection back."""
+        return self._apply(self._inverse, geometry)
+
+
+def local_projection(geometry, crs):
+    """Return the local projection centred on `geometry`, for a geographic `crs`.
+
+    Parameters
+    ----------
+    geometry : shapely geometry
+        A feature in `crs`'s longitude and latitude.
+    crs : pyproj.CRS or str
+        A geographic CRS.
+
+    Returns
+    -------
+    LocalProjection
+        Centred on the middle of the feature's bounding box (in longitude and latitude).
+
+    Examples
+    --------
+    >>> import shapely
+    >>> p = local_projection(shapely.box(10.0, 50.0, 10.01, 50.01), "EPSG:4326")
+    >>> round(p.forward(shapely.box(10.0, 50.0, 10.01, 50.01)).area / 1e3)  # km^2 * 1000
+    797
+    """
+    xmin, ymin, xmax, ymax = geometry.bounds
+    return LocalProjection(as_crs(crs), (xmin + xmax) / 2.0, (ymin + ymax) / 2.0)
