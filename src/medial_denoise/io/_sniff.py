@@ -1,7 +1,8 @@
 """Decide which reader a file needs, from its first bytes and its extension.
 
 A *kind* is the format a file holds: ``'png'``, ``'gif'``, ``'tiff'``, ``'bmp'``, ``'jpeg'``
-(images), ``'npy'`` (a NumPy array), ``'geojson'`` or ``'wkt'`` (vector text). The content
+(images), ``'npy'`` (a NumPy array), ``'geojson'`` or ``'wkt'`` (vector text),
+``'gpkg'``, ``'shapefile'`` or ``'flatgeobuf'`` (read through pyogrio). The content
 decides the kind; a known extension must agree with it, and an unknown or missing extension
 defers to the content.
 """
@@ -12,7 +13,7 @@ import re
 
 from ..errors import ReadError
 
-__all__ = ["IMAGE_KINDS", "EXTENSIONS", "sniff_content", "decide_kind"]
+__all__ = ["IMAGE_KINDS", "OGR_KINDS", "EXTENSIONS", "sniff_content", "decide_kind"]
 
 #: Kinds read by the image reader.
 IMAGE_KINDS = frozenset({"png", "gif", "tiff", "bmp", "jpeg"})
@@ -34,7 +35,13 @@ EXTENSIONS = {
     ".json": ("geojson",),
     ".wkt": ("wkt",),
     ".txt": ("wkt", "geojson"),
+    ".gpkg": ("gpkg",),
+    ".shp": ("shapefile",),
+    ".fgb": ("flatgeobuf",),
 }
+
+#: Kinds read by the pyogrio reader (:mod:`.read_ogr`).
+OGR_KINDS = frozenset({"gpkg", "shapefile", "flatgeobuf"})
 
 _MAGIC = (
     (b"\x89PNG\r\n\x1a\n", "png"),
@@ -47,6 +54,9 @@ _MAGIC = (
     (b"\xff\xd8\xff", "jpeg"),
     (b"\x93NUMPY", "npy"),
     (b"BM", "bmp"),
+    (b"SQLite format 3\x00", "gpkg"),
+    (b"\x00\x00\x27\x0a", "shapefile"),
+    (b"fgb\x03", "flatgeobuf"),
 )
 
 _WKT_KEYWORD = re.compile(
@@ -111,7 +121,7 @@ def decide_kind(path, head):
             )
         raise ReadError(
             f"{path}: unrecognised file format; supported are PNG, GIF, TIFF, BMP, JPEG, "
-            "NumPy .npy, GeoJSON and WKT"
+            "NumPy .npy, GeoJSON, WKT, GeoPackage, Shapefile and FlatGeobuf"
         )
     if allowed is not None and content not in allowed:
         raise ReadError(

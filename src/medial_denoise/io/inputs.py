@@ -14,7 +14,9 @@ import pathlib
 from dataclasses import dataclass, field
 
 from ..errors import InputError, ReadError
-from ._sniff import IMAGE_KINDS, decide_kind
+from ._sniff import IMAGE_KINDS, OGR_KINDS, decide_kind
+from .naming import name_by_field
+from .read_geotiff import is_geotiff
 from .read_image import read_image_mask, read_npy_mask
 from .read_vector import raise_first_error, read_geojson_items, read_wkt
 
@@ -37,18 +39,21 @@ class InputShape:
         Which of the two `data` is.
     properties : dict
         The GeoJSON feature's properties; empty for other inputs.
-    reader : {'image', 'npy', 'labels', 'geojson', 'wkt'}
+    reader : {'image', 'npy', 'labels', 'geojson', 'wkt', 'ogr', 'geotiff'}
         The reader that was used.
     source : str
         The path that was read.
     format : str
         The detected file format: ``'png'``, ``'gif'``, ``'tiff'``, ``'bmp'``, ``'jpeg'``,
-        ``'npy'``, ``'geojson'`` or ``'wkt'``.
+        ``'npy'``, ``'geojson'``, ``'wkt'``, ``'gpkg'``, ``'shapefile'`` or ``'flatgeobuf'``.
     crs : dict or None
         A GeoJSON file's legacy top-level ``crs`` member, copied to the outputs; else None.
     error : MedialDenoiseError or None
         With ``read_inputs(..., errors='keep')``: why this feature could not be read (`data`
         is then None); else None.
+    georef : Georef or None
+        The CRS (and a GeoTIFF's pixel-to-map transform) for inputs read by the ``ogr``
+        and ``geotiff`` readers (:mod:`.georef`); None for the others.
     """
 
     name: str
@@ -60,6 +65,7 @@ class InputShape:
     format: str = ""
     crs: dict | None = None
     error: Exception | None = None
+    georef: object = None
 
     @property
     def image_shape(self):
@@ -71,7 +77,9 @@ class InputShape:
 ERRORS = ("raise", "keep")
 
 
-def read_inputs(path, *, foreground="auto", level=None, errors="raise", labels=False):
+def read_inputs(
+    path, *, foreground="auto", level=None, errors="raise", labels=False, layer=None, id_field=None
+):
     """Read every shape of one file.
 
     Parameters
@@ -96,6 +104,12 @@ def read_inputs(path, *, foreground="auto", level=None, errors="raise", labels=F
         Read a label image (PNG, TIFF or ``.npy``): one input per distinct non-zero value
         ``N``, named ``STEM.label-N`` with ``{"label": N}`` as its properties
         (:mod:`~medial_denoise.io.read_labels`); `foreground` is then not used.
+    layer : str, optional
+        The layer of a GeoPackage (or other multi-layer file) to read; needed when it has
+        several. Ignored for single-layer formats.
+    id_field : str, optional
+        Name each feature's outputs ``STEM.VALUE`` by this property instead of its id or
+        index (:func:`.naming.name_by_field`).
 
     Returns
     -------
@@ -149,18 +163,34 @@ def read_inputs(path, *, foreground="auto", level=None, errors="raise", labels=F
             InputShape(f"{stem}.label-{v}", m, "mask", {"label": v}, "labels", source, kind)
             for v, m in split_labels(lab)
         ]
+    if kind == "tiff" and is_geotiff(path):
+        from .read_geotiff import read_geotiff
+
+        mask, georef = read_geotiff(path)
+        mask.flags.writeable = False
+        return [InputShape(stem, mask, "mask", {}, "geotiff", source, kind, georef=georef)]
     if kind in IMAGE_KINDS:
         mask = read_image_mask(path, foreground=foreground, level=level)
         return [_mask_shape(stem, mask, "image", source, kind)]
     if kind == "npy":
         return [_mask_shape(stem, read_npy_mask(path), "npy", source, kind)]
+    if kind in OGR_KINDS:
+        from .read_ogr import read_ogr
+
+        shapes = [
+            InputShape(
+                f"{stem}.{fid}", geom, "geometry", props, "ogr", source, kind, georef=georef
+            )
+            for fid, geom, props, georef in read_ogr(path, layer=layer)
+        ]
+        return name_by_field(shapes, id_field, stem=stem, source=source)
     if kind == "wkt":
         geom = read_wkt(path)
         return [InputShape(stem, geom, "geometry", {}, "wkt", source, kind)]
     items = read_geojson_items(path)
     if errors == "raise":
         raise_first_error(items)
-    return [
+    shapes = [
         InputShape(
             stem if item.suffix is None else f"{stem}.{item.suffix}",
             item.geometry,
@@ -174,6 +204,7 @@ def read_inputs(path, *, foreground="auto", level=None, errors="raise", labels=F
         )
         for item in items
     ]
+    return name_by_field(shapes, id_field, stem=stem, source=source)
 
 
 def _mask_shape(stem, mask, reader, source, kind):

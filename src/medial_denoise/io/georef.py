@@ -1,0 +1,96 @@
+"""Where an input lies on the map: its CRS and, for a raster, its pixel-to-map transform.
+
+A :class:`Georef` travels with an :class:`~medial_denoise.io.InputShape` read from a
+GeoPackage, Shapefile, FlatGeobuf or GeoTIFF. Results are computed in the input's own
+coordinates (pixels for a GeoTIFF: ``x`` the column, ``y`` the row, pixel centres at
+integers); the vector writers pass them through :meth:`Georef.to_map` so their files are in
+map coordinates and that CRS, widths in map units (radius times the pixel size).
+
+An image without georeferencing has no map position: its GeoJSON says so in a legacy
+``crs`` member holding :data:`PIXEL_CRS_WKT`, an engineering CRS that GDAL (and so QGIS)
+reads as a local Cartesian system instead of taking the pixel numbers for longitude and
+latitude.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import ReadError
+
+__all__ = ["PIXEL_CRS_WKT", "Georef", "crs_member"]
+
+#: An engineering CRS for image coordinates (x = column east, y = row south), WKT2.
+PIXEL_CRS_WKT = (
+    'ENGCRS["image pixels",EDATUM["image"],CS[Cartesian,2],'
+    'AXIS["x (column)",east,LENGTHUNIT["pixel",1]],'
+    'AXIS["y (row)",south,LENGTHUNIT["pixel",1]]]'
+)
+
+
+def crs_member(crs):
+    """Return the legacy GeoJSON ``crs`` member naming `crs` (a string), or None.
+
+    Examples
+    --------
+    >>> crs_member("EPSG:32633")
+    {'type': 'name', 'properties': {'name': 'EPSG:32633'}}
+    """
+    return None if crs is None else {"type": "name", "properties": {"name": str(crs)}}
+
+
+@dataclass(frozen=True)
+class Georef:
+    """The CRS of an input and, for a raster, the affine from pixels to map coordinates.
+
+    Attributes
+    ----------
+    crs : str or None
+        The CRS as ``'AUTHORITY:CODE'`` (``'EPSG:4326'``) or WKT; None when unknown.
+    transform : tuple of 6 float or None
+        A raster's affine in the GDAL / rasterio order ``(a, b, c, d, e, f)``:
+        the corner of pixel ``(row, col)`` is at ``x = a * col + b * row + c``,
+        ``y = d * col + e * row + f``. None for vector inputs (already in map coordinates).
+    """
+
+    crs: str | None = None
+    transform: tuple | None = None
+
+    def __post_init__(self):
+        if self.transform is not None:
+            a, b, _, d, e, _ = self.transform
+            if b != 0 or d != 0 or not math.isclose(abs(a), abs(e), rel_tol=1e-6):
+                raise ReadError(
+                    f"the raster's pixels are not square and axis-aligned (transform "
+                    f"{tuple(self.transform)}); widths would have no single unit"
+                )
+
+    @property
+    def scale(self):
+        """float: Map units per result unit (the pixel size for a raster, else 1)."""
+        return 1.0 if self.transform is None else abs(float(self.transform[0]))
+
+    def to_map(self, geometry):
+        """Return a shapely geometry (or array of them) in map coordinates.
+
+        Examples
+        --------
+        >>> import shapely
+        >>> g = Georef("EPSG:32633", (10.0, 0.0, 500000.0, 0.0, -10.0, 6000000.0))
+        >>> g.to_map(shapely.Point(0, 0)).wkt   # the centre of the top-left pixel
+        'POINT (500005 5999995)'
+        """
+        if self.transform is None:
+            return geometry
+        import shapely
+
+        a, b, c, d, e, f = map(float, self.transform)
+
+        def fn(xy):
+            col, row = xy[:, 0] + 0.5, xy[:, 1] + 0.5  # pixel centres are at integers
+            return np.column_stack([a * col + b * row + c, d * col + e * row + f])
+
+        return shapely.transform(geometry, fn)

@@ -1,0 +1,82 @@
+"""Name the shapes of a multi-feature input by one of their properties (``--id-field``).
+
+By default the features of a FeatureCollection or an OGR layer are written under
+``STEM.ID`` (the feature's id, or its index). With an *id field* they are written under
+``STEM.VALUE``, the feature's value of that property made file-name safe (characters other
+than letters, digits, ``_``, ``.`` and ``-`` become ``_``). A feature whose value is missing,
+null or blank keeps its default name, with a warning; repeated names are made unique by the
+command line (``-2``, ``-3``...).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import logging
+import re
+
+from ..errors import ReadError
+
+__all__ = ["name_by_field", "safe_name"]
+
+logger = logging.getLogger("medial_denoise.io")
+
+
+def safe_name(value):
+    """Return `value` as a file-name safe string (possibly empty).
+
+    Examples
+    --------
+    >>> safe_name("Lake Victoria / Nalubaale")
+    'Lake_Victoria_Nalubaale'
+    """
+    return re.sub(r"[^\w.-]+", "_", str(value)).strip("._")
+
+
+def name_by_field(shapes, field, *, stem, source):
+    """Return `shapes` renamed ``f"{stem}.{value}"`` by their property `field`.
+
+    Parameters
+    ----------
+    shapes : list of InputShape
+        The features of one input.
+    field : str or None
+        The property; None returns `shapes` unchanged.
+    stem : str
+        The input's file stem.
+    source : str
+        The input's path, for messages.
+
+    Returns
+    -------
+    list of InputShape
+
+    Raises
+    ------
+    ReadError
+        When no feature has the property (the message lists the properties there are).
+    """
+    if field is None:
+        return shapes
+    if not any(field in shape.properties for shape in shapes):
+        names = sorted({key for shape in shapes for key in shape.properties})
+        listed = ", ".join(names[:20]) + (", ..." if len(names) > 20 else "")
+        raise ReadError(
+            f"{source}: no feature has the property {field!r} (--id-field); "
+            f"the properties are: {listed or 'none'}"
+        )
+    out = []
+    for shape in shapes:
+        value = shape.properties.get(field)
+        suffix = "" if value is None else safe_name(value)
+        if not suffix:
+            logger.warning(
+                "%s [%s]: property %r is missing or blank; keeping the name %r",
+                source,
+                shape.name,
+                field,
+                shape.name,
+            )
+            out.append(shape)
+            continue
+        out.append(dataclasses.replace(shape, name=f"{stem}.{suffix}"))
+    return out

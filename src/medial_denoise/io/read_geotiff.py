@@ -1,0 +1,90 @@
+"""Read a georeferenced GeoTIFF as a mask with its transform and CRS, through rasterio.
+
+A TIFF is read here instead of by the image reader (:mod:`.read_image`) when it carries
+GeoTIFF tags (a pixel scale, tie points or a transformation matrix). Band 1 is the mask:
+every non-zero pixel that is not the band's nodata value is object, as for a classification
+(water = 1, land = 0). The mask is in image coordinates like any image; its
+:class:`~.georef.Georef` holds the transform and CRS that the vector writers map the results
+with. rasterio is imported here, lazily (``pip install 'medial-denoise[geo]'``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import EmptyInputError, ReadError
+from .georef import Georef
+
+__all__ = ["GEOTIFF_TAGS", "is_geotiff", "read_geotiff"]
+
+#: TIFF tags that make a TIFF a GeoTIFF: ModelPixelScale, ModelTiepoint, ModelTransformation.
+GEOTIFF_TAGS = (33550, 33922, 34264)
+
+
+def is_geotiff(path):
+    """Whether the TIFF at `path` carries GeoTIFF georeferencing tags (read with Pillow).
+
+    An unreadable file is not a GeoTIFF here: the image reader then reports the problem.
+    """
+    from PIL import Image
+
+    try:
+        with Image.open(path) as im:
+            tags = getattr(im, "tag_v2", {})
+            return any(tag in tags for tag in GEOTIFF_TAGS)
+    except Exception:  # noqa: BLE001 - any decoding failure: leave it to the image reader
+        return False
+
+
+def read_geotiff(path):
+    """Read band 1 of a GeoTIFF as a mask, with its georeferencing.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        The GeoTIFF.
+
+    Returns
+    -------
+    mask : (H, W) ndarray of bool
+        True where band 1 is non-zero and not nodata.
+    georef : Georef
+        The CRS (``'EPSG:...'`` or WKT; None when the file has none) and the transform.
+
+    Raises
+    ------
+    ReadError
+        When rasterio cannot read the file or its pixels are not square and axis-aligned.
+    EmptyInputError
+        When no pixel, or every pixel, is object.
+    MissingDependencyError
+        When rasterio is not installed.
+    """
+    from ..geo._deps import require
+    from .read_ogr import crs_string
+
+    rasterio = require("rasterio", f"reading the GeoTIFF {path}")
+    try:
+        with rasterio.open(path) as src:
+            band = src.read(1, masked=True)
+            transform = tuple(src.transform)[:6]
+            crs = src.crs
+    except rasterio.errors.RasterioError as exc:
+        raise ReadError(f"{path}: cannot read the GeoTIFF ({' '.join(str(exc).split())})") from exc
+    if crs is not None:
+        from ..geo.crs import as_crs
+
+        crs = crs_string(as_crs(crs.to_wkt()))
+    try:
+        georef = Georef(crs, tuple(float(v) for v in transform))
+    except ReadError as exc:
+        raise ReadError(f"{path}: {exc}") from None
+    values = np.ma.getdata(band)
+    mask = (values != 0) & ~np.ma.getmaskarray(band)
+    if np.issubdtype(values.dtype, np.floating):
+        mask &= np.isfinite(values)
+    if not mask.any():
+        raise EmptyInputError(f"{path}: no object (band 1 is zero or nodata everywhere)")
+    if mask.all():
+        raise EmptyInputError(f"{path}: every pixel is object; nothing to outline")
+    return mask, georef

@@ -1,0 +1,157 @@
+"""Read polygons from GeoPackage, Shapefile and FlatGeobuf files through pyogrio (GDAL).
+
+Each feature of the chosen layer is one shape, named ``STEM.FID`` by its feature id (or by a
+property with ``id_field``, see :func:`medial_denoise.io.read_inputs`), carrying the
+feature's attributes as properties and the layer's CRS (:class:`~.georef.Georef`). A file
+with several layers needs ``layer``. Coordinates are used as they are (no reprojection);
+Z values are dropped. pyogrio is imported here, lazily (``pip install 'medial-denoise[geo]'``).
+"""
+
+from __future__ import annotations
+
+import datetime
+import math
+
+import numpy as np
+
+from ..errors import EmptyInputError, ReadError
+from .georef import Georef
+
+__all__ = ["OGR_KINDS", "crs_string", "read_ogr"]
+
+#: Kinds (see :mod:`._sniff`) read by this reader, with the name of their format.
+OGR_KINDS = {"gpkg": "GeoPackage", "shapefile": "Shapefile", "flatgeobuf": "FlatGeobuf"}
+
+
+def crs_string(crs):
+    """Return a pyproj CRS as ``'AUTHORITY:CODE'`` when it has one, else as WKT; None stays.
+
+    Examples
+    --------
+    >>> import pyproj
+    >>> crs_string(pyproj.CRS("EPSG:32633"))
+    'EPSG:32633'
+    """
+    if crs is None:
+        return None
+    authority = crs.to_authority(min_confidence=90)
+    return ":".join(authority) if authority else crs.to_wkt()
+
+
+def _plain(value):
+    """A property value as a JSON-ready Python value."""
+    if value is None:
+        return None
+    if isinstance(value, np.generic):
+        value = value.item()
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, datetime.datetime | datetime.date | datetime.time):
+        return value.isoformat()
+    if hasattr(value, "isoformat"):  # pandas Timestamp
+        return value.isoformat()
+    if isinstance(value, bytes):
+        return value.hex()
+    if isinstance(value, np.ndarray):
+        return [_plain(v) for v in value.tolist()]
+    if value is not None and not isinstance(value, str | int | float | bool | list | dict):
+        try:
+            import pandas as pd
+
+            if pd.isna(value):
+                return None
+        except (ImportError, TypeError, ValueError):
+            pass
+        return str(value)
+    return value
+
+
+def _layer(pyogrio, path, layer):
+    name = OGR_KINDS.get(path.suffix.lower().lstrip("."), "file")
+    try:
+        layers = [str(row[0]) for row in pyogrio.list_layers(path)]
+    except Exception as exc:  # pyogrio raises its own DataSourceError and GDAL errors
+        raise ReadError(f"{path}: cannot open the {name} ({' '.join(str(exc).split())})") from exc
+    if not layers:
+        raise EmptyInputError(f"{path}: the file has no layer")
+    if layer is None:
+        if len(layers) > 1:
+            raise ReadError(
+                f"{path}: holds {len(layers)} layers ({', '.join(layers)}); choose one with "
+                "--layer (layer= in Python)"
+            )
+        return layers[0]
+    if layer not in layers:
+        raise ReadError(f"{path}: no layer {layer!r}; the layers are {', '.join(layers)}")
+    return layer
+
+
+def read_ogr(path, *, layer=None):
+    """Read the polygons of one layer of a GeoPackage, Shapefile or FlatGeobuf file.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        The file (a Shapefile's ``.shp``, its ``.shx``, ``.dbf`` and ``.prj`` beside it).
+    layer : str, optional
+        The layer's name; needed when the file has several.
+
+    Returns
+    -------
+    list of (fid, geometry, properties, georef)
+        ``fid`` is the feature id (str), ``geometry`` a shapely Polygon or MultiPolygon,
+        ``properties`` a dict of JSON-ready values, ``georef`` the layer's
+        :class:`~.georef.Georef`.
+
+    Raises
+    ------
+    ReadError
+        When the file or layer cannot be read, a layer is needed or missing, or a feature's
+        geometry is null, not polygonal or has non-finite coordinates (the message names
+        the feature).
+    EmptyInputError
+        When the layer has no feature or a feature's polygon is empty.
+    MissingDependencyError
+        When pyogrio is not installed.
+    """
+    import shapely
+
+    from ..geo._deps import require
+
+    pyogrio = require("pyogrio", f"reading {path}")
+    name = _layer(pyogrio, path, layer)
+    try:
+        meta, fids, wkb, fields = pyogrio.raw.read(path, layer=name, return_fids=True)
+    except Exception as exc:  # pyogrio raises its own DataLayerError and GDAL errors
+        message = " ".join(str(exc).split())
+        raise ReadError(f"{path}: cannot read layer {name!r} ({message})") from exc
+    if not len(wkb):
+        raise EmptyInputError(f"{path}: layer {name!r} has no features")
+    crs = meta.get("crs")
+    if crs is not None:
+        from ..geo.crs import as_crs
+
+        crs = crs_string(as_crs(crs))
+    georef = Georef(crs)
+    columns = list(meta["fields"])
+    out = []
+    for i, fid in enumerate(fids):
+        where = f"{path}: feature {int(fid)} of layer {name!r}"
+        if wkb[i] is None:
+            raise ReadError(f"{where} has no geometry (null)")
+        try:
+            geom = shapely.from_wkb(wkb[i])
+        except shapely.errors.GEOSException as exc:
+            raise ReadError(f"{where}: malformed geometry ({exc})") from exc
+        if geom.geom_type not in ("Polygon", "MultiPolygon"):
+            raise ReadError(
+                f"{where} is a {geom.geom_type}; only Polygon and MultiPolygon are supported"
+            )
+        if geom.is_empty:
+            raise EmptyInputError(f"{where} is an empty {geom.geom_type}")
+        geom = shapely.force_2d(geom)
+        if not np.isfinite(shapely.get_coordinates(geom)).all():
+            raise ReadError(f"{where} has NaN or infinite coordinates")
+        props = {c: _plain(values[i]) for c, values in zip(columns, fields, strict=True)}
+        out.append((str(int(fid)), geom, props, georef))
+    return out
