@@ -93,7 +93,9 @@ def all_inputs(src):
 @pytest.fixture
 def denoise_files(inputs, tmp_path):
     out = tmp_path / "ref"
-    res = invoke("denoise", *all_inputs(inputs), "-o", out, "-f", FORMATS, "-t", "1%")
+    res = invoke(
+        "denoise", *all_inputs(inputs), "-o", out, "-f", FORMATS, "-t", "1%", "--split"
+    )  # batch writes per feature, as denoise does with --split
     assert res.exit_code == 0, res.stderr
     return files_of(out)
 

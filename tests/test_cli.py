@@ -105,7 +105,7 @@ def test_threshold_type_rejects(text):
         ("mask", ("mask",)),
         ("svg, mask", ("svg", "mask")),
         ("axis,axis,geojson", ("axis", "geojson")),
-        ("all", ("mask", "axis", "geojson", "svg", "figure", "branches", "skeleton")),
+        ("all", ("mask", "axis", "geojson", "svg", "figure", "branches", "skeleton", "gpkg")),
         ("FIGURE", ("figure",)),
     ],
 )
@@ -243,7 +243,7 @@ def test_bad_tolerance_or_connectivity_is_a_usage_error(png, tmp_path, args):
 def test_formats_select_the_outputs(png, tmp_path, formats):
     out = tmp_path / "out"
     assert invoke("denoise", png, "-o", out, "--formats", formats).exit_code == 0
-    suffixes = dict(zip(md.io.FORMATS, ALL_SUFFIXES, strict=True))
+    suffixes = dict(zip(md.io.DEFAULT_FORMATS, ALL_SUFFIXES, strict=True))
     assert files(out) == sorted("rect" + suffixes[f] for f in formats.split(","))
 
 
@@ -279,7 +279,7 @@ def test_geojson_feature_collection_gives_one_result_per_feature(tmp_path):
     path = tmp_path / "two.geojson"
     path.write_text(json.dumps({"type": "FeatureCollection", "features": features}))
     out = tmp_path / "out"
-    result = invoke("denoise", path, "-o", out)
+    result = invoke("denoise", path, "-o", out, "--split")
     assert result.exit_code == 0, result.stderr
     assert files(out) == sorted(f"two.{k}{s}" for k in "ab" for s in ALL_SUFFIXES)
     for k, name, area in (("a", "first", 100.0), ("b", "second", 25.0)):

@@ -62,7 +62,7 @@ def few_lakes(lakes_path, tmp_path):
 def test_lakes_geojson_writes_all_five_outputs_per_feature(few_lakes, tmp_path):
     path, features = few_lakes
     out = tmp_path / "out"
-    result = runner().invoke(main, ["denoise", str(path), "-o", str(out), "-t", "0.5%"])
+    result = runner().invoke(main, ["denoise", str(path), "-o", str(out), "-t", "0.5%", "--split"])
     assert result.exit_code == 0, result.stderr
     stems = [f"lakes.{i}" for i in range(len(features))]
     assert sorted(p.name for p in out.iterdir()) == sorted(s + x for s in stems for x in SUFFIXES)

@@ -13,6 +13,7 @@ import medial_denoise as md
 from medial_bench.holes import hole_points
 from medial_denoise.errors import InputError
 from medial_denoise.io import (
+    DEFAULT_FORMATS,
     FORMATS,
     InputShape,
     axis_to_geojson,
@@ -419,7 +420,8 @@ def test_write_outputs_unknown_format(tmp_path, mask_case, formats):
 
 
 def test_formats_constant():
-    assert FORMATS == ("mask", "axis", "geojson", "svg", "figure", "branches", "skeleton")
+    assert FORMATS == ("mask", "axis", "geojson", "svg", "figure", "branches", "skeleton", "gpkg")
+    assert DEFAULT_FORMATS == FORMATS[:-1]
 
 
 @pytest.mark.parametrize("failing", ["render", "stage", "replace"])

@@ -204,12 +204,12 @@ def _file_digest(path):
 
 
 def _is_vector(path):
-    from ..io._sniff import decide_kind
+    from ..io._sniff import OGR_KINDS, decide_kind
 
     try:
         with open(path, "rb") as fh:
             head = fh.read(512)
-        return bool(head) and decide_kind(pathlib.Path(path), head) == "geojson"
+        return bool(head) and decide_kind(pathlib.Path(path), head) in OGR_KINDS | {"geojson"}
     except (OSError, ReadError):
         return False  # the worker's read_inputs reports the problem
 
@@ -223,7 +223,7 @@ def _feature_digest(shape):
     return h.hexdigest()
 
 
-def collect_tasks(paths, *, foreground="auto", on_error=None):
+def collect_tasks(paths, *, foreground="auto", layer=None, id_field=None, on_error=None):
     """Make the tasks of a list of files: one per file, one per feature of a GeoJSON file.
 
     GeoJSON files are read here (their features travel with the tasks); other files are
@@ -235,6 +235,9 @@ def collect_tasks(paths, *, foreground="auto", on_error=None):
         File paths, as returned by :func:`expand_inputs`.
     foreground : {'auto', 'white', 'black'}, optional
         Passed to :func:`medial_denoise.io.read_inputs` (checked here).
+    layer, id_field : str, optional
+        Passed to :func:`medial_denoise.io.read_inputs` for vector files (GeoJSON,
+        GeoPackage, Shapefile, FlatGeobuf: read here, one task per feature).
     on_error : callable, optional
         Called as ``on_error(path, exc)`` while the exception of a GeoJSON file that cannot
         be read is being handled; by default it is raised.
@@ -264,7 +267,7 @@ def collect_tasks(paths, *, foreground="auto", on_error=None):
             tasks.append(Task(path, "", stem, _file_digest(path)))
             continue
         try:
-            shapes = read_inputs(path, foreground=foreground)
+            shapes = read_inputs(path, foreground=foreground, layer=layer, id_field=id_field)
         except Exception as exc:
             if on_error is None:
                 raise

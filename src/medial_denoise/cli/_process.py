@@ -137,7 +137,9 @@ def _root_only_warning(result):
     )
 
 
-def denoise_and_write(shape, *, denoise_kwargs, out_dir, formats, name=None, max_samples=None):
+def denoise_and_write(
+    shape, *, denoise_kwargs, out_dir, formats, name=None, max_samples=None, on_result=None
+):
     """Denoise one input shape and write its outputs.
 
     :func:`~medial_denoise.io.write_outputs` writes all or nothing: a failed shape leaves no
@@ -158,6 +160,8 @@ def denoise_and_write(shape, *, denoise_kwargs, out_dir, formats, name=None, max
     max_samples : int, optional
         Cap on the boundary samples of a geometry (:func:`medial_denoise.sample_boundary`);
         default the library's.
+    on_result : callable, optional
+        Called as ``on_result(shape, result)`` once the files are written.
 
     Returns
     -------
@@ -188,7 +192,9 @@ def denoise_and_write(shape, *, denoise_kwargs, out_dir, formats, name=None, max
     if denoise_kwargs.get("threshold") == "auto":
         chosen = ", ".join(f"{a:.4g}" for a in result.object_thresholds)
         logger.info("%s: automatic threshold area per object: %s", shape.name, chosen)
-    written = write_outputs(result, shape, out_dir, formats=formats)
+    written = write_outputs(result, shape, out_dir, formats=formats) if formats else []
+    if on_result is not None:
+        on_result(shape, result)
     return written
 
 

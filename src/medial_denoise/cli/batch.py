@@ -37,7 +37,7 @@ _OWN = {"inputs", "out_dir"}
 _NOT_YET = ("level", "max_samples")
 
 # Temporary files of the atomic writers (".NAME.SUFFIX.RANDOM.tmp"), left by a killed run.
-_STALE = re.compile(r"\..+\.(png|json|geojson|svg|csv)\.[A-Za-z0-9_]+\.tmp\Z")
+_STALE = re.compile(r"\..+\.(png|json|geojson|svg|csv|gpkg)\.[A-Za-z0-9_]+\.tmp\Z")
 
 
 def _denoise_kwargs(params):
@@ -102,12 +102,22 @@ def batch_command(obj, inputs, out_dir, jobs, scheduler, force, **params):
     if params.pop("labels"):  # its tasks read one shape per image file
         raise click.UsageError("--labels is not supported by batch yet; use denoise", ctx)
     formats, foreground = params.pop("formats"), params.pop("foreground")
+    layer, id_field = params.pop("layer"), params.pop("id_field")
+    if params.pop("split"):
+        logger.info("--split: batch writes every format per feature anyway")
     options = BatchOptions(out_dir, _denoise_kwargs(params), tuple(formats), foreground)
     jobs = jobs or default_jobs()
     where = f"Dask scheduler {scheduler}" if scheduler else f"{jobs} local process(es)"
     logger.info("options: %s; on %s", options.denoise_kwargs, where)
     started = time.perf_counter()
 
+    try:
+        from ._collect import check_geo_formats
+
+        check_geo_formats(formats)
+    except Exception as exc:  # the geo extra is missing: nothing is read or written
+        failures.report("--formats", exc)
+        ctx.exit(1)
     try:
         manifest = Manifest(out_dir)
         manifest.start()
@@ -130,7 +140,9 @@ def batch_command(obj, inputs, out_dir, jobs, scheduler, force, **params):
     tasks = []
     try:
         paths = expand_inputs(inputs, exclude=[out_dir], on_error=failed)
-        tasks = collect_tasks(paths, foreground=foreground, on_error=failed)
+        tasks = collect_tasks(
+            paths, foreground=foreground, layer=layer, id_field=id_field, on_error=failed
+        )
         used = set()
         for i, task in enumerate(tasks):
             name = unique_name(task.name, used)

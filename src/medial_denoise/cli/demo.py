@@ -30,7 +30,7 @@ __all__ = ["demo_command"]
 @click.pass_obj
 def demo_command(obj, out_dir, threshold, sub_verbose, sub_quiet):
     """Run the method on the shipped sample shapes and write every output and figure."""
-    from ..io import FORMATS
+    from ..io import DEFAULT_FORMATS
     from ..samples import SAMPLE_NAMES
 
     level_of_detail = verbosity(obj, sub_verbose, sub_quiet)
@@ -48,7 +48,7 @@ def demo_command(obj, out_dir, threshold, sub_verbose, sub_quiet):
                             _sample_input(name),
                             denoise_kwargs=kwargs,
                             out_dir=out_dir,
-                            formats=FORMATS,
+                            formats=DEFAULT_FORMATS,
                         )
                 except Exception as exc:  # data error or bug: one line, then the next sample
                     failures.report(label, exc)

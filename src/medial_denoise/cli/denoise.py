@@ -145,6 +145,26 @@ logger = logging.getLogger("medial_denoise.cli")
         "input, written as STEM.label-N."
     ),
 )
+@click.option(
+    "--layer",
+    default=None,
+    metavar="NAME",
+    help="The layer of a GeoPackage (or other multi-layer file) to read.",
+)
+@click.option(
+    "--id-field",
+    default=None,
+    metavar="FIELD",
+    help="Name each feature's outputs STEM.VALUE by this property (default: id or index).",
+)
+@click.option(
+    "--split",
+    is_flag=True,
+    help=(
+        "Write geojson and gpkg per feature (STEM.ID.axis.geojson) instead of once per "
+        "input (STEM.centerlines.geojson, STEM.shapes.geojson, STEM.gpkg)."
+    ),
+)
 @out_dir_option(".")
 @formats_option()
 @verbosity_options
@@ -165,6 +185,9 @@ def denoise_command(
     level,
     max_samples,
     labels,
+    layer,
+    id_field,
+    split,
     out_dir,
     formats,
     sub_verbose,
@@ -182,6 +205,7 @@ def denoise_command(
       medial-denoise denoise lakes.geojson --threshold 1% --formats axis,geojson
     """  # noqa: D301 - click's \b marker keeps the examples unwrapped
     from ..io import read_inputs
+    from ._collect import InputCollector, check_geo_formats
 
     level_of_detail = verbosity(obj, sub_verbose, sub_quiet)
     show_bar = show_progress(level_of_detail)
@@ -198,6 +222,11 @@ def denoise_command(
         connectivity=int(connectivity),
     )
     logger.info("options: %s", ", ".join(f"{k}={v!r}" for k, v in kwargs.items()))
+    try:
+        check_geo_formats(formats)
+    except Exception as exc:  # the geo extra is missing: nothing is read or written
+        failures.report("--formats", exc)
+        click.get_current_context().exit(1)
     used, written, n_shapes = set(), [], 0
     try:
         with progress(inputs, show=show_bar, label="Denoising") as bar:
@@ -205,11 +234,18 @@ def denoise_command(
                 try:
                     with captured_warnings(failures, path):
                         shapes = read_inputs(
-                            path, foreground=foreground, level=level, errors="keep", labels=labels
+                            path,
+                            foreground=foreground,
+                            level=level,
+                            errors="keep",
+                            labels=labels,
+                            layer=layer,
+                            id_field=id_field,
                         )
                 except Exception as exc:  # data error or bug: one line, then the next input
                     failures.report(path, exc)
                     continue
+                collector = InputCollector(path, shapes, formats, split=split)
                 for shape in shapes:
                     n_shapes += 1
                     if shape.error is not None:  # a feature that could not be read
@@ -229,12 +265,17 @@ def denoise_command(
                                 shape,
                                 denoise_kwargs=kwargs,
                                 out_dir=out_dir,
-                                formats=formats,
+                                formats=collector.shape_formats,
                                 name=name,
                                 max_samples=max_samples,
+                                on_result=collector.add,
                             )
                     except Exception as exc:  # data error or bug: one line, then the next
                         failures.report(label, exc)
+                try:
+                    written += collector.write(out_dir, used)
+                except Exception as exc:  # data error or bug: one line, then the next input
+                    failures.report(path, exc)
     except KeyboardInterrupt:
         _list(written, level_of_detail)
         raise Interrupted(len(written)) from None

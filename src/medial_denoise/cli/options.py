@@ -243,13 +243,13 @@ def verbosity(obj, sub_verbose, sub_quiet):
 
 def formats_option():
     """Return the ``--formats`` option; its choices come from :data:`medial_denoise.io.FORMATS`."""
-    from ..io import FORMATS
+    from ..io.outputs import DEFAULT_FORMATS, FORMATS
 
     return click.option(
         "--formats",
         "-f",
         type=FormatsType(FORMATS),
-        default="all",
+        default=",".join(DEFAULT_FORMATS),
         show_default=True,
-        help="Comma list of the outputs to write, or 'all'.",
+        help="Comma list of the outputs to write, or 'all' (gpkg needs the geo extra).",
     )

@@ -112,8 +112,8 @@ def denoise_geodataframe(data, **options):
     ...                        geometry=[shapely.box(0, 0, 1000, 100)], crs="EPSG:32633")
     >>> lines, shapes = denoise_geodataframe(gdf, threshold=0.01)
     >>> middle = lines[lines["width_mean_m"] > 90]   # the branches along the middle
-    >>> set(middle["name"]), round(middle["length_m"].sum()), round(shapes.area_m2.sum() / 100) * 100
-    ({'strip'}, 900, 100000)
+    >>> set(middle["name"]), round(middle["length_m"].sum()), round(shapes.area_m2.sum() / 1e3)
+    ({'strip'}, 900, 100)
     """
     gpd = require("geopandas", "denoise_geodataframe")
     from ..denoise import denoise

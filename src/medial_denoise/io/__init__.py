@@ -11,7 +11,7 @@ submodules document the formats: :mod:`.read_image` (thresholding and the foregr
 from .axis_geojson import AXIS_GEOJSON_SCHEMA, axis_to_geojson, geometry_to_geojson
 from .axis_json import AXIS_SCHEMA, axis_to_json
 from .inputs import InputShape, read_inputs
-from .outputs import FORMATS, SUFFIXES, check_formats, output_paths, write_outputs
+from .outputs import DEFAULT_FORMATS, FORMATS, SUFFIXES, check_formats, output_paths, write_outputs
 from .raster import mask_png_bytes, raster_grid, rasterize_geometry, write_mask_png
 from .read_axis import SavedAxis, read_axis_json
 from .read_image import FOREGROUNDS, read_image_mask, read_npy_mask, threshold_image
@@ -22,6 +22,7 @@ __all__ = [
     "AXIS_GEOJSON_SCHEMA",
     "AXIS_SCHEMA",
     "FOREGROUNDS",
+    "DEFAULT_FORMATS",
     "FORMATS",
     "InputShape",
     "SavedAxis",

@@ -14,6 +14,7 @@ latitude.
 
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass
 
@@ -94,3 +95,58 @@ class Georef:
             return np.column_stack([a * col + b * row + c, d * col + e * row + f])
 
         return shapely.transform(geometry, fn)
+
+
+def georeference_geojson(doc, shape):
+    """Return the ``STEM.axis.geojson`` dict `doc` of `shape` placed on the map.
+
+    A GeoTIFF input's coordinates are mapped by its :class:`Georef` (radii and widths
+    scaled by the pixel size), ``coordinate_system`` becomes ``'map'`` and a legacy ``crs``
+    member names the CRS. A plain image's `doc` gets the ``crs`` member of
+    :data:`PIXEL_CRS_WKT`. Any other `doc` is returned as it is.
+
+    Parameters
+    ----------
+    doc : dict
+        From :func:`medial_denoise.io.axis_to_geojson`; not modified.
+    shape : InputShape
+        The input it was made from.
+
+    Returns
+    -------
+    dict
+    """
+    georef = getattr(shape, "georef", None)
+    if georef is None or georef.transform is None:
+        if getattr(shape, "kind", None) == "mask" and georef is None:
+            return {**doc, "crs": crs_member(PIXEL_CRS_WKT)}
+        return doc
+    import shapely.geometry
+
+    from .axis_geojson import geometry_to_geojson
+
+    s = georef.scale
+    features = []
+    for feature in doc["features"]:
+        if feature["geometry"] is None:  # an empty shape
+            features.append(feature)
+            continue
+        geom = georef.to_map(shapely.geometry.shape(feature["geometry"]))
+        props = dict(feature["properties"])
+        if props.get("kind") == "shape":
+            geometry = geometry_to_geojson(geom)
+            props["area"] = float(geom.area)
+        else:
+            geometry = json.loads(shapely.to_geojson(geom))
+            props["radius"] = [None if r is None else r * s for r in props["radius"]]
+            for key in ("width_mean", "width_min", "width_max"):
+                props[key] = props[key] * s
+        features.append({**feature, "geometry": geometry, "properties": props})
+    out = {k: v for k, v in doc.items() if k != "features"}
+    out["coordinate_system"] = "map"
+    out["coordinate_note"] = (
+        "map coordinates of the GeoTIFF's CRS (member crs); radius and widths in its units"
+    )
+    out["crs"] = crs_member(georef.crs)
+    out["features"] = features
+    return out

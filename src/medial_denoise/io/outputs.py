@@ -16,7 +16,12 @@ format        file                   content
 ``branches``  ``STEM.branches.csv``  one row per branch of the kept axis (:mod:`~.branches_csv`)
 ``skeleton``  ``STEM.skeleton.png``  the kept axis as a 1-pixel-wide skeleton on the grid of
                                      ``STEM.mask.png`` (:mod:`medial_denoise.skeleton`)
+``gpkg``      ``STEM.gpkg``          layers ``centerlines`` and ``shapes``
+                                     (:mod:`~.write_tables`; the ``geo`` extra)
 ============  =====================  ==================================================
+
+A GeoTIFF input's ``geojson`` and ``gpkg`` are in map coordinates
+(:func:`~.georef.georeference_geojson`); the others are on its pixel grid.
 
 Writing is all or nothing: every file is first rendered in memory and written to a hidden
 temporary file in the output folder; only when all are complete are they renamed onto their
@@ -33,10 +38,20 @@ import pathlib
 
 from ..errors import InputError
 
-__all__ = ["FORMATS", "SUFFIXES", "check_formats", "output_paths", "write_outputs"]
+__all__ = [
+    "DEFAULT_FORMATS",
+    "FORMATS",
+    "SUFFIXES",
+    "check_formats",
+    "output_paths",
+    "write_outputs",
+]
 
 #: The output formats, in the order they are written.
-FORMATS = ("mask", "axis", "geojson", "svg", "figure", "branches", "skeleton")
+FORMATS = ("mask", "axis", "geojson", "svg", "figure", "branches", "skeleton", "gpkg")
+
+#: The formats written when none are named (``gpkg`` needs the ``geo`` extra).
+DEFAULT_FORMATS = FORMATS[:-1]
 
 #: File name suffix of each format (appended to the stem).
 SUFFIXES = {
@@ -47,6 +62,7 @@ SUFFIXES = {
     "figure": ".figure.png",
     "branches": ".branches.csv",
     "skeleton": ".skeleton.png",
+    "gpkg": ".gpkg",
 }
 
 
@@ -81,7 +97,7 @@ def check_formats(formats):
     return formats
 
 
-def output_paths(name, out_dir, *, formats=FORMATS):
+def output_paths(name, out_dir, *, formats=DEFAULT_FORMATS):
     """Return the path of each output of input `name`, by format.
 
     Parameters
@@ -124,7 +140,15 @@ def _render(fmt, result, shape, grid):
             axis_to_json(result, properties=props, source=source, raster_transform=grid, crs=crs)
         )
     if fmt == "geojson":
-        return _dumps(axis_to_geojson(result, properties=props, source=source, crs=crs))
+        from .georef import georeference_geojson
+
+        doc = axis_to_geojson(result, properties=props, source=source, crs=crs)
+        return _dumps(georeference_geojson(doc, shape))
+    if fmt == "gpkg":
+        from .tables import input_tables
+        from .write_tables import gpkg_bytes
+
+        return gpkg_bytes(input_tables([(shape, result)]))
     if fmt == "svg":
         return axis_to_svg(result, title=f"{shape.name}: medial-denoise").encode()
     if fmt == "branches":
@@ -155,7 +179,7 @@ def _grid(result, shape):
     return raster_grid((*xy.min(axis=0), *xy.max(axis=0)))
 
 
-def write_outputs(result, shape, out_dir, *, formats=FORMATS, raster_transform=None):
+def write_outputs(result, shape, out_dir, *, formats=DEFAULT_FORMATS, raster_transform=None):
     """Write the outputs of one input to `out_dir`, all or nothing.
 
     Parameters
@@ -168,7 +192,8 @@ def write_outputs(result, shape, out_dir, *, formats=FORMATS, raster_transform=N
     out_dir : str or os.PathLike
         The output folder, created if missing.
     formats : str or sequence of str, optional
-        Which of :data:`FORMATS` to write (default all); a string is split at commas.
+        Which of :data:`FORMATS` to write (default :data:`DEFAULT_FORMATS`, all but
+        ``gpkg``); a string is split at commas.
     raster_transform : dict, optional
         For a geometry input, the grid of ``STEM.mask.png`` (default: fitted to the input's
         bounds); a result reloaded with :func:`~.read_axis.read_axis_json` passes its own.

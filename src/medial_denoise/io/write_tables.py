@@ -1,0 +1,212 @@
+"""Write an input's centreline and shape tables: GeoJSON collections and a GeoPackage.
+
+* ``STEM.centerlines.geojson`` and ``STEM.shapes.geojson`` (format ``geojson`` for an input
+  with several features): every feature's branches, and every feature's shape, as one
+  FeatureCollection each, rows as in :mod:`.tables`. Top-level members: ``schema``
+  (:data:`TABLES_GEOJSON_SCHEMA`), ``source``, ``coordinate_system`` and, unless the data
+  are RFC 7946 longitude and latitude, a legacy ``crs`` member naming the CRS (for a plain
+  image, :data:`~.georef.PIXEL_CRS_WKT`, so GIS tools do not take pixels for degrees).
+* ``STEM.gpkg`` (format ``gpkg``): layers ``centerlines`` and ``shapes`` with the same rows,
+  in the input's CRS (pyogrio, through geopandas: the ``geo`` extra). Shapes are written as
+  MultiPolygons. Property columns holding mixed types are written as text (lists and
+  objects as JSON).
+
+Each is rendered to bytes; the callers write them atomically.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import numbers
+import pathlib
+import tempfile
+import warnings
+
+__all__ = [
+    "COLLECTED_SUFFIXES",
+    "TABLES_GEOJSON_SCHEMA",
+    "gpkg_bytes",
+    "tables_geojson",
+    "write_input_tables",
+]
+
+#: The value of the top-level ``schema`` member of the two GeoJSON collections.
+TABLES_GEOJSON_SCHEMA = "medial-denoise/tables-geojson/1"
+
+
+def _feature(geom, props):
+    import shapely
+
+    from .axis_geojson import geometry_to_geojson
+
+    if geom.geom_type in ("Polygon", "MultiPolygon"):
+        geometry = geometry_to_geojson(geom)
+    else:
+        geometry = json.loads(shapely.to_geojson(geom))
+    return {"type": "Feature", "geometry": geometry, "properties": props}
+
+
+def tables_geojson(tables, which, *, source=None):
+    """Return the ``centerlines`` or ``shapes`` rows of `tables` as a FeatureCollection dict.
+
+    Parameters
+    ----------
+    tables : Tables
+        From :func:`.tables.input_tables`.
+    which : {'centerlines', 'shapes'}
+    source : str, optional
+        The input's path.
+
+    Returns
+    -------
+    dict
+    """
+    from .georef import crs_member
+    from .tables import CRS84
+
+    doc = {
+        "type": "FeatureCollection",
+        "schema": TABLES_GEOJSON_SCHEMA,
+        "source": None if source is None else str(source),
+        "coordinate_system": tables.coordinate_system,
+    }
+    if tables.crs not in (None, CRS84):
+        doc["crs"] = crs_member(tables.crs)
+    doc["features"] = [_feature(g, p) for g, p in getattr(tables, which)]
+    return doc
+
+
+def _column(values):
+    """Values of one property column in one type GDAL can hold: bool, int, float or text."""
+    present = [v for v in values if v is not None]
+    if all(isinstance(v, bool) for v in present):
+        return values
+    if all(isinstance(v, numbers.Integral) and not isinstance(v, bool) for v in present):
+        return values
+    if all(isinstance(v, numbers.Real) and not isinstance(v, bool) for v in present):
+        return [None if v is None else float(v) for v in values]
+    return [
+        None
+        if v is None
+        else v
+        if isinstance(v, str)
+        else json.dumps(v, ensure_ascii=False, default=str)
+        for v in values
+    ]
+
+
+def _frame(gpd, rows, crs, *, multi=False):
+    import pandas as pd
+    import shapely
+
+    keys = list(dict.fromkeys(k for _, props in rows for k in props))
+    data = {k: _column([props.get(k) for _, props in rows]) for k in keys}
+    frame = pd.DataFrame(data, columns=keys)
+    for k in keys:  # an all-integer column with nulls stays integer (nullable)
+        values = [v for v in data[k] if v is not None]
+        if values and all(isinstance(v, int) and not isinstance(v, bool) for v in values):
+            frame[k] = pd.array(data[k], dtype="Int64")
+        elif values and all(isinstance(v, float) for v in values):
+            frame[k] = pd.array([math.nan if v is None else v for v in data[k]], dtype=float)
+    geoms = [g for g, _ in rows]
+    if multi:
+        geoms = [shapely.MultiPolygon([g]) if g.geom_type == "Polygon" else g for g in geoms]
+    return gpd.GeoDataFrame(frame, geometry=geoms, crs=crs)
+
+
+def gpkg_bytes(tables):
+    """Return a GeoPackage with layers ``centerlines`` and ``shapes`` of `tables`, as bytes.
+
+    Parameters
+    ----------
+    tables : Tables
+        From :func:`.tables.input_tables`.
+
+    Returns
+    -------
+    bytes
+
+    Raises
+    ------
+    MissingDependencyError
+        When geopandas or pyogrio is not installed.
+    """
+    from ..geo._deps import require
+    from .georef import PIXEL_CRS_WKT
+
+    gpd = require("geopandas", "GeoPackage output")
+    require("pyogrio", "GeoPackage output")
+    crs = None if tables.crs == PIXEL_CRS_WKT else tables.crs
+    with tempfile.TemporaryDirectory(prefix="medial-denoise-") as tmp, warnings.catch_warnings():
+        # pixels have no CRS: say nothing about it (the README does)
+        warnings.filterwarnings("ignore", message="'crs' was not provided", category=UserWarning)
+        path = pathlib.Path(tmp) / "out.gpkg"
+        _frame(gpd, tables.centerlines, crs).to_file(
+            path, layer="centerlines", driver="GPKG", engine="pyogrio"
+        )
+        _frame(gpd, tables.shapes, crs, multi=True).to_file(
+            path, layer="shapes", driver="GPKG", engine="pyogrio"
+        )
+        return path.read_bytes()
+
+
+#: File name suffix of each per-input file, by format.
+COLLECTED_SUFFIXES = {
+    "geojson": (".centerlines.geojson", ".shapes.geojson"),
+    "gpkg": (".gpkg",),
+}
+
+
+def write_input_tables(pairs, name, out_dir, *, formats, source=None):
+    """Write the per-input files of `pairs` (one input's shapes and results), all or nothing.
+
+    Parameters
+    ----------
+    pairs : list of (InputShape, DenoiseResult)
+        At least one.
+    name : str
+        The output stem (the input's file stem).
+    out_dir : str or os.PathLike
+        The output folder (created if missing).
+    formats : sequence of str
+        Out of ``'geojson'`` (``STEM.centerlines.geojson`` and ``STEM.shapes.geojson``) and
+        ``'gpkg'`` (``STEM.gpkg``).
+    source : str, optional
+        The input's path, written in the GeoJSON files.
+
+    Returns
+    -------
+    list of pathlib.Path
+        The files written.
+    """
+    import contextlib
+    import os
+
+    from .._atomic import stage_bytes
+    from .tables import input_tables
+
+    tables = input_tables(pairs)
+    out = pathlib.Path(out_dir)
+    contents = {}
+    if "geojson" in formats:
+        for which, suffix in zip(
+            ("centerlines", "shapes"), COLLECTED_SUFFIXES["geojson"], strict=True
+        ):
+            doc = tables_geojson(tables, which, source=source)
+            text = json.dumps(doc, indent=1, allow_nan=False, ensure_ascii=False) + "\n"
+            contents[out / f"{name}{suffix}"] = text.encode()
+    if "gpkg" in formats:
+        contents[out / f"{name}.gpkg"] = gpkg_bytes(tables)
+    out.mkdir(parents=True, exist_ok=True)
+    staged = {}
+    try:
+        for path, data in contents.items():
+            staged[path] = stage_bytes(path, data)
+        for path in contents:
+            os.replace(staged.pop(path), path)
+    finally:
+        for tmp in staged.values():
+            with contextlib.suppress(OSError):
+                os.unlink(tmp)
+    return list(contents)
