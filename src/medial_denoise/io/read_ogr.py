@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import datetime
 import math
+import warnings
 
 import numpy as np
 
@@ -119,12 +120,14 @@ def read_ogr(path, *, layer=None):
     from ..geo._deps import require
 
     pyogrio = require("pyogrio", f"reading {path}")
-    name = _layer(pyogrio, path, layer)
-    try:
-        meta, fids, wkb, fields = pyogrio.raw.read(path, layer=name, return_fids=True)
-    except Exception as exc:  # pyogrio raises its own DataLayerError and GDAL errors
-        message = " ".join(str(exc).split())
-        raise ReadError(f"{path}: cannot read layer {name!r} ({message})") from exc
+    with warnings.catch_warnings():  # GDAL's warnings on a bad file: its error says more
+        warnings.simplefilter("ignore", RuntimeWarning)
+        name = _layer(pyogrio, path, layer)
+        try:
+            meta, fids, wkb, fields = pyogrio.raw.read(path, layer=name, return_fids=True)
+        except Exception as exc:  # pyogrio raises its own DataLayerError and GDAL errors
+            message = " ".join(str(exc).split())
+            raise ReadError(f"{path}: cannot read layer {name!r} ({message})") from exc
     if not len(wkb):
         raise EmptyInputError(f"{path}: layer {name!r} has no features")
     crs = meta.get("crs")

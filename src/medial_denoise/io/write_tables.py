@@ -142,13 +142,28 @@ def gpkg_bytes(tables):
         # pixels have no CRS: say nothing about it (the README does)
         warnings.filterwarnings("ignore", message="'crs' was not provided", category=UserWarning)
         path = pathlib.Path(tmp) / "out.gpkg"
+        _write_gpkg_layers(gpd, tables, crs, path)
+        return path.read_bytes()
+
+
+#: The time stamp written in a GeoPackage's tables, so that the same rows give the same bytes.
+GPKG_TIMESTAMP = "2000-01-01T00:00:00.000Z"
+
+
+def _write_gpkg_layers(gpd, tables, crs, path):
+    import pyogrio
+
+    previous = pyogrio.get_gdal_config_option("OGR_CURRENT_DATE")
+    pyogrio.set_gdal_config_options({"OGR_CURRENT_DATE": GPKG_TIMESTAMP})
+    try:
         _frame(gpd, tables.centerlines, crs).to_file(
             path, layer="centerlines", driver="GPKG", engine="pyogrio"
         )
         _frame(gpd, tables.shapes, crs, multi=True).to_file(
             path, layer="shapes", driver="GPKG", engine="pyogrio"
         )
-        return path.read_bytes()
+    finally:
+        pyogrio.set_gdal_config_options({"OGR_CURRENT_DATE": previous})
 
 
 #: File name suffix of each per-input file, by format.
