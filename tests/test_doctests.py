@@ -16,8 +16,18 @@ MODULES = sorted(
 )
 
 
+#: Modules whose examples need the ``geo`` extra (skipped without it).
+GEO_EXAMPLES = {
+    "medial_denoise.geo.crs": "pyproj",
+    "medial_denoise.geo.frame": "geopandas",
+    "medial_denoise.io.read_ogr": "pyproj",
+}
+
+
 @pytest.mark.parametrize("name", MODULES)
 def test_docstring_examples_run(name):
+    if name in GEO_EXAMPLES:
+        pytest.importorskip(GEO_EXAMPLES[name])
     module = importlib.import_module(name)
     result = doctest.testmod(module, optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
     assert result.failed == 0, f"{result.failed} of {result.attempted} examples failed"
