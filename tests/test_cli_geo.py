@@ -239,3 +239,17 @@ class TestGeoTIFF:
         assert res.exit_code == 1 and res.stderr.count("\n") == 1
         assert "not square and axis-aligned" in res.stderr and str(path) in res.stderr
         assert files(tmp_path / "out") == []
+
+
+def test_legacy_crs_member_of_geojson_is_kept(tmp_path):
+    frame = lakes_frame().to_crs(3857)
+    doc = json.loads(frame.to_json())
+    doc["crs"] = {"type": "name", "properties": {"name": "urn:ogc:def:crs:EPSG::3857"}}
+    path = tmp_path / "merc.geojson"
+    path.write_text(json.dumps(doc))
+    out = tmp_path / "out"
+    assert invoke("denoise", path, "-o", out, "-f", "gpkg,geojson").exit_code == 0
+    lines = gpd.read_file(out / "merc.gpkg", layer="centerlines")
+    assert lines.crs.to_epsg() == 3857 and "length_m" in lines
+    collected = json.loads((out / "merc.centerlines.geojson").read_text())
+    assert collected["crs"] == doc["crs"]

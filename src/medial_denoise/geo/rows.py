@@ -1,17 +1,15 @@
 """Rows of the centreline and shape tables: one per branch of the kept axis, one per input.
 
-A *centreline row* is one branch of the kept axis graph
-(:meth:`medial_denoise.DenoiseResult.branches`: the graph split at junctions and end nodes,
-loops around holes included) as a ``LineString`` through its circle centres (a ``Point``
-for an object whose kept axis is one node), with
-
-- ``object``: the object's index within its input, ``branch``: the branch's index;
-- ``length_U``: the length along the branch, ``width_mean_U``, ``width_min_U``,
-  ``width_max_U``: the width (2 x circle radius) over the branch's nodes; ``U`` is the unit
-  (``m`` for metres, ``deg``, ``ft``, ``px`` for an image's pixels: see
-  :func:`~medial_denoise.geo.crs.unit_suffix`); without a known unit the names have no
-  suffix (``length``, ``width_mean``...);
-- ``restored``: the share of the branch's nodes that feature restoration brought back.
+A *centreline row* is one branch of the kept axis graph, as in the branch table
+(:mod:`medial_denoise.branch_table`: split at endpoints and junctions, not at roots, loops
+around holes included), as a ``LineString`` through its circle centres (a ``Point`` for an
+object whose kept axis is one node), with the branch table's columns: ``branch``,
+``object``, ``node_src``, ``node_dst``, ``type``, ``nodes``, ``restored`` and the measured
+ones with their unit in the name, ``length_U``, ``euclidean_U``, ``width_mean_U``,
+``width_min_U``, ``width_max_U`` (width = 2 x circle radius). ``U`` is the unit (``m`` for
+metres, ``deg``, ``ft``, ``px`` for an image's pixels: see
+:func:`~medial_denoise.geo.crs.unit_suffix`); without a known unit the names have no suffix
+(``length``, ``width_mean``...).
 
 A *shape row* is the reconstructed shape (:attr:`DenoiseResult.geometry`) with ``area_U2``
 (``area_m2``...). Both carry the input's properties; the columns named here override input
@@ -22,23 +20,26 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["branch_rows", "measure_names", "shape_row"]
+__all__ = ["MEASURED", "branch_rows", "measure_names", "shape_row"]
+
+#: The branch table's columns that are lengths, renamed with their unit.
+MEASURED = ("length", "euclidean", "width_mean", "width_min", "width_max")
 
 
 def measure_names(unit):
-    """Return the measured column names for a unit suffix, in order.
+    """Return the measured column names for a unit suffix, in :data:`MEASURED` order.
 
     Examples
     --------
     >>> measure_names("m")
-    ['length_m', 'width_mean_m', 'width_min_m', 'width_max_m']
+    ['length_m', 'euclidean_m', 'width_mean_m', 'width_min_m', 'width_max_m']
     """
     tail = f"_{unit}" if unit else ""
-    return [f"{name}{tail}" for name in ("length", "width_mean", "width_min", "width_max")]
+    return [f"{name}{tail}" for name in MEASURED]
 
 
 def branch_rows(result, *, unit="", scale=1.0):
-    """Return the centreline rows of a result, in :meth:`DenoiseResult.branches` order.
+    """Return the centreline rows of a result, in branch table order.
 
     Parameters
     ----------
@@ -52,35 +53,32 @@ def branch_rows(result, *, unit="", scale=1.0):
     Returns
     -------
     list of (shapely geometry, dict)
-        The branch's geometry and its measured columns (see the module docstring).
+        The branch's geometry and its columns (see the module docstring), as Python values.
     """
     import shapely
 
-    from ..result import RESTORED
+    from ..branch_table import BRANCH_COLUMNS, branch_columns, kept_branches
 
-    names = measure_names(unit)
-    rows = []
-    for index, ids in enumerate(result.branches()):
-        ids = np.asarray(ids)
-        if not len(ids):
-            continue
-        xy = result.centers[ids]
-        width = 2.0 * result.radii[ids] * scale
-        if len(ids) >= 2:
-            geometry = shapely.LineString(xy)
-            length = float(np.hypot(*np.diff(xy, axis=0).T).sum()) * scale
-        else:
-            geometry = shapely.Point(xy[0])
-            length = 0.0
-        values = (length, float(width.mean()), float(width.min()), float(width.max()))
-        record = {
-            "object": int(result.objects[ids[0]]),
-            "branch": index,
-            **dict(zip(names, values, strict=True)),
-            "restored": float(np.mean(result.status[ids] == RESTORED)),
-        }
-        rows.append((geometry, record))
-    return rows
+    branches = kept_branches(result)
+    if not branches:
+        return []
+    sizes = np.array([len(b) for b in branches])
+    xy = result.centers[np.concatenate(branches)]
+    owner = np.repeat(np.arange(len(branches)), sizes)
+    geoms = np.empty(len(branches), dtype=object)
+    line = sizes >= 2
+    on_line = line[owner]
+    _, index = np.unique(owner[on_line], return_inverse=True)  # line k of the lines: 0, 1...
+    geoms[line] = shapely.linestrings(xy[on_line], indices=index)
+    geoms[~line] = shapely.points(xy[~on_line])
+    columns = branch_columns(result)
+    names = dict(zip(MEASURED, measure_names(unit), strict=True))
+    out = {
+        names.get(c, c): (columns[c] * scale if c in names else columns[c]).tolist()
+        for c in BRANCH_COLUMNS
+    }
+    records = [dict(zip(out, values, strict=True)) for values in zip(*out.values(), strict=True)]
+    return list(zip(geoms.tolist(), records, strict=True))
 
 
 def shape_row(result, *, unit="", scale=1.0):

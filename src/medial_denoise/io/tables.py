@@ -4,7 +4,8 @@ From the results of an input's shapes (``(InputShape, DenoiseResult)`` pairs) th
 rows of :mod:`medial_denoise.geo.rows`, each with the shape's properties, ``feature`` (its
 output name, ``STEM.ID``), and its geometry in map coordinates (a GeoTIFF's pixels mapped by
 its :class:`~.georef.Georef`). Units: the CRS's (``_m``, ``_deg``...), ``_px`` for a plain
-image, ``_deg`` for GeoJSON (RFC 7946 longitude and latitude); no suffix for WKT. The
+image, ``_deg`` for GeoJSON (RFC 7946 longitude and latitude; a legacy ``crs`` member's CRS
+when it has one); no suffix for WKT. The
 command line does not reproject: lon/lat data gives degrees here (for metres, see
 :func:`medial_denoise.geo.denoise_geodataframe`).
 """
@@ -19,15 +20,29 @@ __all__ = ["CRS84", "Tables", "input_tables", "output_crs", "output_unit"]
 
 #: RFC 7946's CRS: WGS 84 longitude and latitude.
 CRS84 = "OGC:CRS84"
-_LONLAT = {"OGC:CRS84", "EPSG:4326", "EPSG:4979", "EPSG:4269"}
+_LONLAT = {
+    "OGC:CRS84",
+    "EPSG:4326",
+    "EPSG:4979",
+    "EPSG:4269",
+    "urn:ogc:def:crs:OGC:1.3:CRS84",
+    "urn:ogc:def:crs:EPSG::4326",
+}
 
 
 def output_crs(shape):
-    """The CRS of `shape`'s vector outputs: its georef's, CRS84 for GeoJSON, else None."""
+    """The CRS of `shape`'s vector outputs, or None.
+
+    Its georef's; for GeoJSON the name in its legacy ``crs`` member, else CRS84 (RFC 7946).
+    """
     georef = getattr(shape, "georef", None)
     if georef is not None:
         return georef.crs
-    return CRS84 if shape.reader == "geojson" else None
+    if shape.reader != "geojson":
+        return None
+    legacy = getattr(shape, "crs", None)
+    name = (legacy.get("properties") or {}).get("name") if isinstance(legacy, dict) else None
+    return str(name) if isinstance(name, str) and name.strip() else CRS84
 
 
 def output_unit(shape):
@@ -82,7 +97,7 @@ def input_tables(pairs):
     ...                    "wkt", "a.wkt", "wkt")
     >>> t = input_tables([(shape, md.denoise(shape.data))])
     >>> t.unit, t.crs, list(t.centerlines[0][1])[:4]
-    ('', None, ['name', 'feature', 'object', 'branch'])
+    ('', None, ['name', 'feature', 'branch', 'object'])
     """
     from ..geo.rows import branch_rows, shape_row
 
