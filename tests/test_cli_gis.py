@@ -84,7 +84,7 @@ def test_geometry_collection_feature_is_denoised_with_one_warning(tmp_path):
 
 def test_legacy_crs_is_kept_in_both_json_outputs(tmp_path):
     path = collection(tmp_path, [square()], crs=CRS)
-    result = invoke("denoise", path, "-o", tmp_path, "-f", "axis,geojson")
+    result = invoke("denoise", path, "-o", tmp_path, "-f", "axis,geojson", "--split")
     assert result.exit_code == 0
     assert json.loads((tmp_path / "in.f0.axis.json").read_text())["crs"] == CRS
     assert json.loads((tmp_path / "in.f0.axis.geojson").read_text())["crs"] == CRS
@@ -92,7 +92,7 @@ def test_legacy_crs_is_kept_in_both_json_outputs(tmp_path):
 
 def test_no_crs_member_without_a_crs(tmp_path):
     path = collection(tmp_path, [square()])
-    invoke("denoise", path, "-o", tmp_path, "-f", "axis,geojson")
+    invoke("denoise", path, "-o", tmp_path, "-f", "axis,geojson", "--split")
     assert "crs" not in json.loads((tmp_path / "in.f0.axis.json").read_text())
     assert "crs" not in json.loads((tmp_path / "in.f0.axis.geojson").read_text())
 

@@ -488,7 +488,7 @@ def test_mpeg7_gif_writes_all_outputs(tmp_path, mpeg7_dir):
     (shape,) = read_inputs(mpeg7_dir / "device0-1.gif")
     res = md.denoise(shape.data, threshold=0.005)
     paths = write_outputs(res, shape, tmp_path)
-    assert len(paths) == len(FORMATS) and all(p.is_file() for p in paths)
+    assert len(paths) == len(DEFAULT_FORMATS) and all(p.is_file() for p in paths)
     np.testing.assert_array_equal(read_inputs(paths[0])[0].data, res.mask)
     check_feature_collection(strict_json(paths[2]))
     assert len(strict_json(paths[1])["nodes"]) == len(res.radii)

@@ -213,9 +213,9 @@ def test_cli_method_writes_every_format(kind):
     else:
         data = inputs.noisy_polygon(500, rng=1)
         out = methods.cli_polygon(data, _stage)
-    from medial_denoise.io import FORMATS
+    from medial_denoise.io import DEFAULT_FORMATS
 
-    assert out["files"] == len(FORMATS) and out["bytes"] > 1000
+    assert out["files"] == len(DEFAULT_FORMATS) and out["bytes"] > 1000
 
 
 def test_outputs_method_times_each_format():
@@ -223,7 +223,7 @@ def test_outputs_method_times_each_format():
 
     timer = _Stage()
     out = methods.outputs_mask(inputs.blob_mask(96, rng=1), timer)
-    from medial_denoise.io import FORMATS
+    from medial_denoise.io import DEFAULT_FORMATS
 
-    assert list(timer.times) == ["denoise", *FORMATS]
+    assert list(timer.times) == ["denoise", *DEFAULT_FORMATS]
     assert all(n > 0 for n in out["bytes"].values())

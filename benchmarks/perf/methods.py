@@ -308,7 +308,7 @@ def outputs_mask(mask, stage):
     import tempfile
 
     import medial_denoise as md
-    from medial_denoise.io import FORMATS, write_outputs
+    from medial_denoise.io import DEFAULT_FORMATS, write_outputs
     from medial_denoise.io.inputs import InputShape
 
     with stage("denoise"):
@@ -317,7 +317,7 @@ def outputs_mask(mask, stage):
     shape = InputShape(name="blob", data=mask, kind="mask")
     sizes = {}
     with tempfile.TemporaryDirectory() as tmp:
-        for fmt in FORMATS:
+        for fmt in DEFAULT_FORMATS:
             with stage(fmt):
                 (path,) = write_outputs(res, shape, tmp, formats=[fmt])
             sizes[fmt] = path.stat().st_size

@@ -1,6 +1,6 @@
 """Per-input outputs of the command line: the formats that gather every feature of an input.
 
-For an input with several features (a FeatureCollection, a GeoPackage layer...), the
+For a vector input with several features (a FeatureCollection, a GeoPackage layer...), the
 formats ``geojson`` and ``gpkg`` are written once per input (``STEM.centerlines.geojson``
 and ``STEM.shapes.geojson``; ``STEM.gpkg``) with every feature that succeeded, after its
 features are done; with ``--split`` they are written per feature (``STEM.ID.axis.geojson``,
@@ -12,10 +12,12 @@ from __future__ import annotations
 
 import pathlib
 
-__all__ = ["COLLECTED", "InputCollector", "check_geo_formats"]
+__all__ = ["COLLECTED", "VECTOR_READERS", "InputCollector", "check_geo_formats"]
 
 #: The formats that are gathered per input unless ``--split`` is given.
 COLLECTED = ("geojson", "gpkg")
+#: The readers whose features are gathered (label images keep one file per label).
+VECTOR_READERS = ("geojson", "ogr")
 
 
 def check_geo_formats(formats):
@@ -44,7 +46,7 @@ class InputCollector:
 
     def __init__(self, path, shapes, formats, *, split):
         stem = pathlib.Path(path).stem
-        multi = any(shape.name != stem for shape in shapes)
+        multi = any(s.reader in VECTOR_READERS and s.name != stem for s in shapes)
         self.path = path
         self.stem = stem
         self.gathered = () if split or not multi else tuple(f for f in formats if f in COLLECTED)
