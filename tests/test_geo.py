@@ -157,3 +157,31 @@ def test_lakes(lakes_path):
         area = abs(geod.geometry_area_perimeter(shape)[0])
         assert res.shapes["area_m2"].iloc[k] == pytest.approx(area, rel=0.005)
         assert area == pytest.approx(abs(geod.geometry_area_perimeter(geom)[0]), rel=0.1)
+
+
+def test_fast_local_projection_equals_pyprojs_projected_crs():
+    import pyproj
+    from pyproj.crs import ProjectedCRS
+    from pyproj.crs.coordinate_operation import AzimuthalEquidistantConversion
+
+    crs = pyproj.CRS("EPSG:4326")
+    box = shapely.segmentize(shapely.box(10.0, 50.0, 11.0, 51.0), 0.05)
+    local = ProjectedCRS(
+        conversion=AzimuthalEquidistantConversion(
+            latitude_natural_origin=50.5, longitude_natural_origin=10.5
+        ),
+        geodetic_crs=crs.geodetic_crs,
+    )
+    x, y = pyproj.Transformer.from_crs(crs, local, always_xy=True).transform(
+        *shapely.get_coordinates(box).T
+    )
+    ours = shapely.get_coordinates(local_projection(box, crs).forward(box))
+    assert np.abs(ours - np.column_stack([x, y])).max() < 1e-6  # metres
+
+
+def test_local_projection_of_a_non_greenwich_crs_round_trips():
+    box = shapely.box(0.5, 50.0, 0.6, 50.1)  # NTF (Paris), in grads from Paris
+    p = local_projection(box, "EPSG:4807")
+    back = p.inverse(p.forward(box))
+    assert np.allclose(shapely.get_coordinates(back), shapely.get_coordinates(box), atol=1e-9)
+    assert p.forward(box).area > 0

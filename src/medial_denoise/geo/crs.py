@@ -80,7 +80,7 @@ class LocalProjection:
     Parameters
     ----------
     crs : pyproj.CRS
-        The geographic CRS of the data.
+        The geographic CRS of the data (x = longitude, y = latitude, as GeoPandas has it).
     lon, lat : float
         The centre, in `crs`'s longitude and latitude (degrees).
 
@@ -88,36 +88,54 @@ class LocalProjection:
     ----------
     crs : pyproj.CRS
         The geographic CRS.
-    local : pyproj.CRS
-        The local projected CRS (metres, origin at the centre).
+
+    Notes
+    -----
+    For a CRS in degrees from Greenwich (nearly all), the projection is a PROJ pipeline on
+    the CRS's ellipsoid (``unitconvert`` then ``aeqd``), which takes a fraction of a
+    millisecond to set up; otherwise a :class:`pyproj.crs.ProjectedCRS` on the CRS's datum
+    (about 0.1 s per feature).
     """
 
     def __init__(self, crs, lon, lat):
         pyproj = require("pyproj", "a local projection")
+        self.crs = crs
+        ellipsoid = crs.ellipsoid
+        unit = crs.axis_info[0].unit_name if crs.axis_info else ""
+        if crs.prime_meridian.longitude == 0 and unit == "degree" and ellipsoid is not None:
+            shape = f"+a={ellipsoid.semi_major_metre!r} +b={ellipsoid.semi_minor_metre!r}"
+            pipeline = (
+                "+proj=pipeline +step +proj=unitconvert +xy_in=deg +xy_out=rad "
+                f"+step +proj=aeqd +lat_0={lat!r} +lon_0={lon!r} {shape}"
+            )
+            forward = pyproj.Transformer.from_pipeline(pipeline)
+            self._forward = forward.transform
+            self._inverse = lambda x, y: forward.transform(x, y, direction="INVERSE")
+            return
         from pyproj.crs import ProjectedCRS
         from pyproj.crs.coordinate_operation import AzimuthalEquidistantConversion
 
-        self.crs = crs
-        self.local = ProjectedCRS(
+        local = ProjectedCRS(
             conversion=AzimuthalEquidistantConversion(
                 latitude_natural_origin=lat, longitude_natural_origin=lon
             ),
             geodetic_crs=crs.geodetic_crs,
         )
-        self._forward = pyproj.Transformer.from_crs(crs, self.local, always_xy=True)
-        self._inverse = pyproj.Transformer.from_crs(self.local, crs, always_xy=True)
+        self._forward = pyproj.Transformer.from_crs(crs, local, always_xy=True).transform
+        self._inverse = pyproj.Transformer.from_crs(local, crs, always_xy=True).transform
 
-    def _apply(self, transformer, geometry):
+    @staticmethod
+    def _apply(transform, geometry):
         import shapely
 
         def fn(xy):
-            x, y = transformer.transform(xy[:, 0], xy[:, 1])
+            x, y = transform(xy[:, 0], xy[:, 1])
             return np.column_stack([x, y])
 
         return shapely.transform(geometry, fn)
 
     def forward(self, geometry):
-        """Return a shapely geometry (or array of them) in the local projection."""
+        """Return a shapely geometry (or array of them) in the local projection (metres)."""
         return self._apply(self._forward, geometry)
 
     def inverse(self, geometry):
