@@ -281,13 +281,10 @@ def test_geojson_seed_is_what_the_fuzzer_reads():
     assert [f["geometry"]["type"] for f in collection["features"]] == ["Polygon", "MultiPolygon"]
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="issue 9: Delaunay (Qhull) of the ~100k samples (the split cap) of a valid "
-    "needle triangle (3600 x 6, area 18) does not finish; 3.6k samples take 4.6 s, "
-    "14.4k take 45 s (quadratic); found by the fuzzer as a hang no alarm can interrupt",
-)
 def test_needle_polygon_finishes(tmp_path):
+    # Found by the fuzzer as a hang: Qhull on the ~100k nearly collinear samples of a valid
+    # needle (3600 x 6, area 18) did not finish. An object thinner than a quarter of its
+    # spacing is now kept as it is, without an axis.
     path = tmp_path / "needle.wkt"
     path.write_text("POLYGON ((30 0, 36 0, 3630 6, 30 0))")
     with fuzz_readers.Runner(seconds=6) as run:

@@ -219,6 +219,23 @@ class _Inside:
         return out
 
 
+#: An object whose mean width ``2 * area / perimeter`` is below this fraction of its sample
+#: spacing is kept as it is: its samples are nearly collinear, which makes Qhull's run time
+#: explode (a 3600 x 6 needle: minutes) for an axis that would be meaningless anyway.
+THIN_FRACTION = 0.25
+
+
+def _too_thin(boundary):
+    """Per object, whether it is too thin for its spacing to triangulate (``THIN_FRACTION``)."""
+    polys = np.asarray(boundary.polygons, dtype=object)
+    if len(polys) == 0:
+        return np.zeros(0, dtype=bool)
+    area, length = shapely.area(polys), shapely.length(polys)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        width = np.where(length > 0, 2.0 * area / length, 0.0)
+    return width < THIN_FRACTION * np.asarray(boundary.spacings, dtype=np.float64)
+
+
 #: Objects farther from the origin than this many times their extent are triangulated
 #: about a corner of their own (Qhull works in absolute coordinates and collapses them).
 FAR_FROM_ORIGIN = 16.0
@@ -366,11 +383,12 @@ def build_axis(shape, *, spacing=None, connectivity=2):
     parts, sample_parts, sample_obj, unprocessed = [], [], [], []
     offset = 0
     object_areas = np.zeros(boundary.n_objects)
+    thin = _too_thin(boundary)
     for k, loops in enumerate(boundary.loops):
         pts = np.concatenate(loops)
         sample_parts.append(pts)
         sample_obj.append(np.full(len(pts), k))
-        res = _object_triangles(loops, offset)
+        res = None if thin[k] else _object_triangles(loops, offset)
         if res is None or len(res["radii"]) == 0:
             unprocessed.append(k)
             object_areas[k] = boundary.polygons[k].area
