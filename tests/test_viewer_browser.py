@@ -179,6 +179,24 @@ def test_cli_command_reproduces_the_view(page):
     )
 
 
+@pytest.mark.parametrize("fmt", ["svg", "axis", "branches"])
+def test_download_link_fetches_the_file_the_cli_writes(page, tmp_path, fmt):
+    from medial_denoise.io import write_outputs
+
+    _set_threshold(page, "1.5%")
+    page.select_option("#restoration", "paper")
+    page.select_option("#format", fmt)
+    href = page.get_attribute("#download", "href")
+    assert href.startswith("api/download?") and f"format={fmt}" in href
+    body = page.evaluate(
+        "async (h) => Array.from(new Uint8Array(await (await fetch(h)).arrayBuffer()))", href
+    )
+    shape = _shapes()[0]
+    res = md.denoise(shape.data, threshold=0.015, tolerance=0.1, restoration="paper")
+    (path,) = write_outputs(res, shape, tmp_path, formats=[fmt])
+    assert bytes(body) == path.read_bytes()
+
+
 def test_screenshot(page, tmp_path):
     _set_threshold(page, "1%")
     path = os.environ.get("VIEWER_SCREENSHOT") or str(tmp_path / "viewer.png")

@@ -262,3 +262,40 @@ def test_cli_with_no_readable_input_exits_1(tmp_path):
     res = CliRunner().invoke(main, ["view", str(missing), "--no-browser"])
     assert res.exit_code == 1
     assert "nope.png" in res.output and "no input could be read" in res.output
+
+
+@pytest.mark.parametrize("fmt", ["mask", "axis", "geojson", "svg", "branches", "skeleton"])
+@pytest.mark.parametrize(
+    ("query", "kwargs"),
+    [
+        ("threshold=1%25", {"threshold": 0.01}),
+        ("threshold=0&restore=0", {"threshold_area": 0.0, "restore": False}),  # a bare area
+        ("threshold=25&restoration=paper", {"threshold_area": 25.0, "restoration": "paper"}),
+    ],
+)
+def test_downloads_are_the_files_the_cli_writes(server, tmp_path, fmt, query, kwargs):
+    from medial_denoise.io import SUFFIXES, write_outputs
+
+    shape = _shapes()[0]
+    status, ctype, body = _get(server, f"/api/download?input=0&format={fmt}&{query}")
+    assert status == 200, body[:200]
+    (path,) = write_outputs(md.denoise(shape.data, **kwargs), shape, tmp_path, formats=[fmt])
+    assert body == path.read_bytes()
+    assert path.name == f"box{SUFFIXES[fmt]}"
+    assert "json" not in ctype or fmt in ("axis", "geojson")
+
+
+def test_download_names_the_file_and_refuses_bad_formats(server):
+    with urllib.request.urlopen(_url(server, "/api/download?input=1&format=svg"), timeout=30) as r:
+        assert r.headers["Content-Disposition"] == 'attachment; filename="ell.svg"'
+        assert r.headers["Content-Type"] == "image/svg+xml"
+    for query, words in [
+        ("input=0", "format"),
+        ("input=0&format=exe", "not one of"),
+        ("input=0&format=svg&format=mask", "format"),
+        ("input=9&format=svg", "input"),
+        ("input=0&format=svg&bogus=1", "unknown parameter"),
+    ]:
+        status, ctype, body = _get(server, f"/api/download?{query}")
+        assert 400 <= status < 500 and ctype.startswith("application/json")
+        assert words in json.loads(body)["error"] and b"Traceback" not in body

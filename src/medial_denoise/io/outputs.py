@@ -65,6 +65,18 @@ SUFFIXES = {
     "gpkg": ".gpkg",
 }
 
+#: Media type of each format (for the viewer's downloads).
+_CONTENT_TYPES = {
+    "mask": "image/png",
+    "axis": "application/json",
+    "geojson": "application/geo+json",
+    "svg": "image/svg+xml",
+    "figure": "image/png",
+    "branches": "text/csv; charset=utf-8",
+    "skeleton": "image/png",
+    "gpkg": "application/geopackage+sqlite3",
+}
+
 
 def check_formats(formats):
     """Return `formats` as a tuple of known format names, without repeats, in given order.

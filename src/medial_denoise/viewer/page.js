@@ -140,6 +140,14 @@ function cliCommand() {
   parts.push("--tolerance", quote($("tolerance").value.trim()));
   parts.push("--restoration", $("restoration").value);
   $("cli").value = parts.join(" ");
+  downloadLink();
+}
+
+function downloadLink() {
+  // The same writers as the command line, on the server: api/download returns the file.
+  const q = new URLSearchParams(query(false));
+  q.set("format", $("format").value);
+  $("download").href = `api/download?${q.toString()}`;
 }
 
 async function update() {
@@ -233,6 +241,7 @@ $("input").addEventListener("change", () => {
   state.input = Number($("input").value); state.axisId = null; state.view = null;
   update();
 });
+$("format").addEventListener("change", downloadLink);
 $("copy").addEventListener("click", () => {
   $("cli").select();
   if (navigator.clipboard) navigator.clipboard.writeText($("cli").value).catch(() => {});

@@ -16,13 +16,13 @@ A bad query raises :class:`ViewerRequestError`, whose message is shown to the cl
 from __future__ import annotations
 
 import math
-from urllib.parse import parse_qs
+from urllib.parse import parse_qs, parse_qsl, urlencode
 
 from ..errors import MedialDenoiseError
 from ..options import DEFAULT_THRESHOLD, RESTORATIONS, DenoiseOptions
 from .session import ViewOptions
 
-__all__ = ["MAX_QUERY", "ViewerRequestError", "parse_result_query"]
+__all__ = ["MAX_QUERY", "ViewerRequestError", "parse_download_query", "parse_result_query"]
 
 #: Longest query string accepted, in characters.
 MAX_QUERY = 512
@@ -126,3 +126,31 @@ def parse_result_query(query, n_inputs):
         restoration=restoration,
     )
     return int(text), view, _flag("compact", get.get("compact", "0"))
+
+
+def parse_download_query(query, n_inputs):
+    """Check the query string of ``/api/download``: a view's query plus ``format=F``.
+
+    Returns
+    -------
+    index : int
+    view : ViewOptions
+    fmt : str
+        One of :data:`medial_denoise.io.FORMATS`.
+    """
+    from ..io import FORMATS
+
+    if len(query) > MAX_QUERY:
+        raise ViewerRequestError(f"query longer than {MAX_QUERY} characters", 414)
+    try:
+        pairs = parse_qsl(query, keep_blank_values=True, strict_parsing=bool(query))
+    except ValueError:
+        raise ViewerRequestError("malformed query string") from None
+    formats = [v.strip() for k, v in pairs if k == "format"]
+    if len(formats) != 1:
+        raise ViewerRequestError("give the parameter 'format' exactly once")
+    if formats[0] not in FORMATS:
+        raise ViewerRequestError(f"format={formats[0][:40]!r} is not one of {', '.join(FORMATS)}")
+    rest = urlencode([(k, v) for k, v in pairs if k not in ("format", "compact")])
+    index, view, _ = parse_result_query(rest, n_inputs)
+    return index, view, formats[0]

@@ -7,7 +7,10 @@ Routes (``GET`` and ``HEAD`` only):
 - ``/api/result?input=I&...``: the axis JSON document of a view (schema
   ``medial-denoise/axis/2``, :func:`medial_denoise.io.axis_to_json`) plus ``axis_id`` and
   ``counts``; with ``compact=1`` only the statuses (:func:`.session.compact_document`).
-  The query is described in :mod:`.params`.
+  The query is described in :mod:`.params`;
+- ``/api/download?input=I&format=F&...``: one output file of the view, made by the same
+  writers as the command line (``F`` one of :data:`medial_denoise.io.FORMATS`), sent as an
+  attachment named ``NAME`` plus the format's suffix.
 
 Every other path is a 404: no path is ever mapped to a file, so ``..``, encoded or absolute
 paths cannot reach one. Errors are JSON ``{"error": message}`` with a 4xx status (500 for a
@@ -24,7 +27,7 @@ from importlib import resources
 from urllib.parse import urlsplit
 
 from ..errors import MedialDenoiseError
-from .params import ViewerRequestError, parse_result_query
+from .params import ViewerRequestError, parse_download_query, parse_result_query
 from .session import Session, compact_document, counts
 
 __all__ = ["make_server"]
@@ -52,9 +55,11 @@ class _Handler(BaseHTTPRequestHandler):
     def log_message(self, format, *args):  # noqa: A002 - the base class's signature
         logger.debug("%s %s", self.address_string(), format % args)
 
-    def _send(self, status, body, content_type="application/json"):
+    def _send(self, status, body, content_type="application/json", *, attachment=None):
         self.send_response(status)
         self.send_header("Content-Type", content_type)
+        if attachment is not None:
+            self.send_header("Content-Disposition", f'attachment; filename="{attachment}"')
         self.send_header("Content-Length", str(len(body)))
         self.send_header("Cache-Control", "no-store")
         self.send_header("X-Content-Type-Options", "nosniff")
@@ -118,6 +123,8 @@ class _Handler(BaseHTTPRequestHandler):
             self._json(200, self.server.session.describe())
         elif path == "/api/result":
             self._result(parts.query)
+        elif path == "/api/download":
+            self._download(parts.query)
         else:
             raise ViewerRequestError("not found", 404)
 
@@ -137,6 +144,17 @@ class _Handler(BaseHTTPRequestHandler):
         doc["axis_id"] = axis_id
         doc["counts"] = counts(result)
         self._json(200, doc)
+
+    def _download(self, query):
+        from ..io.outputs import _CONTENT_TYPES, SUFFIXES, _grid, _render
+
+        session = self.server.session
+        index, view, fmt = parse_download_query(query, len(session.shapes))
+        result, _ = session.result(index, view)
+        shape = session.shapes[index]
+        body = _render(fmt, result, shape, _grid(result, shape))
+        name = "".join(c if c.isalnum() or c in "-_." else "_" for c in shape.name)
+        self._send(200, body, _CONTENT_TYPES[fmt], attachment=f"{name}{SUFFIXES[fmt]}")
 
 
 class _Server(ThreadingHTTPServer):
