@@ -244,3 +244,16 @@ def test_overlay_failure_retries_on_a_grid(monkeypatch):
     assert calls[0] is None and calls[1] > 0
     assert calls[1] <= 1e6 * 2.0**-39  # far below any spacing
     assert out.area == pytest.approx(3.0)
+
+
+@pytest.mark.parametrize("threshold", [0.0, 0.005])
+def test_reconstruction_has_exactly_the_holes_it_keeps(lakes_path, threshold):
+    # Left-out thin caps once opened slivers of holes (areas down to 1e-5 spacing^2) that
+    # match no input hole: 3 lakes at threshold 0 had 1 or 2 extra.
+    from medial_denoise.io import read_inputs
+
+    for shape in read_inputs(lakes_path):
+        res = md.denoise(shape.data, threshold=threshold)
+        kept = sum(len(p.interiors) for p in res.axis.boundary.polygons)
+        got = sum(len(p.interiors) for p in res.geometry.geoms)
+        assert got == kept, shape.name

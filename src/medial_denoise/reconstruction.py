@@ -261,4 +261,20 @@ def _geometry(axis, sel, tolerance):
         for g in getattr(geom, "geoms", [geom])
         if isinstance(g, shapely.Polygon) and not g.is_empty
     ]
-    return shapely.MultiPolygon(polys)
+    # Caps thinner than the tolerance are left out, so where two chords meet at a flat or
+    # clipped triangle a sliver of a hole can open, far smaller than the tolerance squared:
+    # not a hole of the circle union within the tolerance. Close those.
+    spacings = axis.boundary.spacings
+    tol = tolerance if tolerance is not None else 0.1 * float(np.min(spacings, initial=np.inf))
+    return shapely.MultiPolygon([_close_pinholes(p, tol**2) for p in polys])
+
+
+def _close_pinholes(poly, min_area):
+    """`poly` without the interior rings whose area is below `min_area`."""
+    if not poly.interiors:
+        return poly
+    rings = list(poly.interiors)
+    keep = shapely.area(shapely.polygons(rings)) >= min_area
+    if keep.all():
+        return poly
+    return shapely.Polygon(poly.exterior, [r for r, k in zip(rings, keep, strict=True) if k])
