@@ -82,20 +82,9 @@ def assert_faces_around_holes(faces, shape):
 # Along the straight sides of these polygons, four samples are often cocircular: the two
 # triangles' circumcentres then differ by ~1e-15, the ring through them touches itself at
 # that scale, and shapely.polygonize (which does not node) drops it as invalid.
-CENTRE_NOISE = pytest.mark.xfail(
-    reason="cocircular samples: circumcentres 1e-15 apart make the ring self-touching",
-    strict=True,
-)
 
 
-@pytest.mark.parametrize(
-    "name",
-    [
-        pytest.param(n, marks=CENTRE_NOISE) if n.endswith(("2-holes-polygon", "3-holes-polygon"))
-        else n
-        for n in sorted(CASES)
-    ],
-)  # fmt: skip
+@pytest.mark.parametrize("name", sorted(CASES))
 def test_branch_lines_polygonize_to_one_ring_around_each_hole(name):
     shape = CASES[name][0]()
     faces = shapely.get_parts(shapely.polygonize(branch_lines(md.denoise(shape, threshold=0.0))))

@@ -285,6 +285,41 @@ def _enclosing_circles(P):
     return 0.5 * (a + b), 0.5 * L[rows, i]
 
 
+#: Neighbouring circles whose centres are closer than this times their radius are one circle.
+COINCIDENT_TOLERANCE = 1e-9
+
+
+def _merge_coincident_centres(centers, radii, edges):
+    """Give neighbours that are one circle (four cocircular samples) one centre, in place.
+
+    The two triangles of a cocircular quadrilateral have the same circumcircle, but their
+    centres, computed from different vertices, differ by rounding (~1e-15). An axis through
+    them then touches itself at that scale, which ``shapely.polygonize`` refuses. Each such
+    group takes the centre and radius of its lowest node.
+    """
+    if len(edges) == 0:
+        return
+    a, b = np.minimum(edges[:, 0], edges[:, 1]), np.maximum(edges[:, 0], edges[:, 1])
+    d = np.hypot(*(centers[a] - centers[b]).T)
+    close = d <= COINCIDENT_TOLERANCE * np.maximum(radii[a], radii[b])
+    if not close.any():
+        return
+    rep = np.arange(len(radii))
+    a, b = a[close], b[close]
+    for _ in range(64):  # lowest node of each group, by repeated min over the close pairs
+        low = np.minimum(rep[a], rep[b])
+        nxt = rep.copy()
+        np.minimum.at(nxt, a, low)
+        np.minimum.at(nxt, b, low)
+        nxt = nxt[nxt]
+        if np.array_equal(nxt, rep):
+            break
+        rep = nxt
+    moved = rep != np.arange(len(radii))
+    centers[moved] = centers[rep[moved]]
+    radii[moved] = radii[rep[moved]]
+
+
 def _object_triangles(loops, offset):
     """Interior triangles of one object, with flats merged; None if it cannot be triangulated."""
     pts = np.concatenate(loops)
@@ -344,6 +379,7 @@ def _object_triangles(loops, offset):
         cc, rr = _enclosing_circles(P[nodes[clipped]])
         centers[clipped] = cc
         radii[clipped] = rr
+    _merge_coincident_centres(centers, radii, edges)
     return {
         "triangles": simp[nodes] + offset,
         "neighbors": nbn,
