@@ -179,6 +179,31 @@ def test_cli_command_reproduces_the_view(page):
     )
 
 
+def test_every_restoration_control_reaches_the_library_and_the_command(page):
+    _set_threshold(page, "1%")
+    before = _drawn(page)[3]
+    page.select_option("#chains", "all")
+    _wait_redraw(page, before)
+    before = _drawn(page)[3]
+    page.fill("#min_gain", "1")
+    page.dispatch_event("#min_gain", "change")
+    _wait_redraw(page, before)
+    res = md.denoise(_shapes()[0].data, threshold=0.01, chains="all", min_gain=1.0)
+    assert _counts(page)["restored"] == int((res.status == md.RESTORED).sum())
+    assert page.input_value("#cli").endswith("--chains all --min-gain 1")
+
+
+def test_slider_input_to_painted_frame_is_recorded(page):
+    before = _drawn(page)[3]
+    page.evaluate(
+        "() => { const s = document.getElementById('slider'); s.value = '600';"
+        " s.dispatchEvent(new Event('input')); }"
+    )
+    _wait_redraw(page, before)
+    page.wait_for_function("document.getElementById('view').dataset.frameMs !== undefined")
+    assert 0 < float(page.get_attribute("#view", "data-frame-ms")) < 10_000
+
+
 @pytest.mark.parametrize("fmt", ["svg", "axis", "branches"])
 def test_download_link_fetches_the_file_the_cli_writes(page, tmp_path, fmt):
     from medial_denoise.io import write_outputs

@@ -299,3 +299,22 @@ def test_download_names_the_file_and_refuses_bad_formats(server):
         status, ctype, body = _get(server, f"/api/download?{query}")
         assert 400 <= status < 500 and ctype.startswith("application/json")
         assert words in json.loads(body)["error"] and b"Traceback" not in body
+
+
+@pytest.mark.parametrize(
+    ("query", "kwargs"),
+    [
+        ("threshold=1%25&chains=all", {"threshold": 0.01, "chains": "all"}),
+        (
+            "threshold=1%25&follow=heavy&min_gain=1",
+            {"threshold": 0.01, "follow": "heavy", "min_gain": 1.0},
+        ),
+    ],
+)
+def test_every_restoration_option_reaches_the_library(server, query, kwargs):
+    status, _, body = _get(server, f"/api/result?input=0&compact=1&{query}")
+    assert status == 200
+    got = np.frombuffer(base64.b64decode(json.loads(body)["status"]), dtype=np.uint8)
+    np.testing.assert_array_equal(got, md.denoise(_shapes()[0].data, **kwargs).status)
+    for bad in ("chains=some", "follow=light", "min_gain=-1", "min_gain=1e9"):
+        assert _get(server, f"/api/result?input=0&{bad}")[0] == 400

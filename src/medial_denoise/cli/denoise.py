@@ -17,7 +17,7 @@ import click
 
 from ..boundary import DEFAULT_MAX_SAMPLES
 from ..io.read_image import FOREGROUNDS
-from ..options import CHAINS, CONNECTIVITIES, RESTORATIONS, DenoiseOptions
+from ..options import CHAINS, CONNECTIVITIES, FOLLOWS, RESTORATIONS, DenoiseOptions
 from ._process import (
     Failures,
     Interrupted,
@@ -89,6 +89,23 @@ logger = logging.getLogger("medial_denoise.cli")
     default=DenoiseOptions.chains,
     show_default=True,
     help="Regrow chains from end nodes only, or from every kept node with a pruned child.",
+)
+@click.option(
+    "--follow",
+    type=click.Choice(FOLLOWS),
+    default=DenoiseOptions.follow,
+    show_default=True,
+    help="The child a regrown chain follows: the smoothest (the paper's) or the heaviest.",
+)
+@click.option(
+    "--min-gain",
+    type=PositiveFloatType(allow_zero=True),
+    default=DenoiseOptions.min_gain,
+    show_default=True,
+    help=(
+        "Drop restored chains whose circles reach no more than this many sample spacings "
+        "beyond their end node's circle (they add nothing to the shape)."
+    ),
 )
 @click.option(
     "--keep-specks",
@@ -178,6 +195,8 @@ def denoise_command(
     tolerance,
     restoration,
     chains,
+    follow,
+    min_gain,
     remove_specks,
     fill_holes,
     connectivity,
@@ -217,6 +236,8 @@ def denoise_command(
         tolerance=tolerance,
         restoration=restoration,
         chains=chains,
+        follow=follow,
+        min_gain=min_gain,
         remove_specks=remove_specks,
         fill_holes=fill_holes,
         connectivity=int(connectivity),

@@ -26,6 +26,9 @@ function query(compact) {
     restore: $("restore").checked ? "1" : "0",
     tolerance: $("tolerance").value.trim(),
     restoration: $("restoration").value,
+    chains: $("chains").value,
+    follow: $("follow").value,
+    min_gain: $("min_gain").value.trim(),
   });
   if (compact) q.set("compact", "1");
   return q.toString();
@@ -139,6 +142,9 @@ function cliCommand() {
   if (!$("restore").checked) parts.push("--no-restore");
   parts.push("--tolerance", quote($("tolerance").value.trim()));
   parts.push("--restoration", $("restoration").value);
+  if ($("chains").value !== "ends") parts.push("--chains", $("chains").value);
+  if ($("follow").value !== "smooth") parts.push("--follow", $("follow").value);
+  if (Number($("min_gain").value) > 0) parts.push("--min-gain", quote($("min_gain").value.trim()));
   $("cli").value = parts.join(" ");
   downloadLink();
 }
@@ -172,6 +178,11 @@ async function update() {
     requestAnimationFrame(() => {
       draw();
       $("latency").textContent = `${Math.round(performance.now() - t0)} ms`;
+      // The next frame starts once this one is painted: input event to painted frame.
+      const since = state.inputAt;
+      requestAnimationFrame(() => {
+        if (since !== undefined) canvas.dataset.frameMs = (performance.now() - since).toFixed(1);
+      });
     });
   } catch (err) {
     if (seq === state.seq) $("error").textContent = String(err.message || err);
@@ -226,6 +237,7 @@ canvas.addEventListener("wheel", (ev) => {
 window.addEventListener("resize", () => { if (state.geom) { fitView(); draw(); } });
 
 $("slider").addEventListener("input", () => {
+  state.inputAt = performance.now();
   $("threshold").value = fmtPercent(sliderToPercent(Number($("slider").value)));
   update();
 });
@@ -236,7 +248,9 @@ $("threshold").addEventListener("change", () => {
   }
   update();
 });
-for (const id of ["restore", "tolerance", "restoration"]) $(id).addEventListener("change", update);
+for (const id of ["restore", "tolerance", "restoration", "chains", "follow", "min_gain"]) {
+  $(id).addEventListener("change", update);
+}
 $("input").addEventListener("change", () => {
   state.input = Number($("input").value); state.axisId = null; state.view = null;
   update();

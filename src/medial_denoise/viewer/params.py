@@ -19,16 +19,28 @@ import math
 from urllib.parse import parse_qs, parse_qsl, urlencode
 
 from ..errors import MedialDenoiseError
-from ..options import DEFAULT_THRESHOLD, RESTORATIONS, DenoiseOptions
+from ..options import CHAINS, DEFAULT_THRESHOLD, FOLLOWS, RESTORATIONS, DenoiseOptions
 from .session import ViewOptions
 
 __all__ = ["MAX_QUERY", "ViewerRequestError", "parse_download_query", "parse_result_query"]
 
 #: Longest query string accepted, in characters.
 MAX_QUERY = 512
+#: Largest ``min_gain`` accepted, in sample spacings.
+MAX_MIN_GAIN = 100.0
 #: Largest tolerance accepted.
 MAX_TOLERANCE = 10.0
-_KEYS = ("input", "threshold", "restore", "tolerance", "restoration", "compact")
+_KEYS = (
+    "input",
+    "threshold",
+    "restore",
+    "tolerance",
+    "restoration",
+    "chains",
+    "follow",
+    "min_gain",
+    "compact",
+)
 
 
 class ViewerRequestError(MedialDenoiseError, ValueError):
@@ -55,6 +67,19 @@ def _threshold(text):
         return ThresholdType().convert(text, None, None)
     except click.BadParameter as exc:
         raise ViewerRequestError(f"threshold: {exc.message}") from None
+
+
+def _number(name, text, default, limit):
+    """`text` as a number in [0, limit], `default` when absent."""
+    if text is None:
+        return default
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not 0 <= value <= limit:
+        raise ViewerRequestError(f"{name}={text[:40]!r} is not a number in [0, {limit:g}]")
+    return value
 
 
 def parse_result_query(query, n_inputs):
@@ -117,6 +142,14 @@ def parse_result_query(query, n_inputs):
         raise ViewerRequestError(
             f"restoration={restoration[:40]!r} is not one of {', '.join(RESTORATIONS)}"
         )
+    choices = {}
+    for name, valid in (("chains", CHAINS), ("follow", FOLLOWS)):
+        choices[name] = get.get(name, getattr(DenoiseOptions, name))
+        if choices[name] not in valid:
+            raise ViewerRequestError(
+                f"{name}={choices[name][:40]!r} is not one of {', '.join(valid)}"
+            )
+    min_gain = _number("min_gain", get.get("min_gain"), DenoiseOptions.min_gain, MAX_MIN_GAIN)
     kwargs = threshold.as_kwargs()
     view = ViewOptions(
         threshold=kwargs.get("threshold"),
@@ -124,6 +157,8 @@ def parse_result_query(query, n_inputs):
         restore=_flag("restore", get.get("restore", "1")),
         tolerance=tolerance,
         restoration=restoration,
+        min_gain=min_gain,
+        **choices,
     )
     return int(text), view, _flag("compact", get.get("compact", "0"))
 

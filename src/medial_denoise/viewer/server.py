@@ -102,6 +102,8 @@ class _Handler(BaseHTTPRequestHandler):
             self._json(exc.status, {"error": str(exc)})
         except MedialDenoiseError as exc:
             self._json(422, {"error": " ".join(str(exc).split())})
+        except (BrokenPipeError, ConnectionResetError):  # the page moved on: nobody to answer
+            logger.debug("viewer: client went away during %r", self.path[:200])
         except Exception:  # a bug: log it here, never show it to the client
             logger.exception("viewer: internal error on %r", self.path[:200])
             self._json(500, {"error": "internal error (see the server's log)"})

@@ -39,6 +39,12 @@ class ViewOptions:
         Restoration tolerance.
     restoration : {'average', 'segment', 'paper'}
         Restoration rule.
+    chains : {'ends', 'all'}
+        Which kept nodes chains are regrown from.
+    follow : {'smooth', 'heavy'}
+        Which child a chain follows.
+    min_gain : float
+        Chains reaching no further than this many spacings beyond their anchor are dropped.
     """
 
     threshold: float | str | None = None
@@ -46,11 +52,23 @@ class ViewOptions:
     restore: bool = True
     tolerance: float = 0.1
     restoration: str = "average"
+    chains: str = "ends"
+    follow: str = "smooth"
+    min_gain: float = 0.0
+
+    def restoration_kwargs(self):
+        """The restoration options of this view (keywords of ``restore_features``)."""
+        return {
+            "tolerance": self.tolerance,
+            "restoration": self.restoration,
+            "chains": self.chains,
+            "follow": self.follow,
+            "min_gain": self.min_gain,
+        }
 
     def denoise_kwargs(self):
         """Return the keyword options of :func:`medial_denoise.denoise` for this view."""
-        out = {"restore": self.restore, "tolerance": self.tolerance}
-        out["restoration"] = self.restoration
+        out = {"restore": self.restore, **self.restoration_kwargs()}
         if self.threshold_area is not None:
             out["threshold_area"] = self.threshold_area
         else:
@@ -134,9 +152,7 @@ class Session:
         kept = md.prune(axis, **thresholds)
         restored = None
         if view.restore:
-            restored = md.restore_features(
-                axis, kept, tolerance=view.tolerance, restoration=view.restoration
-            )
+            restored = md.restore_features(axis, kept, **view.restoration_kwargs())
         result = md.DenoiseResult.from_stages(axis, kept, restored, **view.denoise_kwargs())
         return result, axis_id
 
