@@ -59,30 +59,42 @@ def run_cli(inputs, out_dir, formats):
     return proc.returncode, proc.stdout, proc.stderr, time.perf_counter() - t0
 
 
-def check_outputs(out_dir, stems, formats):
-    """Return a list of problems: missing, empty or unreadable output files."""
+#: Formats written once per vector input holding several features (not per feature).
+PER_INPUT = {"geojson": (".centerlines.geojson", ".shapes.geojson"), "gpkg": (".gpkg",)}
+
+
+def check_outputs(out_dir, stems, formats, *, collection=None):
+    """Return a list of problems: missing, empty or unreadable output files.
+
+    With `collection` (the stem of a multi-feature vector input), the ``geojson`` and
+    ``gpkg`` outputs are expected once for the whole input, as the CLI writes them.
+    """
+    paths = []
+    for fmt in formats:
+        if collection is not None and fmt in PER_INPUT:
+            paths += [out_dir / f"{collection}{suffix}" for suffix in PER_INPUT[fmt]]
+        else:
+            paths += [out_dir / f"{stem}{SUFFIXES[fmt]}" for stem in stems]
     problems = []
-    for stem in stems:
-        for fmt in formats:
-            path = out_dir / f"{stem}{SUFFIXES[fmt]}"
-            if not path.is_file() or path.stat().st_size == 0:
-                problems.append(f"{path.name}: missing or empty")
-            elif fmt in ("axis", "geojson"):
-                try:
-                    json.loads(path.read_text(encoding="utf-8"))
-                except ValueError as exc:
-                    problems.append(f"{path.name}: not JSON ({exc})")
+    for path in paths:
+        if not path.is_file() or path.stat().st_size == 0:
+            problems.append(f"{path.name}: missing or empty")
+        elif path.name.endswith(".json") or path.name.endswith(".geojson"):
+            try:
+                json.loads(path.read_text(encoding="utf-8"))
+            except ValueError as exc:
+                problems.append(f"{path.name}: not JSON ({exc})")
     return problems
 
 
-def run_set(name, inputs, stems, formats, work):
+def run_set(name, inputs, stems, formats, work, *, collection=None):
     """One CLI call over a data set; return a summary dict (``failures`` is a list)."""
     out_dir = work / name
     code, _, stderr, seconds = run_cli(inputs, out_dir, formats)
     failures = [line for line in stderr.splitlines() if line.strip()]
     if code != 0:
         failures.insert(0, f"exit status {code}")
-    failures += check_outputs(out_dir, stems, formats)
+    failures += check_outputs(out_dir, stems, formats, collection=collection)
     return {
         "set": name,
         "shapes": len(stems),
@@ -109,14 +121,14 @@ def main(argv=None):
         lakes = range(0, n_lakes(), args.every)
         path = lake_subset(work / "lakes.geojson", lakes)
         stems = [f"lakes.{i}" for i in range(len(lakes))]
-        rows.append(run_set("lakes", [path], stems, quick, work))
+        rows.append(run_set("lakes", [path], stems, quick, work, collection="lakes"))
         # Every format on a subset: one silhouette per class (the "-1" file), every 10th lake.
         per_class = [p for p in gifs if p.stem.endswith("-1") or p.stem.endswith("-01")]
         rows.append(run_set("mpeg7-all", per_class, [p.stem for p in per_class], everything, work))
         lakes10 = range(0, n_lakes(), max(10, args.every))
         path = lake_subset(work / "lakes10.geojson", lakes10)
         stems = [f"lakes10.{i}" for i in range(len(lakes10))]
-        rows.append(run_set("lakes-all", [path], stems, everything, work))
+        rows.append(run_set("lakes-all", [path], stems, everything, work, collection="lakes10"))
     print(f"{'set':10} {'shapes':>6} {'formats':28} {'seconds':>8} {'per shape':>9} failures")
     for r in rows:
         per = r["seconds"] / max(r["shapes"], 1)
