@@ -51,10 +51,12 @@ def mask_png_bytes(mask):
     mask = np.asarray(mask)
     if mask.ndim != 2 or mask.size == 0:
         raise InputError(f"mask must be a non-empty 2D array, got shape {mask.shape}")
+    # One byte per pixel throughout: ``np.where(mask, 255, 0)`` built an int64 temporary,
+    # 2 GiB at 16384².
+    pixels = (mask != 0).view(np.uint8) if mask.dtype != np.bool_ else mask.view(np.uint8)
+    pixels = pixels * np.uint8(255)
     buf = _io.BytesIO()
-    Image.fromarray(np.where(mask != 0, 255, 0).astype(np.uint8), mode="L").save(
-        buf, format="PNG", optimize=True
-    )
+    Image.fromarray(pixels, mode="L").save(buf, format="PNG", optimize=True)
     return buf.getvalue()
 
 
