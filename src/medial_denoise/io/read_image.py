@@ -28,6 +28,7 @@ taken as it is (no foreground choice), so an array that is non-zero everywhere i
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import math
 import os
@@ -37,6 +38,7 @@ import warnings
 
 import numpy as np
 
+from .._cstderr import captured_c_stderr
 from ..errors import EmptyInputError, InputError, ReadError
 
 __all__ = ["FOREGROUNDS", "read_image_mask", "read_npy_mask", "threshold_image"]
@@ -191,6 +193,24 @@ def threshold_image(levels, *, full_scale=255, foreground="auto", name="image", 
     return mask
 
 
+def _is_tiff(path):
+    """Whether `path` starts with a TIFF or BigTIFF signature (False when unreadable)."""
+    try:
+        with open(path, "rb") as fh:
+            head = fh.read(4)
+    except (OSError, TypeError, ValueError):
+        return False
+    return head in (b"II*\0", b"MM\0*", b"II+\0", b"MM\0+")
+
+
+def _c_note(lines):
+    """`lines` written by libtiff as ``"; libtiff: FIRST (and N more)"``, or ``""``."""
+    if not lines:
+        return ""
+    more = f" (and {len(lines) - 1} more)" if len(lines) > 1 else ""
+    return f"; libtiff: {lines[0][:200]}{more}"
+
+
 def read_image_mask(path, *, foreground="auto", level=None):
     """Read a PNG, GIF, TIFF, BMP or JPEG file as an object mask.
 
@@ -219,8 +239,10 @@ def read_image_mask(path, *, foreground="auto", level=None):
 
     _check_foreground(foreground)
     level = _check_level(level)
+    # libtiff prints to file descriptor 2 itself: catch it, to fold it into our one line.
+    capture = captured_c_stderr() if _is_tiff(path) else contextlib.nullcontext([])
     try:
-        with warnings.catch_warnings(record=True) as caught:
+        with capture as c_lines, warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             # Pillow only warns between MAX_IMAGE_PIXELS and twice that: refuse it all.
             warnings.simplefilter("error", Image.DecompressionBombWarning)
@@ -246,9 +268,15 @@ def read_image_mask(path, *, foreground="auto", level=None):
             "as a .npy file"
         ) from exc
     except UnidentifiedImageError as exc:
-        raise ReadError(f"{path}: cannot decode the image ({exc})") from exc
+        raise ReadError(f"{path}: cannot decode the image ({exc}{_c_note(c_lines)})") from exc
     except _PILLOW_DECODE_ERRORS as exc:
-        raise ReadError(f"{path}: cannot decode the image ({exc or type(exc).__name__})") from exc
+        why = f"{exc or type(exc).__name__}{_c_note(c_lines)}"
+        raise ReadError(f"{path}: cannot decode the image ({why})") from exc
+    if c_lines:
+        # libtiff printed something although the decode returned an image: with Pillow's
+        # wheels (tested: a TIFF with unknown tags prints nothing) that is an error, e.g. a
+        # JPEG strip it gave up on, so the pixels may not be the image's.
+        raise ReadError(f"{path}: damaged image file ({_c_note(c_lines)[2:]})")
     if levels.ndim != 2:
         raise ReadError(f"{path}: unsupported image layout {levels.shape}")
     return threshold_image(
