@@ -80,3 +80,30 @@ def test_capture_restores_descriptor_2_after_an_exception():
         raise KeyError("x")
     after = os.fstat(2)
     assert (before.st_dev, before.st_ino) == (after.st_dev, after.st_ino)
+
+
+@pytest.mark.parametrize(
+    "line, libtiff",
+    [
+        ("ZIPDecode: Decoding error at scanline 0, incorrect data check.", True),
+        ("TIFFFetchNormalTag: Incorrect count for XResolution; tag ignored", True),
+        ("JPEGLib: Unsupported marker type 0x52.", True),
+        ("/x/y.py:3: UserWarning: something else", False),
+        ("INFO:medial_denoise.io:thresholded at mid-grey", False),
+    ],
+)
+def test_only_libtiff_lines_go_into_the_message(line, libtiff, capfd):
+    from medial_denoise.io.read_image import _c_note
+
+    lines = [line]
+    note = _c_note(lines)
+    assert bool(note) is libtiff
+    assert lines == ([line] if libtiff else [])
+    # A line that is not libtiff's (another thread's output) is given back to stderr.
+    assert (line in capfd.readouterr().err) is not libtiff
+
+
+def test_file_named_lines_are_libtiff_lines():
+    from medial_denoise.io.read_image import _c_note
+
+    assert _c_note(["tempfile.tif: Using code not yet in table."]).startswith("; libtiff: ")

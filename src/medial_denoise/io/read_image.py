@@ -32,6 +32,7 @@ import contextlib
 import logging
 import math
 import os
+import re
 import struct
 import tokenize
 import warnings
@@ -203,12 +204,31 @@ def _is_tiff(path):
     return head in (b"II*\0", b"MM\0*", b"II+\0", b"MM\0+")
 
 
+# libtiff prefixes every message with its module: TIFFFetchNormalTag, ZIPDecode, LZWDecode,
+# JPEGLib, OJPEGReadHeader, Fax3Decode2D, PredictorSetup, _TIFFVSetField, ... or the name of
+# the file it decodes (Pillow names it "tempfile.tif").
+_LIBTIFF_LINE = re.compile(
+    r"^(_?TIFF\w*|\w*(Decode|Encode|Setup|Predictor)\w*|JPEGLib|OJPEG\w*|Fax\w*|LZW\w*|ZIP\w*"
+    r"|LZMA\w*|ZSTD\w*|PixarLog\w*|LERC\w*|WEBP\w*|JBIG\w*|SGILog\w*|NeXT\w*|ThunderScan\w*|[^\s:/]+\.tiff?)"
+    r":( |$)"
+)
+
+
 def _c_note(lines):
-    """`lines` written by libtiff as ``"; libtiff: FIRST (and N more)"``, or ``""``."""
-    if not lines:
+    """The lines of libtiff among `lines` as ``"; libtiff: FIRST (and N more)"``, or ``""``.
+
+    Other lines (another thread's output while descriptor 2 was captured) go back to it.
+    """
+    ours = [line for line in lines if _LIBTIFF_LINE.match(line)]
+    others = [line for line in lines if not _LIBTIFF_LINE.match(line)]
+    if others:
+        with contextlib.suppress(OSError):
+            os.write(2, ("\n".join(others) + "\n").encode("utf-8", "replace"))
+    lines[:] = ours
+    if not ours:
         return ""
-    more = f" (and {len(lines) - 1} more)" if len(lines) > 1 else ""
-    return f"; libtiff: {lines[0][:200]}{more}"
+    more = f" (and {len(ours) - 1} more)" if len(ours) > 1 else ""
+    return f"; libtiff: {ours[0][:200]}{more}"
 
 
 def read_image_mask(path, *, foreground="auto", level=None):
@@ -267,16 +287,20 @@ def read_image_mask(path, *, foreground="auto", level=None):
             f"{path}: refused as a possible decompression bomb ({exc}); save a larger mask "
             "as a .npy file"
         ) from exc
+    except ReadError:
+        _c_note(c_lines)  # give other threads' lines back to descriptor 2
+        raise
     except UnidentifiedImageError as exc:
         raise ReadError(f"{path}: cannot decode the image ({exc}{_c_note(c_lines)})") from exc
     except _PILLOW_DECODE_ERRORS as exc:
         why = f"{exc or type(exc).__name__}{_c_note(c_lines)}"
         raise ReadError(f"{path}: cannot decode the image ({why})") from exc
-    if c_lines:
+    note = _c_note(c_lines)
+    if note:
         # libtiff printed something although the decode returned an image: with Pillow's
         # wheels (tested: a TIFF with unknown tags prints nothing) that is an error, e.g. a
         # JPEG strip it gave up on, so the pixels may not be the image's.
-        raise ReadError(f"{path}: damaged image file ({_c_note(c_lines)[2:]})")
+        raise ReadError(f"{path}: damaged image file ({note[2:]})")
     if levels.ndim != 2:
         raise ReadError(f"{path}: unsupported image layout {levels.shape}")
     return threshold_image(
