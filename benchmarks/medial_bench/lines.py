@@ -37,6 +37,7 @@ __all__ = [
     "corner_gaps",
     "disc_radii",
     "line_ends",
+    "network_length",
     "outline_corners",
     "score_lines",
     "signed_distance",
@@ -75,6 +76,24 @@ def _segments(lines):
     return seg[np.any(seg[:, 0] != seg[:, 1], axis=1)]
 
 
+def _network(lines, grid):
+    """Vertices ``(V, 2)``, a vertex per node ``(N,)`` and the distinct segments ``(S, 2)``
+    as node pairs."""
+    seg = _segments(lines)
+    pts = seg.reshape(-1, 2)
+    if len(pts) == 0:
+        return pts, np.empty(0, dtype=np.int64), np.empty((0, 2), dtype=np.int64)
+    if grid is None:
+        grid = 1e-9 * max(float(np.ptp(pts, axis=0).max()), 1e-300)
+    if not grid > 0:
+        raise InputError(f"grid: must be > 0, got {grid}")
+    keys = np.rint(pts / grid).astype(np.int64)
+    _, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
+    pair = np.sort(inverse.reshape(-1, 2), axis=1)
+    pair = np.unique(pair[pair[:, 0] != pair[:, 1]], axis=0)  # each segment once
+    return pts, first, pair
+
+
 def line_ends(lines, *, grid=None):
     """Return the ends (degree-1 nodes) of the network of a line geometry.
 
@@ -99,20 +118,23 @@ def line_ends(lines, *, grid=None):
     >>> len(line_ends(LineString([(0, 0), (1, 0), (1, 1), (0, 0)])))   # a loop has no end
     0
     """
-    seg = _segments(lines)
-    if len(seg) == 0:
-        return np.empty((0, 2))
-    pts = seg.reshape(-1, 2)
-    if grid is None:
-        grid = 1e-9 * max(float(np.ptp(pts, axis=0).max()), 1e-300)
-    if not grid > 0:
-        raise InputError(f"grid: must be > 0, got {grid}")
-    keys = np.rint(pts / grid).astype(np.int64)
-    nodes, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
-    pair = np.sort(inverse.reshape(-1, 2), axis=1)
-    pair = np.unique(pair[pair[:, 0] != pair[:, 1]], axis=0)  # each segment once
-    degree = np.bincount(pair.ravel(), minlength=len(nodes))
-    return pts[first[degree == 1]]
+    pts, first, pair = _network(lines, grid)
+    degree = np.bincount(pair.ravel(), minlength=len(first))
+    return pts[first[degree == 1]].reshape(-1, 2)
+
+
+def network_length(lines, *, grid=None):
+    """Total length of the distinct segments of a line geometry's network.
+
+    Examples
+    --------
+    >>> from shapely.geometry import MultiLineString
+    >>> network_length(MultiLineString([[(0, 0), (3, 4)], [(3, 4), (0, 0)]]))  # one segment
+    5.0
+    """
+    pts, first, pair = _network(lines, grid)
+    a, b = pts[first[pair[:, 0]]], pts[first[pair[:, 1]]]
+    return float(np.hypot(*(b - a).T).sum())
 
 
 def signed_distance(geometry, points):
@@ -220,7 +242,7 @@ class LineScores:
     gap_median : float or None
         Median corner gap over the scale (None without corners).
     length : float
-        Total line length over the scale.
+        Total length of the network's distinct segments over the scale.
     """
 
     ends: int
@@ -287,7 +309,7 @@ def score_lines(lines, *, polygon, corners, clean=None, protrusions=(), reach=RE
             pts = shapely.points(ends[out])
             d = shapely.distance(np.asarray(protrusions, dtype=object)[:, None], pts[None, :])
             reached_prot = int(np.count_nonzero((d <= noise * scale).any(axis=1)))
-    length = 0.0 if lines is None else float(shapely.length(lines))
+    length = network_length(lines)
     return LineScores(
         ends=len(ends),
         off_corner=int(np.count_nonzero(~near)),
