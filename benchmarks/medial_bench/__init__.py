@@ -8,8 +8,10 @@ Not part of the installed package. Tests find it through pytest's ``pythonpath``
 (outline, corners), :mod:`~medial_bench.metrics` compares a reconstruction with the clean
 shape of a :class:`~medial_denoise.synthetic.SyntheticShape`, :mod:`~medial_bench.baselines`
 holds the scikit-image/skan skeleton peers used by the quality benchmark (skan and
-scikit-image are imported only when a baseline runs), and :mod:`~medial_bench.data` finds and
-reads the real data sets beside the repository.
+scikit-image are imported only when a baseline runs), :mod:`~medial_bench.lines` scores
+centrelines given as lines (ends, corners their discs reach, noise they feed) for the polygon
+peers benchmark, and :mod:`~medial_bench.data` finds and reads the real data sets beside the
+repository.
 """
 
 from .baselines import (
