@@ -279,7 +279,7 @@ def test_geojson_feature_collection_gives_one_result_per_feature(tmp_path):
     path = tmp_path / "two.geojson"
     path.write_text(json.dumps({"type": "FeatureCollection", "features": features}))
     out = tmp_path / "out"
-    result = invoke("denoise", path, "-o", out, "--split")
+    result = invoke("denoise", path, "-o", out, "--split", "--planar")  # areas in degrees
     assert result.exit_code == 0, result.stderr
     assert files(out) == sorted(f"two.{k}{s}" for k in "ab" for s in ALL_SUFFIXES)
     for k, name, area in (("a", "first", 100.0), ("b", "second", 25.0)):

@@ -134,7 +134,7 @@ def test_shapefile_and_flatgeobuf_are_read(tmp_path, driver, suffix):
     ("content", "message"),
     [
         (b"SQLite format 3\x00" + b"\x00" * 200, "cannot open"),
-        ("points", "is a Point; only Polygon and MultiPolygon"),
+        ("points", "is a Point; only Polygon, MultiPolygon"),
         ("empty", "has no features"),
     ],
 )
@@ -153,14 +153,42 @@ def test_bad_vector_files_fail_in_one_line(tmp_path, content, message):
     assert files(out) == []
 
 
-def test_lonlat_geojson_gpkg_has_degree_columns(tmp_path):
+def test_lonlat_geojson_gpkg_is_in_metres_like_the_projected_input(tmp_path, gpkg):
     path = tmp_path / "ll.geojson"
     lakes_frame().to_crs(4326).to_file(path, driver="GeoJSON")
     out = tmp_path / "out"
-    assert invoke("denoise", path, "-o", out, "-f", "gpkg").exit_code == 0
+    assert invoke("denoise", path, gpkg, "-o", out, "-f", "gpkg").exit_code == 0
     lines = gpd.read_file(out / "ll.gpkg", layer="centerlines")
     assert lines.crs.equals(gpd.GeoSeries(crs="OGC:CRS84").crs)
+    assert "length_m" in lines and "width_mean_m" in lines and "length_deg" not in lines
+    utm = gpd.read_file(out / "lakes.gpkg", layer="centerlines")
+    for frame in (lines, utm):  # the longest branch of each rectangle: 900 m and 200 m
+        longest = frame.sort_values("length_m").groupby("name").tail(1).set_index("name")
+        assert longest.loc["long one", "length_m"] == pytest.approx(900, rel=5e-3)
+        assert longest.loc["long one", "width_mean_m"] == pytest.approx(100, rel=5e-3)
+    assert len(lines) == len(utm)
+    # UTM distances there (500 km west of the zone's meridian) are scaled by k ~ 1.0027;
+    # the local projection measures on the ground
+    import pyproj
+
+    lon, lat = lines.union_all().centroid.coords[0]
+    k = pyproj.Proj("EPSG:32633").get_factors(lon, lat).meridional_scale
+    assert 1.002 < k < 1.004
+    assert sorted(lines["length_m"]) == pytest.approx(sorted(utm["length_m"] / k), rel=5e-4)
+    # its geometry is back in lon/lat, on the UTM rectangles
+    back = lines.to_crs(32633)
+    assert back.total_bounds == pytest.approx(utm.total_bounds, abs=1.0)
+
+
+def test_planar_keeps_lonlat_in_degrees(tmp_path):
+    path = tmp_path / "ll.geojson"
+    lakes_frame().to_crs(4326).to_file(path, driver="GeoJSON")
+    out = tmp_path / "out"
+    assert invoke("denoise", path, "-o", out, "-f", "gpkg,axis", "--planar").exit_code == 0
+    lines = gpd.read_file(out / "ll.gpkg", layer="centerlines")
     assert "length_deg" in lines and "width_mean_deg" in lines
+    assert lines["length_deg"].max() < 0.02  # 900 m is about 0.008 degrees there
+    assert "local_projection" not in json.loads((out / "ll.0.axis.json").read_text())
 
 
 def test_plain_image_geojson_says_pixels(tmp_path):

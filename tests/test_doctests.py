@@ -20,6 +20,7 @@ MODULES = sorted(
 GEO_EXAMPLES = {
     "medial_denoise.geo.crs": "pyproj",
     "medial_denoise.geo.frame": "geopandas",
+    "medial_denoise.geo.localize": "pyproj",
     "medial_denoise.io.read_ogr": "pyproj",
 }
 

@@ -18,7 +18,7 @@ import pathlib
 import time
 from dataclasses import dataclass, field
 
-from ..errors import ReadError
+from ..errors import MedialDenoiseError, ReadError
 
 __all__ = ["BatchOptions", "Task", "collect_tasks", "expand_inputs", "run_task"]
 
@@ -76,12 +76,16 @@ class BatchOptions:
         Output formats, out of :data:`medial_denoise.io.FORMATS`.
     foreground : {'auto', 'white', 'black'}
         Which pixels of an image are the object.
+    planar : bool
+        Use longitude and latitude as they are (``--planar``) instead of computing in a
+        local metric projection (:func:`medial_denoise.geo.localize.localize`).
     """
 
     out_dir: str
     denoise_kwargs: dict = field(default_factory=dict)
     formats: tuple = ("mask", "axis", "geojson", "svg", "figure")
     foreground: str = "auto"
+    planar: bool = False
 
     def task_hash(self, task):
         """Return the SHA-256 (hex) of the options, the output name and `task`'s content.
@@ -105,8 +109,23 @@ class BatchOptions:
             "name": task.name,
             "content": task.digest,
         }
+        if _is_geographic(task):  # computed in metres unless --planar
+            record["lonlat"] = "planar" if self.planar else "local-aeqd-m"
         text = json.dumps(record, sort_keys=True, default=repr)
         return hashlib.sha256(text.encode()).hexdigest()
+
+
+def _is_geographic(task):
+    """Whether `task` is a vector feature in longitude and latitude (its hash says how)."""
+    from ..geo.localize import _geographic
+
+    shape = task.shape
+    if shape is None or shape.error is not None:
+        return False
+    try:
+        return _geographic(shape, planar=False) is not None
+    except MedialDenoiseError:  # the task fails when run, with the message
+        return False
 
 
 def _reader_extensions():
@@ -239,8 +258,9 @@ def collect_tasks(paths, *, foreground="auto", layer=None, id_field=None, on_err
         Passed to :func:`medial_denoise.io.read_inputs` for vector files (GeoJSON,
         GeoPackage, Shapefile, FlatGeobuf: read here, one task per feature).
     on_error : callable, optional
-        Called as ``on_error(path, exc)`` while the exception of a GeoJSON file that cannot
-        be read is being handled; by default it is raised.
+        Called as ``on_error(path, exc)`` while the exception of a vector file that cannot
+        be read is being handled; by default it is raised. A feature that cannot be read
+        (no geometry, NaN coordinates, a line...) is a task of its own that fails when run.
 
     Returns
     -------
@@ -267,7 +287,9 @@ def collect_tasks(paths, *, foreground="auto", layer=None, id_field=None, on_err
             tasks.append(Task(path, "", stem, _file_digest(path)))
             continue
         try:
-            shapes = read_inputs(path, foreground=foreground, layer=layer, id_field=id_field)
+            shapes = read_inputs(
+                path, foreground=foreground, layer=layer, id_field=id_field, errors="keep"
+            )
         except Exception as exc:
             if on_error is None:
                 raise
@@ -275,7 +297,8 @@ def collect_tasks(paths, *, foreground="auto", layer=None, id_field=None, on_err
             continue
         for shape in shapes:
             shape_id = shape.name[len(stem) + 1 :] if shape.name != stem else ""
-            tasks.append(Task(path, shape_id, shape.name, _feature_digest(shape), shape))
+            digest = "" if shape.error is not None else _feature_digest(shape)
+            tasks.append(Task(path, shape_id, shape.name, digest, shape))
     return tasks
 
 
@@ -316,8 +339,13 @@ def run_task(task, *, options):
         if len(shapes) != 1:
             raise ReadError(f"{task.input}: holds {len(shapes)} shapes, expected one")
         shape = shapes[0]
+    from ..geo.localize import localize
+
+    if shape.error is not None:  # a feature that could not be read
+        raise shape.error
     if shape.name != task.name:
         shape = dataclasses.replace(shape, name=task.name)
+    shape = localize(shape, planar=options.planar)
     result = denoise(shape.data, **options.denoise_kwargs)
     written = write_outputs(result, shape, options.out_dir, formats=options.formats)
     counts = np.bincount(result.status, minlength=3)

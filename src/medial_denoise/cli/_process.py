@@ -138,7 +138,15 @@ def _root_only_warning(result):
 
 
 def denoise_and_write(
-    shape, *, denoise_kwargs, out_dir, formats, name=None, max_samples=None, on_result=None
+    shape,
+    *,
+    denoise_kwargs,
+    out_dir,
+    formats,
+    name=None,
+    max_samples=None,
+    on_result=None,
+    planar=False,
 ):
     """Denoise one input shape and write its outputs.
 
@@ -161,7 +169,11 @@ def denoise_and_write(
         Cap on the boundary samples of a geometry (:func:`medial_denoise.sample_boundary`);
         default the library's.
     on_result : callable, optional
-        Called as ``on_result(shape, result)`` once the files are written.
+        Called as ``on_result(shape, result)`` once the files are written (the shape as
+        computed: in its local projection for longitude and latitude).
+    planar : bool, optional
+        Use longitude and latitude as they are (``--planar``) instead of computing in a
+        local metric projection (:func:`medial_denoise.geo.localize.localize`).
 
     Returns
     -------
@@ -174,8 +186,11 @@ def denoise_and_write(
 
     if shape.error is not None:
         raise shape.error
+    from ..geo.localize import localize
+
     if name is not None and name != shape.name:
         shape = dataclasses.replace(shape, name=name)
+    shape = localize(shape, planar=planar)
     data = shape.data
     if max_samples is not None:
         data = md.sample_boundary(

@@ -56,6 +56,18 @@ def _remove_stale(out_dir):
             path.unlink(missing_ok=True)
 
 
+def _check_projection(tasks, planar):
+    """Raise MissingDependencyError, naming the input, if lon/lat cannot be projected."""
+    from ..geo.localize import check_projection
+
+    by_input = {}
+    for task in tasks:
+        if task.shape is not None:
+            by_input.setdefault(task.input, []).append(task.shape)
+    for path, shapes in by_input.items():
+        check_projection(path, shapes, planar=planar)
+
+
 @click.command("batch")
 @click.argument("inputs", nargs=-1, required=True, type=click.Path(path_type=str))
 @out_dir_option(None)
@@ -88,6 +100,7 @@ def batch_command(obj, inputs, out_dir, jobs, scheduler, force, **params):
     """  # noqa: D301 - click's \b marker keeps the examples unwrapped
     from ..batch import BatchOptions, Manifest, ManifestRow, collect_tasks, execute, run_task
     from ..batch.executors import SchedulerError, default_jobs
+    from ..errors import MissingDependencyError
 
     ctx = click.get_current_context()
     if out_dir is None:
@@ -103,9 +116,12 @@ def batch_command(obj, inputs, out_dir, jobs, scheduler, force, **params):
         raise click.UsageError("--labels is not supported by batch yet; use denoise", ctx)
     formats, foreground = params.pop("formats"), params.pop("foreground")
     layer, id_field = params.pop("layer"), params.pop("id_field")
+    planar = params.pop("planar")
     if params.pop("split"):
         logger.info("--split: batch writes every format per feature anyway")
-    options = BatchOptions(out_dir, _denoise_kwargs(params), tuple(formats), foreground)
+    options = BatchOptions(
+        out_dir, _denoise_kwargs(params), tuple(formats), foreground, planar=planar
+    )
     jobs = jobs or default_jobs()
     where = f"Dask scheduler {scheduler}" if scheduler else f"{jobs} local process(es)"
     logger.info("options: %s; on %s", options.denoise_kwargs, where)
@@ -143,6 +159,7 @@ def batch_command(obj, inputs, out_dir, jobs, scheduler, force, **params):
         tasks = collect_tasks(
             paths, foreground=foreground, layer=layer, id_field=id_field, on_error=failed
         )
+        _check_projection(tasks, planar)
         used = set()
         for i, task in enumerate(tasks):
             name = unique_name(task.name, used)
@@ -190,7 +207,7 @@ def batch_command(obj, inputs, out_dir, jobs, scheduler, force, **params):
                     )
                 rate = (k + 1) / max(time.perf_counter() - t0, 1e-9)
                 bar.update(1, current_item=f"{rate:.1f} tasks/s")
-    except SchedulerError as exc:
+    except (SchedulerError, MissingDependencyError) as exc:
         click.echo(f"medial-denoise: error: {exc}", err=True)
         ctx.exit(1)
     finally:

@@ -182,6 +182,14 @@ logger = logging.getLogger("medial_denoise.cli")
         "input (STEM.centerlines.geojson, STEM.shapes.geojson, STEM.gpkg)."
     ),
 )
+@click.option(
+    "--planar",
+    is_flag=True,
+    help=(
+        "Use longitude and latitude as plain x, y (degrees) instead of computing each "
+        "feature in metres in a local projection (GeoJSON, and layers in a geographic CRS)."
+    ),
+)
 @out_dir_option(".")
 @formats_option()
 @verbosity_options
@@ -207,6 +215,7 @@ def denoise_command(
     layer,
     id_field,
     split,
+    planar,
     out_dir,
     formats,
     sub_verbose,
@@ -215,14 +224,17 @@ def denoise_command(
     """Denoise the medial axis of each shape in INPUT... and write the outputs.
 
     INPUT is an image (PNG, GIF, TIFF, BMP, JPEG), a NumPy .npy mask, a GeoJSON file (one
-    result per feature) or a WKT file. For each shape STEM the outputs are STEM.mask.png,
-    STEM.axis.json, STEM.axis.geojson, STEM.svg and STEM.figure.png in --out-dir.
+    result per feature), a GeoPackage, Shapefile or FlatGeobuf layer, or a WKT file. For
+    each shape STEM the outputs are STEM.mask.png, STEM.axis.json, STEM.axis.geojson,
+    STEM.svg and STEM.figure.png in --out-dir. Longitude and latitude (GeoJSON, layers in
+    a geographic CRS) are computed in metres per feature unless --planar is given.
 
     \b
     Examples:
       medial-denoise denoise shapes/*.png --out-dir out
       medial-denoise denoise lakes.geojson --threshold 1% --formats axis,geojson
     """  # noqa: D301 - click's \b marker keeps the examples unwrapped
+    from ..geo.localize import check_projection
     from ..io import read_inputs
     from ._collect import InputCollector, check_geo_formats
 
@@ -263,6 +275,7 @@ def denoise_command(
                             layer=layer,
                             id_field=id_field,
                         )
+                    check_projection(path, shapes, planar=planar)
                 except Exception as exc:  # data error or bug: one line, then the next input
                     failures.report(path, exc)
                     continue
@@ -290,6 +303,7 @@ def denoise_command(
                                 name=name,
                                 max_samples=max_samples,
                                 on_result=collector.add,
+                                planar=planar,
                             )
                     except Exception as exc:  # data error or bug: one line, then the next
                         failures.report(label, exc)

@@ -100,6 +100,7 @@ class LocalProjection:
     def __init__(self, crs, lon, lat):
         pyproj = require("pyproj", "a local projection")
         self.crs = crs
+        self.lon, self.lat = float(lon), float(lat)
         ellipsoid = crs.ellipsoid
         unit = crs.axis_info[0].unit_name if crs.axis_info else ""
         if crs.prime_meridian.longitude == 0 and unit == "degree" and ellipsoid is not None:
@@ -110,7 +111,9 @@ class LocalProjection:
             )
             forward = pyproj.Transformer.from_pipeline(pipeline)
             self._forward = forward.transform
-            self._inverse = lambda x, y: forward.transform(x, y, direction="INVERSE")
+            self._inverse = self._continuous(
+                lambda x, y: forward.transform(x, y, direction="INVERSE")
+            )
             return
         from pyproj.crs import ProjectedCRS
         from pyproj.crs.coordinate_operation import AzimuthalEquidistantConversion
@@ -122,7 +125,27 @@ class LocalProjection:
             geodetic_crs=crs.geodetic_crs,
         )
         self._forward = pyproj.Transformer.from_crs(crs, local, always_xy=True).transform
-        self._inverse = pyproj.Transformer.from_crs(local, crs, always_xy=True).transform
+        self._inverse = self._continuous(
+            pyproj.Transformer.from_crs(local, crs, always_xy=True).transform
+        )
+
+    def _continuous(self, inverse):
+        """`inverse` with longitudes kept within 180 degrees of the centre (not wrapped).
+
+        PROJ returns longitudes in [-180, 180]; a feature that crosses the antimeridian
+        (see :mod:`.antimeridian`) needs them continuous about its centre instead.
+        """
+        lon0 = self.lon
+
+        def fn(x, y):
+            lon, lat = inverse(x, y)
+            lon = np.asarray(lon, dtype=np.float64)
+            far = np.abs(lon - lon0) > 180.0
+            if far.any():
+                lon = np.where(far, lon - 360.0 * np.round((lon - lon0) / 360.0), lon)
+            return lon, lat
+
+        return fn
 
     @staticmethod
     def _apply(transform, geometry):

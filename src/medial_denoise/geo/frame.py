@@ -4,7 +4,9 @@ Each row's geometry (a Polygon or MultiPolygon) is denoised on its own with
 :func:`medial_denoise.denoise`. With a geographic CRS (longitude and latitude) each row is
 computed in a local azimuthal equidistant projection centred on it
 (:mod:`medial_denoise.geo.crs`), so `spacing`, `threshold_area`, lengths, widths and areas
-are in metres; the geometries come back in the input's CRS. A projected CRS is used as it is
+are in metres; the geometries come back in the input's CRS (a feature that crosses the
+antimeridian is made continuous first and cut there again on the way back:
+:mod:`medial_denoise.geo.antimeridian`). A projected CRS is used as it is
 (its own unit); without a CRS the coordinates' own unit is used and the column names have no
 unit suffix. The columns are those of :mod:`medial_denoise.geo.rows`.
 """
@@ -117,6 +119,7 @@ def denoise_geodataframe(data, **options):
     """
     gpd = require("geopandas", "denoise_geodataframe")
     from ..denoise import denoise
+    from .antimeridian import cut_at_antimeridian, unwrap_longitudes
     from .crs import local_projection, unit_suffix
     from .rows import branch_rows, shape_row
 
@@ -134,6 +137,11 @@ def denoise_geodataframe(data, **options):
     shape_geoms, shape_records = [], []
     for pos, (label, geom) in enumerate(zip(data.index, data.geometry.array, strict=True)):
         geom = _check_geometry(geom, label)
+        if geographic:
+            try:
+                geom = unwrap_longitudes(geom)
+            except InputError as exc:
+                raise type(exc)(f"row {label!r}: {exc}") from exc
         projection = local_projection(geom, crs) if geographic else None
         local = projection.forward(geom) if geographic else geom
         try:
@@ -145,7 +153,9 @@ def denoise_geodataframe(data, **options):
         shape, record = shape_row(result, unit=unit)
         geoms = np.array([g for g, _ in rows] + [shape], dtype=object)
         if geographic:
-            geoms = projection.inverse(geoms)
+            geoms = np.array(
+                [cut_at_antimeridian(g) for g in projection.inverse(geoms)], dtype=object
+            )
         line_pos += [pos] * len(rows)
         line_geoms += list(geoms[:-1])
         line_records += [r for _, r in rows]

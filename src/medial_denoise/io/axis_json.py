@@ -17,6 +17,7 @@ Schema ``medial-denoise/axis/2``; the top level is an object::
       "cycle_edges": [[a, b], ...],       # the edges that close a cycle around a hole
       "properties": {...},                # the GeoJSON feature's properties, else {}
       "crs": {...},                       # only when the input GeoJSON has a legacy crs
+      "local_projection": {...},          # only for lon/lat inputs computed in metres
       "boundary": {...}                   # the sampled boundary the axis was built from
     }
 
@@ -49,7 +50,11 @@ noise before the axis was built.
 
 ``coordinates`` is ``"image"`` for a mask input: ``x`` is the column and ``y`` the row, pixel
 centres at integers, origin at the top-left pixel, ``y`` pointing down. It is ``"geometry"``
-for a polygon input: the input's own coordinates, ``y`` pointing up. ``raster_transform`` is
+for a polygon input: the input's own coordinates, ``y`` pointing up; for a longitude and
+latitude input computed in metres (:mod:`medial_denoise.geo.localize`), metres in the local
+azimuthal equidistant projection described by ``local_projection`` (``crs``, the input's
+CRS; ``center``, ``[lon, lat]``; ``proj``, the PROJ string, on that CRS's ellipsoid;
+``unit``, ``"m"``), so ``radius``, areas and spacings are metres. ``raster_transform`` is
 described in :mod:`medial_denoise.io.raster`. Numbers that are not finite are written as null.
 """
 
@@ -88,7 +93,9 @@ def json_list(values):
     return out
 
 
-def axis_to_json(result, *, properties=None, source=None, raster_transform=None, crs=None):
+def axis_to_json(
+    result, *, properties=None, source=None, raster_transform=None, crs=None, local_projection=None
+):
     """Describe a result's axis as a JSON-serialisable dict (schema in the module docstring).
 
     Parameters
@@ -103,6 +110,10 @@ def axis_to_json(result, *, properties=None, source=None, raster_transform=None,
         The grid a geometry input was rasterised on (:func:`~.raster.raster_grid`).
     crs : dict, optional
         The input's legacy GeoJSON ``crs`` member, written as ``crs`` (left out when None).
+    local_projection : dict, optional
+        For a geographic input computed in metres, the local projection the coordinates
+        are in (:func:`~.georef.local_projection_member`), written as ``local_projection``
+        (left out when None).
 
     Returns
     -------
@@ -150,6 +161,8 @@ def axis_to_json(result, *, properties=None, source=None, raster_transform=None,
     }
     if crs is not None:
         out["crs"] = crs
+    if local_projection is not None:
+        out["local_projection"] = local_projection
     return out
 
 

@@ -3,7 +3,9 @@
 One header line with the columns of :mod:`medial_denoise.branch_table` (``branch``,
 ``object``, ``node_src``, ``node_dst``, ``type``, ``nodes``, ``length``, ``euclidean``,
 ``width_mean``, ``width_min``, ``width_max``, ``restored``), then one line per branch of the
-kept axis. Floats are written in Python's shortest round-trip form (``repr``), so the file
+kept axis (for a longitude and latitude input computed in metres, the lengths and widths
+are named with their unit: ``length_m``, ``euclidean_m``, ``width_mean_m``...). Floats are
+written in Python's shortest round-trip form (``repr``), so the file
 reads back to the same numbers; lines end with a newline. When the input carries a ``label``
 (a label image, ``--labels``), a first column ``label`` repeats it on every row.
 """
@@ -18,7 +20,7 @@ import numpy as np
 __all__ = ["branches_csv"]
 
 
-def branches_csv(result, *, label=None):
+def branches_csv(result, *, label=None, unit=""):
     """Return the branch table of `result` as CSV text.
 
     Parameters
@@ -26,6 +28,9 @@ def branches_csv(result, *, label=None):
     result : DenoiseResult
     label : int, optional
         A label value to write as a first column ``label``.
+    unit : str, optional
+        A unit suffix for the length and width columns (``'m'``: ``length_m``...; see
+        :func:`medial_denoise.geo.rows.measure_names`); default none.
 
     Returns
     -------
@@ -43,8 +48,11 @@ def branches_csv(result, *, label=None):
     from ..branch_table import BRANCH_COLUMNS, branch_columns
 
     cols = branch_columns(result)
-    names = list(BRANCH_COLUMNS)
-    values = [np.asarray(cols[c]).tolist() for c in names]
+    from ..geo.rows import MEASURED, measure_names
+
+    values = [np.asarray(cols[c]).tolist() for c in BRANCH_COLUMNS]
+    renamed = dict(zip(MEASURED, measure_names(unit), strict=True))
+    names = [renamed.get(c, c) for c in BRANCH_COLUMNS]
     if label is not None:
         names.insert(0, "label")
         values.insert(0, [label] * len(values[0]))

@@ -22,7 +22,20 @@ import numpy as np
 
 from ..errors import ReadError
 
-__all__ = ["PIXEL_CRS_WKT", "Georef", "crs_member"]
+__all__ = [
+    "LOCAL_NOTE",
+    "PIXEL_CRS_WKT",
+    "Georef",
+    "crs_member",
+    "georeference_geojson",
+    "local_projection_member",
+]
+
+#: ``coordinate_note`` of the GeoJSON of a geographic input computed in a local projection.
+LOCAL_NOTE = (
+    "longitude and latitude; radius_m, width_*_m and area_m2 in metres (m2), computed in a "
+    "local azimuthal equidistant projection centred on the feature (member local_projection)"
+)
 
 #: An engineering CRS for image coordinates (x = column east, y = row south), WKT2.
 PIXEL_CRS_WKT = (
@@ -55,10 +68,16 @@ class Georef:
         A raster's affine in the GDAL / rasterio order ``(a, b, c, d, e, f)``:
         the corner of pixel ``(row, col)`` is at ``x = a * col + b * row + c``,
         ``y = d * col + e * row + f``. None for vector inputs (already in map coordinates).
+    center : tuple of 2 float or None
+        For a vector input in a geographic CRS computed in metres: the ``(lon, lat)``
+        centre of the local azimuthal equidistant projection the result is in
+        (:mod:`medial_denoise.geo.localize`); :meth:`to_map` then projects back to `crs`
+        and cuts at the antimeridian. None otherwise.
     """
 
     crs: str | None = None
     transform: tuple | None = None
+    center: tuple | None = None
 
     def __post_init__(self):
         if self.transform is not None:
@@ -68,6 +87,11 @@ class Georef:
                     f"the raster's pixels are not square and axis-aligned (transform "
                     f"{tuple(self.transform)}); widths would have no single unit"
                 )
+
+    @property
+    def local(self):
+        """bool: Whether results are in a local metric projection (see `center`)."""
+        return self.center is not None
 
     @property
     def scale(self):
@@ -84,6 +108,10 @@ class Georef:
         >>> g.to_map(shapely.Point(0, 0)).wkt   # the centre of the top-left pixel
         'POINT (500005 5999995)'
         """
+        if self.center is not None:
+            from ..geo.localize import from_local
+
+            return from_local(geometry, self.crs, self.center)
         if self.transform is None:
             return geometry
         import shapely
@@ -117,6 +145,8 @@ def georeference_geojson(doc, shape):
     dict
     """
     georef = getattr(shape, "georef", None)
+    if georef is not None and georef.local:
+        return _local_geojson(doc, georef)
     if georef is None or georef.transform is None:
         if getattr(shape, "kind", None) == "mask" and georef is None:
             return {**doc, "crs": crs_member(PIXEL_CRS_WKT)}
@@ -150,3 +180,59 @@ def georeference_geojson(doc, shape):
     out["crs"] = crs_member(georef.crs)
     out["features"] = features
     return out
+
+
+#: Properties of the axis GeoJSON renamed with the metre unit for a local projection.
+_METRES = {
+    "radius": "radius_m",
+    "width_mean": "width_mean_m",
+    "width_min": "width_min_m",
+    "width_max": "width_max_m",
+}
+
+
+def _local_geojson(doc, georef):
+    """`doc` (computed in `georef`'s local projection) back in longitude and latitude."""
+    import shapely.geometry
+
+    from .axis_geojson import geometry_to_geojson
+
+    features = []
+    for feature in doc["features"]:
+        props = dict(feature["properties"])
+        if props.get("kind") == "shape":
+            props = {("area_m2" if k == "area" else k): v for k, v in props.items()}
+        else:
+            props = {_METRES.get(k, k): v for k, v in props.items()}
+        if feature["geometry"] is None:  # an empty shape
+            features.append({**feature, "properties": props})
+            continue
+        geom = georef.to_map(shapely.geometry.shape(feature["geometry"]))
+        if props.get("kind") == "shape":
+            geometry = geometry_to_geojson(geom)
+        else:
+            geometry = json.loads(shapely.to_geojson(geom))
+        features.append({**feature, "geometry": geometry, "properties": props})
+    out = {k: v for k, v in doc.items() if k != "features"}
+    out["coordinate_system"] = "map"
+    out["coordinate_note"] = LOCAL_NOTE
+    out["local_projection"] = local_projection_member(georef)
+    out["features"] = features
+    return out
+
+
+def local_projection_member(georef):
+    """The ``local_projection`` member describing `georef`'s local projection (a dict).
+
+    Examples
+    --------
+    >>> local_projection_member(Georef("OGC:CRS84", center=(10.5, 50.0)))["proj"]
+    '+proj=aeqd +lon_0=10.5 +lat_0=50.0 +units=m'
+    """
+    lon, lat = georef.center
+    return {
+        "crs": georef.crs,
+        "center": [lon, lat],
+        "proj": f"+proj=aeqd +lon_0={lon!r} +lat_0={lat!r} +units=m",
+        "unit": "m",
+    }

@@ -96,7 +96,8 @@ def read_inputs(
         For images: the grey level from which a pixel is bright (default mid-grey); see
         :func:`~medial_denoise.io.read_image.read_image_mask`.
     errors : {'raise', 'keep'}, optional
-        What a feature of a GeoJSON FeatureCollection that cannot be read does: ``'raise'``
+        What a feature of a GeoJSON FeatureCollection or an OGR layer (GeoPackage,
+        Shapefile, FlatGeobuf) that cannot be read does: ``'raise'``
         (default) raises its error; ``'keep'`` returns it in the shape's `error` (with
         ``data=None``) and reads the other features, so that each one succeeds or fails on
         its own. Errors about the whole file are raised either way.
@@ -177,11 +178,22 @@ def read_inputs(
     if kind in OGR_KINDS:
         from .read_ogr import read_ogr
 
+        features = read_ogr(path, layer=layer)
+        if errors == "raise":
+            raise_first_error(features)
         shapes = [
             InputShape(
-                f"{stem}.{fid}", geom, "geometry", props, "ogr", source, kind, georef=georef
+                f"{stem}.{f.fid}",
+                f.geometry,
+                "geometry",
+                f.properties,
+                "ogr",
+                source,
+                kind,
+                error=f.error,
+                georef=f.georef,
             )
-            for fid, geom, props, georef in read_ogr(path, layer=layer)
+            for f in features
         ]
         return name_by_field(shapes, id_field, stem=stem, source=source)
     if kind == "wkt":

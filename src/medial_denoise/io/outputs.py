@@ -21,7 +21,12 @@ format        file                   content
 ============  =====================  ==================================================
 
 A GeoTIFF input's ``geojson`` and ``gpkg`` are in map coordinates
-(:func:`~.georef.georeference_geojson`); the others are on its pixel grid.
+(:func:`~.georef.georeference_geojson`); the others are on its pixel grid. A longitude and
+latitude input computed in metres (:func:`medial_denoise.geo.localize.localize`) has its
+``geojson`` and ``gpkg`` back in its CRS, lengths and widths in metres with ``_m`` in their
+names (``radius_m``, ``width_mean_m``, ``area_m2``, ``length_m``...; ``length_m``... in
+``STEM.branches.csv`` too); ``STEM.axis.json`` is in the local projection's metres and
+says which (``local_projection``); mask, skeleton, SVG and figure are drawn in it.
 
 Writing is all or nothing: every file is first rendered in memory and written to a hidden
 temporary file in the output folder; only when all are complete are they renamed onto their
@@ -142,14 +147,26 @@ def _render(fmt, result, shape, grid):
     props = dict(getattr(shape, "properties", None) or {})
     source = getattr(shape, "source", None) or None
     crs = getattr(shape, "crs", None)
+    georef = getattr(shape, "georef", None)
+    local = georef is not None and georef.local
     if fmt == "mask":
         mask = (
             result.mask if result.mask is not None else rasterize_geometry(result.geometry, grid)
         )
         return mask_png_bytes(mask)
     if fmt == "axis":
+        from .georef import local_projection_member
+
+        member = local_projection_member(georef) if local else None
         return _dumps(
-            axis_to_json(result, properties=props, source=source, raster_transform=grid, crs=crs)
+            axis_to_json(
+                result,
+                properties=props,
+                source=source,
+                raster_transform=grid,
+                crs=crs,
+                local_projection=member,
+            )
         )
     if fmt == "geojson":
         from .georef import georeference_geojson
@@ -166,7 +183,7 @@ def _render(fmt, result, shape, grid):
     if fmt == "branches":
         from .branches_csv import branches_csv
 
-        return branches_csv(result, label=props.get("label")).encode()
+        return branches_csv(result, label=props.get("label"), unit="m" if local else "").encode()
     if fmt == "skeleton":
         from ..skeleton import skeleton_image
 

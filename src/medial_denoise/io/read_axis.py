@@ -229,6 +229,7 @@ def read_axis_json(path):
     result = DenoiseResult(axis=axis, status=status, options=options)
     name = path.name.removesuffix(".axis.json") if path.name.endswith(".axis.json") else path.stem
     props = doc.get("properties") or {}
+    crs = doc.get("crs")
     shape = InputShape(
         name=name,
         data=None,
@@ -237,6 +238,8 @@ def read_axis_json(path):
         reader="axis-json",
         source=doc.get("source") or "",
         format="axis-json",
+        crs=crs if isinstance(crs, dict) else None,
+        georef=_local_georef(doc, path),
     )
     grid = doc.get("raster_transform")
     return SavedAxis(result=result, shape=shape, raster_transform=grid)
@@ -246,3 +249,17 @@ def _all_edges(axis):
     from .._graph import axis_edges
 
     return axis_edges(axis.parents, axis.cycle_edges)[0]
+
+
+def _local_georef(doc, path):
+    """The Georef of a ``local_projection`` member (a lon/lat input in metres), or None."""
+    from .georef import Georef
+
+    member = doc.get("local_projection")
+    if member is None:
+        return None
+    try:
+        lon, lat = (float(v) for v in member["center"])
+        return Georef(str(member["crs"]), center=(lon, lat))
+    except (TypeError, ValueError, KeyError) as exc:
+        raise _fail(path, f"malformed local_projection: {exc!r}") from None

@@ -3,8 +3,10 @@
 Each feature of the chosen layer is one shape, named ``STEM.FID`` by its feature id (or by a
 property with ``id_field``, see :func:`medial_denoise.io.read_inputs`), carrying the
 feature's attributes as properties and the layer's CRS (:class:`~.georef.Georef`). A file
-with several layers needs ``layer``. Coordinates are used as they are (no reprojection);
-Z values are dropped. pyogrio is imported here, lazily (``pip install 'medial-denoise[geo]'``).
+with several layers needs ``layer``. A feature that cannot be read fails on its own (as in
+GeoJSON). Coordinates are read as they are (the command line computes a geographic CRS in
+a local projection: :mod:`medial_denoise.geo.localize`); Z values are dropped. pyogrio is
+imported here, lazily (``pip install 'medial-denoise[geo]'``).
 """
 
 from __future__ import annotations
@@ -12,16 +14,27 @@ from __future__ import annotations
 import datetime
 import math
 import warnings
+from typing import NamedTuple
 
 import numpy as np
 
-from ..errors import EmptyInputError, ReadError
+from ..errors import EmptyInputError, MedialDenoiseError, ReadError
 from .georef import Georef
 
-__all__ = ["OGR_KINDS", "crs_string", "read_ogr"]
+__all__ = ["OGR_KINDS", "OGRFeature", "crs_string", "read_ogr"]
 
 #: Kinds (see :mod:`._sniff`) read by this reader, with the name of their format.
 OGR_KINDS = {"gpkg": "GeoPackage", "shapefile": "Shapefile", "flatgeobuf": "FlatGeobuf"}
+
+
+class OGRFeature(NamedTuple):
+    """One feature of a layer, or the error that stopped its geometry from being read."""
+
+    fid: str
+    geometry: object
+    properties: dict
+    georef: Georef
+    error: MedialDenoiseError | None = None
 
 
 def crs_string(crs):
@@ -99,24 +112,23 @@ def read_ogr(path, *, layer=None):
 
     Returns
     -------
-    list of (fid, geometry, properties, georef)
-        ``fid`` is the feature id (str), ``geometry`` a shapely Polygon or MultiPolygon,
-        ``properties`` a dict of JSON-ready values, ``georef`` the layer's
-        :class:`~.georef.Georef`.
+    list of OGRFeature
+        One per feature, in layer order: ``fid`` (str), ``geometry`` (a shapely Polygon or
+        MultiPolygon; a GeometryCollection gives its polygons, as for GeoJSON),
+        ``properties`` (JSON-ready values), ``georef`` (the layer's
+        :class:`~.georef.Georef`) and ``error``: a feature whose geometry is null, empty,
+        malformed, not polygonal or has non-finite coordinates has ``geometry=None`` and
+        the error (naming the feature), so that it fails on its own.
 
     Raises
     ------
     ReadError
-        When the file or layer cannot be read, a layer is needed or missing, or a feature's
-        geometry is null, not polygonal or has non-finite coordinates (the message names
-        the feature).
+        When the file or layer cannot be read, or a layer is needed or missing.
     EmptyInputError
-        When the layer has no feature or a feature's polygon is empty.
+        When the layer has no feature.
     MissingDependencyError
         When pyogrio is not installed.
     """
-    import shapely
-
     from ..geo._deps import require
 
     pyogrio = require("pyogrio", f"reading {path}")
@@ -140,21 +152,25 @@ def read_ogr(path, *, layer=None):
     out = []
     for i, fid in enumerate(fids):
         where = f"{path}: feature {int(fid)} of layer {name!r}"
-        if wkb[i] is None:
-            raise ReadError(f"{where} has no geometry (null)")
-        try:
-            geom = shapely.from_wkb(wkb[i])
-        except shapely.errors.GEOSException as exc:
-            raise ReadError(f"{where}: malformed geometry ({exc})") from exc
-        if geom.geom_type not in ("Polygon", "MultiPolygon"):
-            raise ReadError(
-                f"{where} is a {geom.geom_type}; only Polygon and MultiPolygon are supported"
-            )
-        if geom.is_empty:
-            raise EmptyInputError(f"{where} is an empty {geom.geom_type}")
-        geom = shapely.force_2d(geom)
-        if not np.isfinite(shapely.get_coordinates(geom)).all():
-            raise ReadError(f"{where} has NaN or infinite coordinates")
         props = {c: _plain(values[i]) for c, values in zip(columns, fields, strict=True)}
-        out.append((str(int(fid)), geom, props, georef))
+        try:
+            geom = _feature_geometry(wkb[i], where)
+        except MedialDenoiseError as exc:
+            out.append(OGRFeature(str(int(fid)), None, props, georef, exc))
+        else:
+            out.append(OGRFeature(str(int(fid)), geom, props, georef))
     return out
+
+
+def _feature_geometry(wkb, where):
+    import shapely
+
+    from .read_vector import check_polygonal
+
+    if wkb is None:
+        raise ReadError(f"{where} has no geometry (null)")
+    try:
+        geom = shapely.from_wkb(wkb)
+    except shapely.errors.GEOSException as exc:
+        raise ReadError(f"{where}: malformed geometry ({exc})") from exc
+    return check_polygonal(geom, where)

@@ -28,6 +28,7 @@ from ..errors import EmptyInputError, GeometryError, MedialDenoiseError, ReadErr
 __all__ = [
     "POLYGON_TYPES",
     "GeoJSONItem",
+    "check_polygonal",
     "read_geojson",
     "read_geojson_items",
     "raise_first_error",
@@ -51,7 +52,13 @@ def _read_text(path):
 _SUPPORTED = "only Polygon, MultiPolygon and GeometryCollection are supported"
 
 
-def _check_polygonal(geom, where):
+def check_polygonal(geom, where):
+    """Return a shapely geometry as a Polygon or MultiPolygon, or raise naming `where`.
+
+    The checks every reader applies: a polygonal type, not empty, 2D, finite coordinates,
+    and a GeometryCollection reduced to its polygons
+    (:func:`~medial_denoise.boundary.polygonal_parts`).
+    """
     import shapely
 
     from ..boundary import polygonal_parts
@@ -113,7 +120,7 @@ def geometry_from_geojson(obj, *, where="geometry"):
         geom = shapely.geometry.shape(obj)
     except Exception as exc:  # shapely raises many types on malformed coordinates
         raise ReadError(f"{where}: malformed {kind} coordinates ({exc})") from exc
-    return _check_polygonal(geom, where)
+    return check_polygonal(geom, where)
 
 
 def _feature_label(feature, index):
@@ -301,4 +308,4 @@ def read_wkt(path):
         raise ReadError(f"{path}: invalid WKT ({exc})") from exc
     if geom is None:
         raise ReadError(f"{path}: invalid WKT (no geometry)")
-    return _check_polygonal(geom, f"{path}: the WKT geometry")
+    return check_polygonal(geom, f"{path}: the WKT geometry")

@@ -5,9 +5,9 @@ rows of :mod:`medial_denoise.geo.rows`, each with the shape's properties, ``feat
 output name, ``STEM.ID``), and its geometry in map coordinates (a GeoTIFF's pixels mapped by
 its :class:`~.georef.Georef`). Units: the CRS's (``_m``, ``_deg``...), ``_px`` for a plain
 image, ``_deg`` for GeoJSON (RFC 7946 longitude and latitude; a legacy ``crs`` member's CRS
-when it has one); no suffix for WKT. The
-command line does not reproject: lon/lat data gives degrees here (for metres, see
-:func:`medial_denoise.geo.denoise_geodataframe`).
+when it has one) computed as they are (``--planar``); no suffix for WKT. Longitude and
+latitude computed in a local projection (:mod:`medial_denoise.geo.localize`, the command
+line's default) give ``_m``, geometry back in the input's CRS.
 """
 
 from __future__ import annotations
@@ -47,6 +47,9 @@ def output_crs(shape):
 
 def output_unit(shape):
     """The unit suffix of `shape`'s measured columns (see the module docstring)."""
+    georef = getattr(shape, "georef", None)
+    if georef is not None and georef.local:
+        return "m"
     crs = output_crs(shape)
     if crs is not None:
         if crs in _LONLAT:

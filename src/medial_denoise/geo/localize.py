@@ -1,0 +1,276 @@
+"""Compute longitude and latitude inputs in metres: the command line's local projections.
+
+A vector input (:class:`~medial_denoise.io.InputShape` of a GeoJSON, GeoPackage, Shapefile
+or FlatGeobuf) is *geographic* when its CRS has angular coordinates: a GeoJSON without a
+legacy ``crs`` member (RFC 7946: WGS 84 longitude and latitude), one whose ``crs`` names a
+geographic CRS, or an OGR layer with a geographic CRS. :func:`localize` gives such a shape
+in a local azimuthal equidistant projection centred on it (:mod:`.crs`; after
+:func:`~.antimeridian.unwrap_longitudes`), in metres, with a :class:`~medial_denoise.io.
+georef.Georef` whose ``center`` lets the writers map the results back to the input's CRS
+(:func:`from_local`, which cuts at the antimeridian). Projected CRSs, WKT files and images
+are left as they are, and so is everything with ``planar=True`` (``--planar``).
+
+pyproj (the ``geo`` extra) is needed to project, and to tell whether a CRS other than the
+usual longitude and latitude names is geographic; without it, :func:`check_projection`
+raises one :class:`~medial_denoise.errors.MissingDependencyError` naming the input and the
+two ways out (install the extra, or pass ``--planar``).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+
+import numpy as np
+
+from ..errors import GeometryError, MissingDependencyError
+
+__all__ = ["LONLAT_NAMES", "check_projection", "from_local", "is_lonlat", "localize", "shape_crs"]
+
+#: CRS names known to be longitude and latitude without asking pyproj.
+LONLAT_NAMES = frozenset(
+    {
+        "OGC:CRS84",
+        "EPSG:4326",
+        "EPSG:4979",
+        "EPSG:4269",
+        "urn:ogc:def:crs:OGC:1.3:CRS84",
+        "urn:ogc:def:crs:OGC::CRS84",
+        "urn:ogc:def:crs:EPSG::4326",
+    }
+)
+
+#: RFC 7946's CRS: WGS 84 longitude and latitude.
+CRS84 = "OGC:CRS84"
+
+_FIX = "pip install 'medial-denoise[geo]', or pass --planar to compute in its own units"
+
+
+def shape_crs(shape):
+    """The CRS of a vector input as a string (RFC 7946's for a plain GeoJSON), or None.
+
+    Examples
+    --------
+    >>> import shapely
+    >>> from medial_denoise.io import InputShape
+    >>> shape_crs(InputShape("a", shapely.box(0, 0, 1, 1), "geometry", reader="geojson"))
+    'OGC:CRS84'
+    """
+    georef = getattr(shape, "georef", None)
+    if georef is not None:
+        return georef.crs
+    if shape.reader != "geojson":
+        return None
+    legacy = shape.crs
+    name = (legacy.get("properties") or {}).get("name") if isinstance(legacy, dict) else None
+    return str(name).strip() if isinstance(name, str) and name.strip() else CRS84
+
+
+@functools.lru_cache(maxsize=64)
+def is_lonlat(crs):
+    """Whether the CRS named `crs` (a string) is geographic; pyproj decides unknown names.
+
+    Raises
+    ------
+    MissingDependencyError
+        When pyproj is needed and not installed.
+    GeometryError
+        When pyproj does not know the CRS.
+    """
+    if crs in LONLAT_NAMES:
+        return True
+    try:
+        import pyproj
+    except ImportError as exc:
+        raise MissingDependencyError(
+            f"telling whether CRS {crs!r} is geographic needs pyproj: {_FIX}"
+        ) from exc
+    try:
+        return bool(pyproj.CRS.from_user_input(crs).is_geographic)
+    except pyproj.exceptions.CRSError as exc:
+        raise GeometryError(
+            f"unknown CRS {crs!r}; pass --planar to use its coordinates as they are"
+        ) from exc
+
+
+def _geographic(shape, planar):
+    """The CRS of `shape` (str) when it is to be computed in a local projection, else None."""
+    if planar or shape.kind != "geometry" or shape.data is None or shape.error is not None:
+        return None
+    georef = getattr(shape, "georef", None)
+    if georef is not None and (georef.transform is not None or georef.local):
+        return None
+    crs = shape_crs(shape)
+    if crs is None or not is_lonlat(crs):
+        return None
+    return crs
+
+
+def check_projection(path, shapes, *, planar=False):
+    """Raise once for an input whose shapes need a local projection that cannot be made.
+
+    Parameters
+    ----------
+    path : str
+        The input, for the message.
+    shapes : sequence of InputShape
+    planar : bool, optional
+        ``--planar``: nothing is projected, nothing is needed.
+
+    Raises
+    ------
+    MissingDependencyError
+        When a shape is geographic (or its CRS cannot be told without pyproj) and pyproj
+        is not installed; the message names `path` and the fix.
+    """
+    try:
+        crs = next((c for s in shapes if (c := _geographic(s, planar)) is not None), None)
+    except MissingDependencyError as exc:
+        raise MissingDependencyError(f"{path}: {exc}") from exc
+    if crs is None:
+        return
+    try:
+        import pyproj  # noqa: F401 - only checked
+    except ImportError as exc:
+        raise MissingDependencyError(
+            f"{path}: is longitude/latitude ({crs}); computing in metres needs pyproj: {_FIX}"
+        ) from exc
+
+
+def _check_range(geom, crs):
+    xmin, ymin, xmax, ymax = geom.bounds
+    if ymin >= -90.0 and ymax <= 90.0 and xmin >= -540.0 and xmax <= 540.0:
+        return
+    why = (
+        "a GeoJSON without a crs member is WGS 84 longitude/latitude (RFC 7946)"
+        if crs == CRS84
+        else f"its CRS {crs} is longitude/latitude"
+    )
+    raise GeometryError(
+        f"coordinates outside the longitude/latitude range (x {xmin:g} to {xmax:g}, "
+        f"y {ymin:g} to {ymax:g}), but {why}: name its CRS (a crs member) or pass --planar"
+    )
+
+
+def localize(shape, *, planar=False):
+    """Return `shape` in a local metric projection if it is geographic, else `shape` itself.
+
+    Parameters
+    ----------
+    shape : InputShape
+        One input shape (:func:`medial_denoise.io.read_inputs`).
+    planar : bool, optional
+        Use the coordinates as they are, whatever the CRS (``--planar``).
+
+    Returns
+    -------
+    InputShape
+        For a geographic vector shape: ``data`` in metres in the azimuthal equidistant
+        projection centred on the middle of its (antimeridian-unwrapped) bounding box, and
+        ``georef`` a :class:`~medial_denoise.io.georef.Georef` with that ``center``; else
+        `shape` unchanged.
+
+    Raises
+    ------
+    GeometryError
+        When the coordinates cannot be longitudes and latitudes, or a ring goes round a
+        pole.
+    MissingDependencyError
+        When pyproj is not installed.
+
+    Examples
+    --------
+    >>> import shapely
+    >>> from medial_denoise.io import InputShape
+    >>> lake = InputShape("lake", shapely.box(10, 50, 10.01, 50.01), "geometry",
+    ...                   reader="geojson")
+    >>> local = localize(lake)
+    >>> [round(v, 6) for v in local.georef.center], round(local.data.area / 1e3)  # 1000 m^2
+    ([10.005, 50.005], 797)
+    >>> localize(lake, planar=True) is lake
+    True
+    """
+    from ..io.georef import Georef
+    from .antimeridian import unwrap_longitudes
+    from .crs import local_projection
+
+    crs = _geographic(shape, planar)
+    if crs is None:
+        return shape
+    _check_range(shape.data, crs)
+    geom = unwrap_longitudes(_repaired(shape.data))
+    projection = local_projection(geom, _pyproj_crs(crs))
+    local = projection.forward(geom)
+    georef = Georef(crs, center=(projection.lon, projection.lat))
+    return dataclasses.replace(shape, data=local, georef=georef)
+
+
+def _repaired(geom):
+    """Repair an invalid geometry in longitude and latitude, before it is projected.
+
+    The same repair and message as :func:`medial_denoise.sample_boundary`, which would
+    otherwise report the place in metres. A geometry with no area after repair is left to
+    it to refuse.
+    """
+    import warnings
+
+    import shapely
+
+    from ..errors import GeometryRepairWarning
+
+    if geom.is_valid:
+        return geom
+    reason = shapely.is_valid_reason(geom)
+    repaired = shapely.make_valid(geom)
+    flat = shapely.get_parts(repaired)
+    while any(g.geom_type in ("MultiPolygon", "GeometryCollection") for g in flat):
+        flat = shapely.get_parts(flat)
+    parts = [p for p in flat if p.geom_type == "Polygon" and p.area > 0]
+    if not parts:
+        return geom
+    warnings.warn(
+        f"invalid geometry ({reason}) was repaired with shapely.make_valid",
+        GeometryRepairWarning,
+        stacklevel=3,
+    )
+    return shapely.MultiPolygon(parts)
+
+
+@functools.lru_cache(maxsize=64)
+def _pyproj_crs(crs):
+    from .crs import as_crs
+
+    return as_crs(crs)
+
+
+@functools.lru_cache(maxsize=256)
+def _projection(crs, center):
+    from .crs import LocalProjection
+
+    return LocalProjection(_pyproj_crs(crs), *center)
+
+
+def from_local(geometry, crs, center):
+    """Map a geometry from the local projection at `center` back to `crs`, cut at ±180.
+
+    Parameters
+    ----------
+    geometry : shapely geometry or (N,) ndarray of them
+        In metres, in the projection of :func:`localize`.
+    crs : str
+        The geographic CRS.
+    center : tuple of 2 float
+        ``(lon, lat)`` of the projection.
+
+    Returns
+    -------
+    shapely geometry or (N,) ndarray of them
+        In `crs`'s longitude and latitude; a geometry crossing the antimeridian is cut
+        there (:func:`~.antimeridian.cut_at_antimeridian`).
+    """
+    from .antimeridian import cut_at_antimeridian
+
+    back = _projection(crs, tuple(center)).inverse(geometry)
+    if isinstance(back, np.ndarray):
+        return np.array([cut_at_antimeridian(g) for g in back], dtype=object)
+    return cut_at_antimeridian(back)
