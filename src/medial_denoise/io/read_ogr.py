@@ -170,7 +170,9 @@ def _feature_geometry(wkb, where):
     if wkb is None:
         raise ReadError(f"{where} has no geometry (null)")
     try:
-        geom = shapely.from_wkb(wkb)
+        with warnings.catch_warnings():  # NaN coordinates: refused below, with the feature
+            warnings.filterwarnings("ignore", "invalid value", RuntimeWarning)
+            geom = shapely.from_wkb(wkb)
     except shapely.errors.GEOSException as exc:
         raise ReadError(f"{where}: malformed geometry ({exc})") from exc
     return check_polygonal(geom, where)
