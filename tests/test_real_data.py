@@ -33,12 +33,26 @@ def test_cli_on_thirty_lakes(lakes_path, tmp_path):
     assert len(indexes) == 30
     path = real_data.lake_subset(tmp_path / "lakes.geojson", indexes)
     stems = [f"lakes.{i}" for i in range(len(indexes))]
-    summary = real_data.run_set("lakes", [path], stems, FORMATS, tmp_path)
+    summary = real_data.run_set("lakes", [path], stems, FORMATS, tmp_path, lonlat=True)
     assert summary["failures"] == []
     features = json.loads(path.read_text(encoding="utf-8"))["features"]
     for stem, feature in zip(stems, features, strict=True):
         axis = json.loads((tmp_path / "lakes" / f"{stem}.axis.json").read_text(encoding="utf-8"))
         assert axis["properties"] == feature["properties"]  # its own feature's, in order
+
+
+def test_degrees_are_a_failure_of_the_lonlat_check(lakes_path, tmp_path):
+    # The lon/lat check can fail: --planar outputs have no local projection.
+    path = real_data.lake_subset(tmp_path / "lakes.geojson", [0, 1])
+    out = tmp_path / "planar"
+    from test_cli import invoke
+
+    assert invoke("denoise", path, "-o", out, "-f", "axis,geojson", "--planar").exit_code == 0
+    problems = real_data.check_lonlat(
+        out, ["lakes.0", "lakes.1"], ["axis", "geojson"], collection="lakes"
+    )
+    assert "lakes.0.axis.json: no local_projection in metres" in problems
+    assert any("no length_m" in p for p in problems)
 
 
 def test_a_failure_is_reported(tmp_path):
