@@ -327,3 +327,18 @@ def test_lonlat_outputs_are_deterministic(tmp_path):
         assert invoke("denoise", path, "-o", d, "-f", "all").exit_code == 0
     for n in files(a):
         assert Path(a / n).read_bytes() == Path(b / n).read_bytes(), n
+
+
+# --- the viewer reads lon/lat as denoise computes it ----------------------------------------
+
+
+def test_view_computes_lonlat_in_metres_like_denoise(tmp_path, monkeypatch, capsys):
+    from medial_denoise.cli.view import _read
+
+    path = write_collection(tmp_path / "s.geojson", [strip_lonlat(10.0, 50.0)])
+    (shape,) = _read([str(path)], "auto", None)
+    assert shape.georef.local and shape.data.area == pytest.approx(L * W, rel=0.01)
+    monkeypatch.setitem(sys.modules, "pyproj", None)
+    assert _read([str(path)], "auto", None) == []
+    (line,) = capsys.readouterr().err.splitlines()
+    assert str(path) in line and "medial-denoise[geo]" in line and "--planar" not in line

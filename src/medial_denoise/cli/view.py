@@ -21,21 +21,27 @@ logger = logging.getLogger("medial_denoise.cli")
 
 
 def _read(inputs, foreground, level):
+    """The shapes of `inputs`, lon/lat ones in their local projection (as ``denoise``)."""
     from ..errors import MedialDenoiseError
+    from ..geo.localize import check_projection, localize
     from ..io import read_inputs
 
     shapes = []
     for path in inputs:
         try:
             items = read_inputs(path, foreground=foreground, level=level, errors="keep")
+            check_projection(path, items, fix="pip install 'medial-denoise[geo]'")
         except MedialDenoiseError as exc:
-            click.echo(f"medial-denoise view: {path}: {exc}", err=True)
+            message = str(exc).removeprefix(f"{path}: ")
+            click.echo(f"medial-denoise view: {path}: {message}", err=True)
             continue
         for item in items:
-            if item.error is not None:
-                click.echo(f"medial-denoise view: {item.name}: {item.error}", err=True)
-            else:
-                shapes.append(item)
+            try:
+                if item.error is not None:
+                    raise item.error
+                shapes.append(localize(item))
+            except MedialDenoiseError as exc:
+                click.echo(f"medial-denoise view: {item.name}: {exc}", err=True)
     return shapes
 
 

@@ -106,7 +106,7 @@ def _geographic(shape, planar):
     return crs
 
 
-def check_projection(path, shapes, *, planar=False):
+def check_projection(path, shapes, *, planar=False, fix=_FIX):
     """Raise once for an input whose shapes need a local projection that cannot be made.
 
     Parameters
@@ -116,6 +116,9 @@ def check_projection(path, shapes, *, planar=False):
     shapes : sequence of InputShape
     planar : bool, optional
         ``--planar``: nothing is projected, nothing is needed.
+    fix : str, optional
+        What the message tells the user to do (default: install the extra or pass
+        ``--planar``).
 
     Raises
     ------
@@ -133,7 +136,7 @@ def check_projection(path, shapes, *, planar=False):
         import pyproj  # noqa: F401 - only checked
     except ImportError as exc:
         raise MissingDependencyError(
-            f"{path}: is longitude/latitude ({crs}); computing in metres needs pyproj: {_FIX}"
+            f"{path}: is longitude/latitude ({crs}); computing in metres needs pyproj: {fix}"
         ) from exc
 
 
