@@ -342,3 +342,25 @@ def test_view_computes_lonlat_in_metres_like_denoise(tmp_path, monkeypatch, caps
     assert _read([str(path)], "auto", None) == []
     (line,) = capsys.readouterr().err.splitlines()
     assert str(path) in line and "medial-denoise[geo]" in line and "--planar" not in line
+
+
+def test_local_projection_member_maps_axis_json_onto_the_geojson(tmp_path):
+    path = write_collection(tmp_path / "s.geojson", [strip_lonlat(-120.0, 37.0)])
+    out = tmp_path / "out"
+    assert invoke("denoise", path, "-o", out, "-f", "axis,geojson", "--split").exit_code == 0
+    axis = json.loads((out / "s.f0.axis.json").read_text())
+    doc = json.loads((out / "s.f0.axis.geojson").read_text())
+    assert doc["local_projection"] == axis["local_projection"]
+    member = axis["local_projection"]
+    back = pyproj.Transformer.from_crs(
+        pyproj.CRS.from_proj4(member["proj"]), member["crs"], always_xy=True
+    )
+    for f in doc["features"]:
+        if f["properties"]["kind"] != "axis" or f["geometry"]["type"] != "LineString":
+            continue
+        nodes = [axis["nodes"][i] for i in f["properties"]["nodes"]]
+        lon, lat = back.transform([n["x"] for n in nodes], [n["y"] for n in nodes])
+        assert np.column_stack([lon, lat]) == pytest.approx(
+            np.asarray(f["geometry"]["coordinates"]), abs=1e-9
+        )
+        assert f["properties"]["radius_m"] == [n["radius"] for n in nodes]

@@ -22,6 +22,7 @@ GEO_EXAMPLES = {
     "medial_denoise.geo.frame": "geopandas",
     "medial_denoise.geo.localize": "pyproj",
     "medial_denoise.io.read_ogr": "pyproj",
+    "medial_denoise.io.georef": "pyproj",
 }
 
 

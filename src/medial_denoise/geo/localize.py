@@ -25,7 +25,15 @@ import numpy as np
 
 from ..errors import GeometryError, MissingDependencyError
 
-__all__ = ["LONLAT_NAMES", "check_projection", "from_local", "is_lonlat", "localize", "shape_crs"]
+__all__ = [
+    "LONLAT_NAMES",
+    "check_projection",
+    "ellipsoid_axes",
+    "from_local",
+    "is_lonlat",
+    "localize",
+    "shape_crs",
+]
 
 #: CRS names known to be longitude and latitude without asking pyproj.
 LONLAT_NAMES = frozenset(
@@ -244,6 +252,18 @@ def _pyproj_crs(crs):
     from .crs import as_crs
 
     return as_crs(crs)
+
+
+def ellipsoid_axes(crs):
+    """The semi-major and semi-minor axes (metres) of the ellipsoid of the CRS named `crs`.
+
+    Examples
+    --------
+    >>> ellipsoid_axes("OGC:CRS84")
+    (6378137.0, 6356752.314245179)
+    """
+    ellipsoid = _pyproj_crs(crs).ellipsoid
+    return float(ellipsoid.semi_major_metre), float(ellipsoid.semi_minor_metre)
 
 
 @functools.lru_cache(maxsize=256)

@@ -224,15 +224,21 @@ def _local_geojson(doc, georef):
 def local_projection_member(georef):
     """The ``local_projection`` member describing `georef`'s local projection (a dict).
 
+    ``proj`` is the projection as a PROJ string, on the ellipsoid of `georef`'s CRS
+    (pyproj is needed, as for the projection itself).
+
     Examples
     --------
     >>> local_projection_member(Georef("OGC:CRS84", center=(10.5, 50.0)))["proj"]
-    '+proj=aeqd +lon_0=10.5 +lat_0=50.0 +units=m'
+    '+proj=aeqd +lat_0=50.0 +lon_0=10.5 +a=6378137.0 +b=6356752.314245179 +units=m +no_defs'
     """
+    from ..geo.localize import ellipsoid_axes
+
     lon, lat = georef.center
+    a, b = ellipsoid_axes(georef.crs)
     return {
         "crs": georef.crs,
         "center": [lon, lat],
-        "proj": f"+proj=aeqd +lon_0={lon!r} +lat_0={lat!r} +units=m",
+        "proj": f"+proj=aeqd +lat_0={lat!r} +lon_0={lon!r} +a={a!r} +b={b!r} +units=m +no_defs",
         "unit": "m",
     }
