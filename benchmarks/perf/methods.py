@@ -257,12 +257,13 @@ def centerline_peer(data, stage):
     return {"lines": len(cl.geometry.geoms)}
 
 
-def _run_cli(path, out_dir, stage):
-    """``medial-denoise -q denoise PATH -o OUT_DIR`` in this process (all formats)."""
+def _run_cli(path, out_dir, stage, *extra):
+    """``medial-denoise -q denoise PATH -o OUT_DIR [EXTRA...]`` in this process (all formats)."""
     from medial_denoise.cli import main
 
+    args = ["-q", "denoise", str(path), "-o", str(out_dir), *extra]
     with stage("cli"):
-        code = main(["-q", "denoise", str(path), "-o", str(out_dir)], standalone_mode=False)
+        code = main(args, standalone_mode=False)
     if code not in (0, None):
         raise RuntimeError(f"medial-denoise exited with {code}")
     files = sorted(out_dir.iterdir())
@@ -286,7 +287,7 @@ def cli_mask(mask, stage):
 
 
 def cli_polygon(data, stage):
-    """The command line end to end on the polygon saved as GeoJSON, every output format."""
+    """The command line end to end on the polygon saved as GeoJSON (``--planar``), all formats."""
     import tempfile
     from pathlib import Path
 
@@ -297,7 +298,8 @@ def cli_polygon(data, stage):
         src = Path(tmp) / "star.geojson"
         src.write_text(shapely.to_geojson(poly))
         out = Path(tmp) / "out"
-        return _run_cli(src, out, stage)
+        # planar units, not lon/lat (a GeoJSON without crs would be computed in metres)
+        return _run_cli(src, out, stage, "--planar")
 
 
 def outputs_mask(mask, stage):
