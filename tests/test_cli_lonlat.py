@@ -364,3 +364,18 @@ def test_local_projection_member_maps_axis_json_onto_the_geojson(tmp_path):
             np.asarray(f["geometry"]["coordinates"]), abs=1e-9
         )
         assert f["properties"]["radius_m"] == [n["radius"] for n in nodes]
+
+
+@pytest.mark.parametrize(("length_km", "warned"), [(400, False), (2500, False), (4000, True)])
+def test_a_feature_too_large_for_its_local_projection_is_warned_about(tmp_path, length_km, warned):
+    # a strip along the equator: its farthest vertex is about length / 2 from the centre
+    half = length_km / 2 / 111.32
+    strip = shapely.segmentize(shapely.box(30 - half, -0.05, 30 + half, 0.05), 0.05)
+    path = write_collection(tmp_path / "big.geojson", [strip])
+    res = invoke("denoise", path, "-o", tmp_path / "out", "-f", "branches")
+    assert res.exit_code == 0
+    lines = res.stderr.splitlines()
+    assert len(lines) == int(warned)
+    if warned:
+        assert "warning:" in lines[0] and "2,000 km from its centre" in lines[0]
+        assert "off by up to 1.7 %" in lines[0]  # c = 2000 / 6371: c / sin(c) = 1.0166

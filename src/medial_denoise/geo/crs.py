@@ -17,7 +17,17 @@ import numpy as np
 
 from ._deps import require
 
-__all__ = ["LocalProjection", "as_crs", "is_geographic", "local_projection", "unit_suffix"]
+__all__ = [
+    "EARTH_RADIUS",
+    "MAX_SCALE_ERROR",
+    "LocalProjection",
+    "as_crs",
+    "check_scale",
+    "is_geographic",
+    "local_projection",
+    "scale_error",
+    "unit_suffix",
+]
 
 _UNIT_SUFFIXES = {
     "metre": "m",
@@ -164,6 +174,73 @@ class LocalProjection:
     def inverse(self, geometry):
         """Return a shapely geometry (or array of them) from the local projection back."""
         return self._apply(self._inverse, geometry)
+
+
+#: Mean Earth radius (IUGG), metres: the angular distance of a point from the centre.
+EARTH_RADIUS = 6371008.8
+
+#: Scale error of a local projection above which a feature is warned about (1 %).
+MAX_SCALE_ERROR = 0.01
+
+
+def scale_error(local):
+    """Return the largest scale error of a local projection over a projected geometry.
+
+    In an azimuthal equidistant projection distances from the centre are true; across
+    them the scale at angular distance ``c`` is ``c / sin(c)``, so the error is
+    ``c / sin(c) - 1`` at the vertex farthest from the centre (0.03 % at 250 km, 0.1 % at
+    about 490 km, 1 % at about 1550 km).
+
+    Parameters
+    ----------
+    local : shapely geometry
+        In metres, in the projection (centre at the origin).
+
+    Returns
+    -------
+    float
+        ``inf`` from a quarter of the way round the Earth and beyond.
+
+    Examples
+    --------
+    >>> import shapely
+    >>> round(100 * scale_error(shapely.box(-250e3, -10, 250e3, 10)), 3)  # per cent
+    0.026
+    """
+    import shapely
+
+    xy = shapely.get_coordinates(local)
+    if not len(xy):
+        return 0.0
+    c = float(np.hypot(xy[:, 0], xy[:, 1]).max()) / EARTH_RADIUS
+    if c >= np.pi / 2:
+        return float("inf")
+    return float(c / np.sin(c) - 1.0) if c > 0 else 0.0
+
+
+def check_scale(local, where="the feature"):
+    """Warn (UserWarning) when a feature's local projection is off by more than 1 %."""
+    import warnings
+
+    error = scale_error(local)
+    if error > MAX_SCALE_ERROR:
+        import shapely
+
+        xy = shapely.get_coordinates(local)
+        reach = float(np.hypot(xy[:, 0], xy[:, 1]).max()) / 1e3
+        what = (
+            "beyond a quarter of the globe"
+            if not np.isfinite(error)
+            else f"up to {100 * error:.1f} %"
+        )
+        warnings.warn(
+            f"{where} reaches {reach:,.0f} km from its centre: lengths and widths across "
+            f"that distance are off by {what} in its local projection; project it to a "
+            "suitable CRS first or split it",
+            UserWarning,
+            stacklevel=3,
+        )
+    return error
 
 
 def local_projection(geometry, crs):

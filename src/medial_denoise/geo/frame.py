@@ -120,7 +120,7 @@ def denoise_geodataframe(data, **options):
     gpd = require("geopandas", "denoise_geodataframe")
     from ..denoise import denoise
     from .antimeridian import cut_at_antimeridian, unwrap_longitudes
-    from .crs import local_projection, unit_suffix
+    from .crs import check_scale, local_projection, unit_suffix
     from .rows import branch_rows, shape_row
 
     if isinstance(data, gpd.GeoSeries):
@@ -144,6 +144,8 @@ def denoise_geodataframe(data, **options):
                 raise type(exc)(f"row {label!r}: {exc}") from exc
         projection = local_projection(geom, crs) if geographic else None
         local = projection.forward(geom) if geographic else geom
+        if geographic:
+            check_scale(local, where=f"row {label!r}")
         try:
             result = denoise(local, **options)
         except InputError as exc:

@@ -203,7 +203,7 @@ def localize(shape, *, planar=False):
     """
     from ..io.georef import Georef
     from .antimeridian import unwrap_longitudes
-    from .crs import local_projection
+    from .crs import check_scale, local_projection
 
     crs = _geographic(shape, planar)
     if crs is None:
@@ -212,6 +212,7 @@ def localize(shape, *, planar=False):
     geom = unwrap_longitudes(_repaired(shape.data))
     projection = local_projection(geom, _pyproj_crs(crs))
     local = projection.forward(geom)
+    check_scale(local)
     georef = Georef(crs, center=(projection.lon, projection.lat))
     return dataclasses.replace(shape, data=local, georef=georef)
 
