@@ -152,14 +152,14 @@ def _check_range(geom, crs):
     xmin, ymin, xmax, ymax = geom.bounds
     if ymin >= -90.0 and ymax <= 90.0 and xmin >= -540.0 and xmax <= 540.0:
         return
-    why = (
-        "a GeoJSON without a crs member is WGS 84 longitude/latitude (RFC 7946)"
-        if crs == CRS84
-        else f"its CRS {crs} is longitude/latitude"
-    )
+    if crs == CRS84:
+        why = "a GeoJSON without a crs member is WGS 84 longitude/latitude (RFC 7946)"
+        fix = "name its CRS (a crs member) or pass --planar"
+    else:
+        why, fix = f"its CRS {crs} is longitude/latitude", "fix its CRS or pass --planar"
     raise GeometryError(
         f"coordinates outside the longitude/latitude range (x {xmin:g} to {xmax:g}, "
-        f"y {ymin:g} to {ymax:g}), but {why}: name its CRS (a crs member) or pass --planar"
+        f"y {ymin:g} to {ymax:g}), but {why}: {fix}"
     )
 
 
