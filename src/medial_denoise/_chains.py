@@ -19,11 +19,15 @@ Terms, on the tree of an axis and a selection of kept nodes:
 
 ``starts='ends'`` regrows chains only from the end nodes of the pruned axis (the paper);
 ``'all'`` from every kept node, so pruned side branches (claws, toes, the second corner
-under one end node) are candidates too, each tested on its own.
+under one end node) are candidates too, each tested on its own. ``'departure'`` is ``'all'``
+with a side chain (one whose anchor has kept children) also rejected when its first stretch
+fails the test against ``gmax`` scaled by its departure angle, and ``ligature`` rejects any
+chain whose first stretch shrinks faster than that slope (both in :mod:`._side`).
 """
 
 import numpy as np
 
+from ._side import rejected_heads
 from ._tree import chain_tops
 
 __all__ = ["best_child", "restore_chains"]
@@ -58,6 +62,7 @@ def restore_chains(
     starts="ends",
     tolerance=0.1,
     min_gain=0.0,
+    ligature=None,
 ):
     """Select the pruned nodes restored by the chain rule (module docstring); vectorised.
 
@@ -70,6 +75,8 @@ def restore_chains(
         ``gmax`` of every kept node.
     g : (N,) ndarray of float
         Gradient of every node's incoming segment.
+    ligature : float or None
+        Reject chains whose first stretch has a larger slope (:func:`._side.rejected_heads`).
 
     Returns
     -------
@@ -114,6 +121,20 @@ def restore_chains(
         fail = (r > spacing - neg_min) | (slope > limit)
     else:
         fail = (g < 0) & (np.abs(g) > limit)
+    if starts == "departure" or ligature is not None:
+        heads = np.flatnonzero(first & anchor_ok[safe_par])
+        out = rejected_heads(
+            axis,
+            kept,
+            heads,
+            chosen,
+            gmax,
+            departure=starts == "departure",
+            tolerance=tolerance,
+            ligature=ligature,
+        )
+        fail = fail.copy()
+        fail[heads[out]] = True
     bad = np.where(on, fail.astype(np.float64), 0.0)
     _, worst = chain_tops(link, bad)
     restored = on & (worst == 0)

@@ -28,6 +28,7 @@ def denoise(
     chains=_D.chains,
     follow=_D.follow,
     min_gain=_D.min_gain,
+    ligature=_D.ligature,
     circle_tolerance=_D.circle_tolerance,
     remove_specks=_D.remove_specks,
     fill_holes=_D.fill_holes,
@@ -71,15 +72,20 @@ def denoise(
         where circles grow again (default), or segment by segment as in the paper;
         ``'paper'`` is the paper's rule exactly (segment test, ``direction='segment'``,
         ``tolerance=0``).
-    chains : {'ends', 'all'}, optional
+    chains : {'ends', 'all', 'departure'}, optional
         Regrow chains from end nodes only (default, as in the paper) or from every kept node
-        with a pruned child.
+        with a pruned child; ``'departure'`` rejects a side chain whose first stretch fails
+        ``gmax`` scaled by the angle at which it leaves the kept axis.
     follow : {'smooth', 'heavy'}, optional
         Chains follow the smoothest child (default, as in the paper) or the heaviest.
     min_gain : float, optional
         Drop restored chains whose circles reach no more than this many sample spacings
         beyond the circle of the end node they grow from: they add nothing to the shape,
         like the radial spokes restored inside round coins. 0 (default) drops none.
+    ligature : float, optional
+        Reject restored chains whose circles shrink, over about one radius from where they
+        start, at a slope above this (1: sliding along a flat boundary, the ligature of a
+        small bump; 0.71: a right-angle corner). None (default) rejects none.
     circle_tolerance : float, optional
         Largest distance between a circle and its polygon in ``result.geometry``; default a
         tenth of the spacing.
@@ -134,6 +140,7 @@ def denoise(
         chains=chains,
         follow=follow,
         min_gain=min_gain,
+        ligature=ligature,
         circle_tolerance=circle_tolerance,
         remove_specks=remove_specks,
         fill_holes=fill_holes,

@@ -34,7 +34,7 @@ GRADIENTS = ("segment", "stretch")
 #: How a candidate chain is tested during restoration ('paper' fixes the paper's settings).
 RESTORATIONS = ("average", "segment", "paper")
 #: Which kept nodes chains are regrown from.
-CHAINS = ("ends", "all")
+CHAINS = ("ends", "all", "departure")
 #: Which child a chain follows.
 FOLLOWS = ("smooth", "heavy")
 
@@ -75,9 +75,17 @@ class DenoiseOptions:
         paper's rule exactly: it stands for ``restoration='segment'``,
         ``direction='segment'``, ``tolerance=0`` (whatever they were given as), and is
         recorded as those.
-    chains : {'ends', 'all'}
+    chains : {'ends', 'all', 'departure'}
         Regrow chains from the end nodes of the pruned axis only (default, the paper), or
-        from every kept node with a pruned child (side branches and second corners too).
+        from every kept node with a pruned child (side branches and second corners too);
+        ``'departure'`` is ``'all'`` with each side chain (from a node that has kept
+        children) rejected unless the slope of its first stretch passes ``gmax`` scaled by
+        the angle at which it leaves the kept axis, as the paper scales it at branch nodes.
+    ligature : float or None
+        Reject every chain whose circles, over its first stretch (about one radius of its
+        anchor), shrink at a slope ``|dr/ds|`` above this: 1 is circles sliding along a
+        flat boundary (a small excursion from it), 0.71 a right-angle corner. None
+        (default) tests no chain this way.
     follow : {'smooth', 'heavy'}
         The child a chain follows: the smoothest (default, the paper) or the heaviest.
     min_gain : float
@@ -114,6 +122,7 @@ class DenoiseOptions:
     chains: str = "ends"
     follow: str = "smooth"
     min_gain: float = 0.0
+    ligature: float | None = None
     circle_tolerance: float | None = None
     remove_specks: bool = True
     fill_holes: bool = True
@@ -145,7 +154,7 @@ class DenoiseOptions:
             "tolerance": tolerance,
             "min_gain": check_nonnegative("min_gain", self.min_gain),
         }
-        for name in ("spacing", "circle_tolerance"):
+        for name in ("spacing", "circle_tolerance", "ligature"):
             value = getattr(self, name)
             checked[name] = None if value is None else check_positive(name, value)
         for name, value in checked.items():

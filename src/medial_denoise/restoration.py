@@ -156,6 +156,7 @@ def restore_features(
     chains=DenoiseOptions.chains,
     follow=DenoiseOptions.follow,
     min_gain=DenoiseOptions.min_gain,
+    ligature=DenoiseOptions.ligature,
 ):
     """Select the pruned nodes that feature restoration brings back.
 
@@ -178,13 +179,18 @@ def restore_features(
     restoration : {'average', 'segment', 'paper'}, optional
         The chain test (module docstring); ``'paper'`` is the paper's rule with its own
         direction and tolerance (see :class:`~medial_denoise.DenoiseOptions`).
-    chains : {'ends', 'all'}, optional
-        Regrow from end nodes only (default) or from every kept node with a pruned child.
+    chains : {'ends', 'all', 'departure'}, optional
+        Regrow from end nodes only (default) or from every kept node with a pruned child;
+        ``'departure'`` also tests each side chain's first stretch against ``gmax`` scaled
+        by its departure angle (:class:`~medial_denoise.DenoiseOptions`).
     follow : {'smooth', 'heavy'}, optional
         Follow the smoothest child (default) or the heaviest.
     min_gain : float, optional
         Drop a restored chain whose circles reach at most this many sample spacings beyond
         its anchor's circle (it adds nothing to the shape); 0 (default) drops none.
+    ligature : float, optional
+        Reject chains whose first stretch shrinks at a slope above this (1: circles
+        sliding along a flat boundary); None (default) rejects none.
 
     Returns
     -------
@@ -218,6 +224,7 @@ def restore_features(
         chains=chains,
         follow=follow,
         min_gain=min_gain,
+        ligature=ligature,
     )
     return _restore(axis, kept, opts)
 
@@ -236,4 +243,5 @@ def _restore(axis, kept, options):
         starts=options.chains,
         tolerance=options.tolerance,
         min_gain=options.min_gain,
+        ligature=options.ligature,
     )
