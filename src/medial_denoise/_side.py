@@ -9,14 +9,16 @@ angle ``alpha`` (0.71 for a right angle, 0.77 at 100 degrees), and close to 1 wh
 circles slide along a boundary that is flat at the anchor's scale (object angle near 0, the
 *ligature* of a small excursion from that boundary).
 
-- *Departure test* (side chains: the anchor has kept children, and a parent): ``theta`` is
+- *Departure test* (side chains: the anchor has a parent, and the kept axis goes on past
+  it: its heaviest kept descendants reach at least ``2 h`` from it): ``theta`` is
   the angle between the anchor's incoming direction (from the node ``reach`` up its root
   path) and the first stretch (from ``e`` to ``v``). The paper scales ``gmax`` by
   ``max(0, (90 - theta) / 90)`` at every branch node of the root path; a side chain leaves
   the kept axis at a branch too, so its first slope must be at most
   ``scale * gmax_e + tolerance``. A chain leaving a straight kept axis at a right angle
-  (a bump on a flat side) gets ``scale = 0``; the second corner under an end node is not a
-  side chain and is not tested.
+  (a bump on a flat side) gets ``scale = 0``. The second corner at an end of the kept axis
+  is not a side chain (the kept axis stops within ``2 h`` of its anchor) and is not tested;
+  measured against stopping within ``r_e``, that keeps less noise for the same corners.
 - *Ligature test* (every chain, when asked): the first slope must be at most ``ligature``.
 
 A rejected chain is not restored at all.
@@ -84,6 +86,15 @@ def departure_scales(axis, anchors, last):
     return scales
 
 
+def _axis_goes_on(axis, kept, anchors):
+    """Whether the kept axis goes on at least two sample spacings past each of `anchors`."""
+    from .restoration import _heaviest_child, _walk
+
+    reach = 2.0 * axis.boundary.spacings[axis.objects[anchors]]
+    far = _walk(axis, anchors, anchors, _heaviest_child(axis, kept), reach)
+    return np.hypot(*(axis.centers[far] - axis.centers[anchors]).T) >= reach
+
+
 def rejected_heads(axis, kept, heads, step, gmax, *, departure, tolerance, ligature):
     """Which chains, given by their `heads`, fail the departure or the ligature test.
 
@@ -114,7 +125,7 @@ def rejected_heads(axis, kept, heads, step, gmax, *, departure, tolerance, ligat
     if ligature is not None:
         out |= slope > ligature
     if departure:
-        side = (axis.children_counts(kept)[anchors] > 0) & (axis.parents[anchors] >= 0)
+        side = _axis_goes_on(axis, kept, anchors) & (axis.parents[anchors] >= 0)
         scale = departure_scales(axis, anchors[side], last[side])
         out[side] |= slope[side] > scale * gmax[anchors[side]] + tolerance
     return out

@@ -88,7 +88,11 @@ logger = logging.getLogger("medial_denoise.cli")
     type=click.Choice(CHAINS),
     default=DenoiseOptions.chains,
     show_default=True,
-    help="Regrow chains from end nodes only, or from every kept node with a pruned child.",
+    help=(
+        "Regrow chains from end nodes only, or from every kept node with a pruned child "
+        "(all), or all with side chains tested against gmax scaled by their departure angle "
+        "(departure)."
+    ),
 )
 @click.option(
     "--follow",
@@ -105,6 +109,16 @@ logger = logging.getLogger("medial_denoise.cli")
     help=(
         "Drop restored chains whose circles reach no more than this many sample spacings "
         "beyond their end node's circle (they add nothing to the shape)."
+    ),
+)
+@click.option(
+    "--ligature",
+    type=PositiveFloatType(),
+    default=None,
+    help=(
+        "Reject restored chains whose circles shrink, over about one radius from where they "
+        "start, at a slope above this (1: sliding along a flat boundary; 0.71: a right-angle "
+        "corner). Default: none rejected."
     ),
 )
 @click.option(
@@ -205,6 +219,7 @@ def denoise_command(
     chains,
     follow,
     min_gain,
+    ligature,
     remove_specks,
     fill_holes,
     connectivity,
@@ -250,6 +265,7 @@ def denoise_command(
         chains=chains,
         follow=follow,
         min_gain=min_gain,
+        ligature=ligature,
         remove_specks=remove_specks,
         fill_holes=fill_holes,
         connectivity=int(connectivity),
