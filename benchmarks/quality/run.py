@@ -70,6 +70,13 @@ OURS = {
     "average tol=0.1 min_gain=1": {"restoration": "average", "min_gain": 1.0},
     "average tol=0 chains=all": {"restoration": "average", "tolerance": 0.0, "chains": "all"},
     "average tol=0.1 chains=all": {"restoration": "average", "chains": "all"},
+    # restoration research (qa): side chains tested on how they leave the kept axis
+    "average tol=0.1 chains=departure": {"restoration": "average", "chains": "departure"},
+    "average tol=0 chains=departure": {"tolerance": 0.0, "chains": "departure"},
+    "average tol=0.1 ligature=0.9": {"restoration": "average", "ligature": 0.9},
+    "average tol=0.1 chains=all ligature=0.9": {"chains": "all", "ligature": 0.9},
+    "average tol=0.1 chains=departure ligature=0.9": {"chains": "departure", "ligature": 0.9},
+    "average tol=0.1 chains=departure ligature=0.85": {"chains": "departure", "ligature": 0.85},
     "segment stretch-gradient tol=0.2": {
         "restoration": "segment",
         "gradient": "stretch",
