@@ -77,6 +77,16 @@ OURS = {
     "average tol=0.1 chains=all ligature=0.9": {"chains": "all", "ligature": 0.9},
     "average tol=0.1 chains=departure ligature=0.9": {"chains": "departure", "ligature": 0.9},
     "average tol=0.1 chains=departure ligature=0.85": {"chains": "departure", "ligature": 0.85},
+    "average tol=0.1 max_slope=0.9": {"max_slope": 0.9},
+    "average tol=0.1 max_slope=0.95": {"max_slope": 0.95},
+    "average tol=0.1 chains=departure max_slope=0.9": {"chains": "departure", "max_slope": 0.9},
+    "average tol=0.1 chains=departure max_slope=0.95": {"chains": "departure", "max_slope": 0.95},
+    "average tol=0.2 chains=departure max_slope=0.9": {
+        "tolerance": 0.2,
+        "chains": "departure",
+        "max_slope": 0.9,
+    },
+    "average tol=0.1 chains=all max_slope=0.9": {"chains": "all", "max_slope": 0.9},
     "segment stretch-gradient tol=0.2": {
         "restoration": "segment",
         "gradient": "stretch",

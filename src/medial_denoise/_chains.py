@@ -16,6 +16,11 @@ Terms, on the tree of an axis and a selection of kept nodes:
 - a chain is restored up to its first failing node; with ``min_gain > 0`` a restored chain
   none of whose circles reaches more than ``min_gain`` spacings beyond the anchor's circle
   (``|c_v - c_e| + r_v - r_e``) is dropped whole: it adds nothing to the shape.
+- with ``max_slope`` set, the limit ``gmax_e + tolerance`` of either test is at most
+  ``max_slope``: a node whose circles shrink faster than that, on average from the anchor,
+  lies inside the anchor's circle once both are scaled by ``1 / max_slope``
+  (``|c_v - c_e| + r_v / m <= r_e / m``): it is not significant at that scale (the *scale
+  axis* of Giesen, Miklos, Pauly and Wormser, 2009). A right-angle corner shrinks at 0.71.
 
 ``starts='ends'`` regrows chains only from the end nodes of the pruned axis (the paper);
 ``'all'`` from every kept node, so pruned side branches (claws, toes, the second corner
@@ -63,6 +68,7 @@ def restore_chains(
     tolerance=0.1,
     min_gain=0.0,
     ligature=None,
+    max_slope=None,
 ):
     """Select the pruned nodes restored by the chain rule (module docstring); vectorised.
 
@@ -77,6 +83,8 @@ def restore_chains(
         Gradient of every node's incoming segment.
     ligature : float or None
         Reject chains whose first stretch has a larger slope (:func:`._side.rejected_heads`).
+    max_slope : float or None
+        Ceiling of the test's limit (module docstring); None: no ceiling.
 
     Returns
     -------
@@ -113,6 +121,8 @@ def restore_chains(
     e = top
     d = np.hypot(*(c - c[e]).T)
     limit = gmax[e] + tolerance
+    if max_slope is not None:
+        limit = np.minimum(limit, max_slope)
     if test == "average":
         near = d < 2.0 * spacing
         with np.errstate(invalid="ignore", divide="ignore"):

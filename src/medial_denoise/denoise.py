@@ -29,6 +29,7 @@ def denoise(
     follow=_D.follow,
     min_gain=_D.min_gain,
     ligature=_D.ligature,
+    max_slope=_D.max_slope,
     circle_tolerance=_D.circle_tolerance,
     remove_specks=_D.remove_specks,
     fill_holes=_D.fill_holes,
@@ -86,6 +87,11 @@ def denoise(
         Reject restored chains whose circles shrink, over about one radius from where they
         start, at a slope above this (1: sliding along a flat boundary, the ligature of a
         small bump; 0.71: a right-angle corner). None (default) rejects none.
+    max_slope : float, optional
+        Ceiling of ``gmax + tolerance`` when testing a regrown chain: a circle that shrinks
+        faster than this from the chain's start lies, scaled by ``1 / max_slope``, inside the
+        scaled start circle, and is not restored whatever ``gmax`` (the scale axis's test).
+        None (default): no ceiling.
     circle_tolerance : float, optional
         Largest distance between a circle and its polygon in ``result.geometry``; default a
         tenth of the spacing.
@@ -141,6 +147,7 @@ def denoise(
         follow=follow,
         min_gain=min_gain,
         ligature=ligature,
+        max_slope=max_slope,
         circle_tolerance=circle_tolerance,
         remove_specks=remove_specks,
         fill_holes=fill_holes,

@@ -86,6 +86,12 @@ class DenoiseOptions:
         anchor), shrink at a slope ``|dr/ds|`` above this: 1 is circles sliding along a
         flat boundary (a small excursion from it), 0.71 a right-angle corner. None
         (default) tests no chain this way.
+    max_slope : float or None
+        Ceiling of a regrown chain's limit ``gmax + tolerance``: a node whose circles
+        shrink, on average from where the chain starts, faster than this fails whatever
+        ``gmax`` (its circle, scaled by ``1 / max_slope`` about its centre, lies inside the
+        scaled start circle: the scale axis's test). 0.71 is a right-angle corner. None
+        (default): no ceiling.
     follow : {'smooth', 'heavy'}
         The child a chain follows: the smoothest (default, the paper) or the heaviest.
     min_gain : float
@@ -123,6 +129,7 @@ class DenoiseOptions:
     follow: str = "smooth"
     min_gain: float = 0.0
     ligature: float | None = None
+    max_slope: float | None = None
     circle_tolerance: float | None = None
     remove_specks: bool = True
     fill_holes: bool = True
@@ -154,7 +161,7 @@ class DenoiseOptions:
             "tolerance": tolerance,
             "min_gain": check_nonnegative("min_gain", self.min_gain),
         }
-        for name in ("spacing", "circle_tolerance", "ligature"):
+        for name in ("spacing", "circle_tolerance", "ligature", "max_slope"):
             value = getattr(self, name)
             checked[name] = None if value is None else check_positive(name, value)
         for name, value in checked.items():

@@ -157,6 +157,7 @@ def restore_features(
     follow=DenoiseOptions.follow,
     min_gain=DenoiseOptions.min_gain,
     ligature=DenoiseOptions.ligature,
+    max_slope=DenoiseOptions.max_slope,
 ):
     """Select the pruned nodes that feature restoration brings back.
 
@@ -191,6 +192,9 @@ def restore_features(
     ligature : float, optional
         Reject chains whose first stretch shrinks at a slope above this (1: circles
         sliding along a flat boundary); None (default) rejects none.
+    max_slope : float, optional
+        Ceiling of ``gmax + tolerance`` in the chain test (the scale axis's test at scale
+        ``1 / max_slope``, :mod:`._chains`); None (default): no ceiling.
 
     Returns
     -------
@@ -225,6 +229,7 @@ def restore_features(
         follow=follow,
         min_gain=min_gain,
         ligature=ligature,
+        max_slope=max_slope,
     )
     return _restore(axis, kept, opts)
 
@@ -244,4 +249,5 @@ def _restore(axis, kept, options):
         tolerance=options.tolerance,
         min_gain=options.min_gain,
         ligature=options.ligature,
+        max_slope=options.max_slope,
     )

@@ -122,6 +122,16 @@ logger = logging.getLogger("medial_denoise.cli")
     ),
 )
 @click.option(
+    "--max-slope",
+    type=PositiveFloatType(),
+    default=None,
+    help=(
+        "Ceiling of gmax + tolerance when testing a restored chain: circles that shrink "
+        "faster than this from the chain's start are not restored (0.71: a right-angle "
+        "corner). Default: no ceiling."
+    ),
+)
+@click.option(
     "--keep-specks",
     "remove_specks",
     flag_value=False,
@@ -220,6 +230,7 @@ def denoise_command(
     follow,
     min_gain,
     ligature,
+    max_slope,
     remove_specks,
     fill_holes,
     connectivity,
@@ -266,6 +277,7 @@ def denoise_command(
         follow=follow,
         min_gain=min_gain,
         ligature=ligature,
+        max_slope=max_slope,
         remove_specks=remove_specks,
         fill_holes=fill_holes,
         connectivity=int(connectivity),
