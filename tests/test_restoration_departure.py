@@ -1,4 +1,4 @@
-"""Side chains tested on how they leave the kept axis: chains='departure' and ligature=.
+"""Chains tested on how they leave the kept axis: chains='departure', ligature=, max_slope=.
 
 The test shape is a "tadpole": a disc of radius 45 joined to a bar 30 px wide whose far end
 has two right-angle corners, with a bump on the bar's bottom side. From the root (the disc's
@@ -14,6 +14,8 @@ import pytest
 from click.testing import CliRunner
 
 import medial_denoise as md
+from medial_bench import growing_chains
+from medial_bench.data import MPEG7, load_gif
 from medial_denoise._chains import best_child
 from medial_denoise._side import departure_scales, first_stretch
 from medial_denoise.cli.main import main
@@ -89,6 +91,44 @@ def test_ligature_rejects_the_flat_bump_that_all_restores_but_not_the_corners():
     assert all(lig.mask[c] for c in BAR_END_CORNERS)
 
 
+def test_max_slope_drops_the_flat_bump_and_keeps_the_right_angle_corners():
+    m = tadpole("flat")
+    every = md.denoise(m, threshold=0.01, chains="all")
+    capped = md.denoise(m, threshold=0.01, chains="all", max_slope=0.9)
+    apex = (90, 180)  # the cap's outermost pixel: pruning drops it, 'all' restores it
+    assert every.mask[apex] and not capped.mask[apex]
+    assert capped.mask[BUMP].sum() < every.mask[BUMP].sum()
+    assert all(capped.mask[c] for c in BAR_END_CORNERS)  # they shrink at 0.71 < 0.9
+
+
+def test_max_slope_drops_most_spokes_restored_inside_round_coins():
+    # Inside a disc the circles shrink at slope 1 away from its centre: spokes, not tips.
+    from skimage import data, filters
+
+    im = data.coins()
+    mask = im > filters.threshold_otsu(im)
+    base = md.denoise(mask)
+    capped = md.denoise(mask, max_slope=0.9)
+    restored, kept_capped = base.status == md.RESTORED, capped.status == md.RESTORED
+    assert not (kept_capped & ~restored).any()
+    assert kept_capped.sum() < 0.5 * restored.sum()
+
+
+@pytest.mark.parametrize("name", ["octopus-2", "spring-1", "octopus-1"])
+@pytest.mark.parametrize(
+    "options",
+    [{"chains": "departure"}, {"chains": "departure", "max_slope": 0.95}, {"max_slope": 0.9}],
+)
+def test_no_restored_chain_grows_into_a_round_head(name, options):
+    if not MPEG7.is_dir():
+        pytest.skip("MPEG-7 data not found")
+    mask = load_gif(MPEG7 / f"{name}.gif")
+    res = md.denoise(mask, **options)
+    every = md.denoise(mask, chains="all")
+    assert growing_chains(res) == 0
+    assert (res.status == md.RESTORED).sum() < (every.status == md.RESTORED).sum()
+
+
 def shapes():
     out = [("tadpole-spike", tadpole("spike")), ("tadpole-flat", tadpole("flat"))]
     for name in ("star", "animal", "rectangle"):
@@ -113,23 +153,25 @@ def test_new_rules_only_remove_chains_and_are_deterministic(name, mask, threshol
     assert not (dep & ~every).any()  # a subset of 'all'
     for chains in ("ends", "all", "departure"):
         base = run(chains=chains)
-        loose, tight = run(chains=chains, ligature=0.95), run(chains=chains, ligature=0.8)
-        assert not (tight & ~loose).any() and not (loose & ~base).any()  # monotone
-        on = np.flatnonzero(tight)
-        assert (kept | tight)[axis.parents[on]].all()  # chains hang on kept nodes
+        for key in ("ligature", "max_slope"):
+            loose, tight = run(chains=chains, **{key: 0.95}), run(chains=chains, **{key: 0.8})
+            assert not (tight & ~loose).any() and not (loose & ~base).any()  # monotone
+            on = np.flatnonzero(tight)
+            assert (kept | tight)[axis.parents[on]].all()  # chains hang on kept nodes
 
 
+@pytest.mark.parametrize("name", ["ligature", "max_slope"])
 @pytest.mark.parametrize("bad", [0, -0.5, float("nan"), float("inf"), "0.9", True])
-def test_ligature_must_be_a_positive_number(bad):
-    with pytest.raises(InputError, match="ligature"):
-        md.DenoiseOptions(ligature=bad)
+def test_new_options_must_be_positive_numbers(name, bad):
+    with pytest.raises(InputError, match=name):
+        md.DenoiseOptions(**{name: bad})
 
 
 def test_options_record_the_new_values():
     opts = md.DenoiseOptions(chains="departure", ligature=0.9)
     assert opts.as_dict()["chains"] == "departure"
     assert opts.as_dict()["ligature"] == 0.9
-    assert md.DenoiseOptions().ligature is None
+    assert md.DenoiseOptions().ligature is None and md.DenoiseOptions().max_slope is None
     with pytest.raises(InputError, match="chains"):
         md.DenoiseOptions(chains="sides")
 
@@ -137,9 +179,10 @@ def test_options_record_the_new_values():
 def test_cli_passes_the_new_options_and_rejects_a_bad_ligature(tmp_path):
     np.save(tmp_path / "t.npy", tadpole("spike"))
     args = ["denoise", str(tmp_path / "t.npy"), "-o", str(tmp_path), "-f", "axis", "-q"]
-    ok = CliRunner().invoke(main, [*args, "--chains", "departure", "--ligature", "0.9"])
+    new = ["--chains", "departure", "--ligature", "0.9", "--max-slope", "0.95"]
+    ok = CliRunner().invoke(main, [*args, *new])
     assert ok.exit_code == 0, ok.output
     opts = json.loads((tmp_path / "t.axis.json").read_text())["options"]
-    assert opts["chains"] == "departure" and opts["ligature"] == 0.9
+    assert (opts["chains"], opts["ligature"], opts["max_slope"]) == ("departure", 0.9, 0.95)
     bad = CliRunner().invoke(main, [*args, "--ligature", "0"])
     assert bad.exit_code == 2 and "--ligature" in bad.output + str(bad.stderr_bytes or b"")
