@@ -16,6 +16,11 @@ Terms, on the tree of an axis and a selection of kept nodes:
 - a chain is restored up to its first failing node; with ``min_gain > 0`` a restored chain
   none of whose circles reaches more than ``min_gain`` spacings beyond the anchor's circle
   (``|c_v - c_e| + r_v - r_e``) is dropped whole: it adds nothing to the shape.
+- with ``min_turn > 0`` a chain is restored only when the boundary stretch of its pruned
+  subtree turns the boundary by at least ``min_turn`` degrees, and with ``min_spread > 0``
+  only when the spokes from its anchor's centre to the chord's ends spread by at least
+  ``min_spread`` degrees (:mod:`._excursion`): a corner or a limb's tip turns the boundary,
+  a noise excursion from a side that is smooth at the excursion's scale does not.
 
 ``starts='ends'`` regrows chains only from the end nodes of the pruned axis (the paper);
 ``'all'`` from every kept node, so pruned side branches (claws, toes, the second corner
@@ -24,6 +29,7 @@ under one end node) are candidates too, each tested on its own.
 
 import numpy as np
 
+from ._excursion import chord_spreads, stretch_turns
 from ._tree import chain_tops
 
 __all__ = ["best_child", "restore_chains"]
@@ -47,6 +53,27 @@ def best_child(parents, candidates, key):
     return best
 
 
+def _heads(link, first):
+    """Head (first pruned node) of the chain of every node."""
+    link_head = link.copy()
+    link_head[first] = np.flatnonzero(first)
+    head, _ = chain_tops(link_head, np.zeros(len(link)))
+    return head
+
+
+def _turn_ok(axis, first, par, min_turn, min_spread, scale):
+    """Per node, whether it heads a chain whose stretch passes the turn and spread tests."""
+    ok = np.zeros(len(par), dtype=bool)
+    heads = np.flatnonzero(first)
+    good = np.ones(len(heads), dtype=bool)
+    if min_turn > 0:  # an undefined stretch (NaN) is not tested
+        good &= ~(np.degrees(stretch_turns(axis, par[heads], heads, scale=scale)) < min_turn)
+    if min_spread > 0:
+        good &= ~(np.degrees(chord_spreads(axis, par[heads], heads)) < min_spread)
+    ok[heads] = good
+    return ok
+
+
 def restore_chains(
     axis,
     kept,
@@ -58,6 +85,9 @@ def restore_chains(
     starts="ends",
     tolerance=0.1,
     min_gain=0.0,
+    min_turn=0.0,
+    min_spread=0.0,
+    turn_scale=1.0,
 ):
     """Select the pruned nodes restored by the chain rule (module docstring); vectorised.
 
@@ -70,6 +100,12 @@ def restore_chains(
         ``gmax`` of every kept node.
     g : (N,) ndarray of float
         Gradient of every node's incoming segment.
+
+    chain, test, starts, tolerance, min_gain, min_turn, min_spread
+        The rules of the module docstring.
+    turn_scale : float, optional
+        Tangent length of the turn test, as a multiple of the chord length
+        (:func:`._excursion.stretch_turns`).
 
     Returns
     -------
@@ -117,6 +153,9 @@ def restore_chains(
     bad = np.where(on, fail.astype(np.float64), 0.0)
     _, worst = chain_tops(link, bad)
     restored = on & (worst == 0)
+    if (min_turn > 0 or min_spread > 0) and restored.any():
+        ok = _turn_ok(axis, first, par, min_turn, min_spread, turn_scale)
+        restored &= ok[_heads(link, first)]
     if min_gain > 0 and restored.any():
         # A chain whose circles all stay within its anchor's circle (up to min_gain spacings)
         # adds nothing to the shape: a spoke of a disc, not a feature. Drop it whole.

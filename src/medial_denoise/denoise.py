@@ -28,6 +28,8 @@ def denoise(
     chains=_D.chains,
     follow=_D.follow,
     min_gain=_D.min_gain,
+    min_turn=_D.min_turn,
+    min_spread=_D.min_spread,
     circle_tolerance=_D.circle_tolerance,
     remove_specks=_D.remove_specks,
     fill_holes=_D.fill_holes,
@@ -80,6 +82,17 @@ def denoise(
         Drop restored chains whose circles reach no more than this many sample spacings
         beyond the circle of the end node they grow from: they add nothing to the shape,
         like the radial spokes restored inside round coins. 0 (default) drops none.
+    min_turn : float, optional
+        Degrees. Restore a chain only when the boundary stretch its pruned subtree stands
+        for turns the boundary by at least this much, from the tangent before the stretch to
+        the tangent after it (a corner or a limb's tip turns it; a noise excursion from a
+        smooth side does not). 0 (default) tests nothing.
+    min_spread : float, optional
+        Degrees. Restore a chain only when the spokes from the centre of the circle it grows
+        from to the two boundary samples its pruned subtree hangs from spread by at least
+        this much (a circle inscribed in a corner of angle ``alpha`` spreads by about
+        ``180 - alpha``; one over a bump on a side, by about the bump's width over the
+        radius). 0 (default) tests nothing.
     circle_tolerance : float, optional
         Largest distance between a circle and its polygon in ``result.geometry``; default a
         tenth of the spacing.
@@ -134,6 +147,8 @@ def denoise(
         chains=chains,
         follow=follow,
         min_gain=min_gain,
+        min_turn=min_turn,
+        min_spread=min_spread,
         circle_tolerance=circle_tolerance,
         remove_specks=remove_specks,
         fill_holes=fill_holes,

@@ -84,6 +84,15 @@ class DenoiseOptions:
         A restored chain none of whose circles reaches more than `min_gain` sample spacings
         beyond its anchor's circle adds nothing to the shape (a spoke of a disc) and is
         dropped; 0 (default) keeps every chain that passes the test.
+    min_turn : float
+        Degrees: a chain is restored only when the boundary stretch its pruned subtree stands
+        for turns the boundary by at least `min_turn` (:mod:`medial_denoise._excursion`);
+        0 (default) tests nothing.
+    min_spread : float
+        Degrees: a chain is restored only when the spokes from its anchor's centre to the
+        ends of the chord its pruned subtree hangs from spread by at least `min_spread`
+        (the anchor circle's turn between its touch points: large in a corner or a tip,
+        small under a bump on a side); 0 (default) tests nothing.
     circle_tolerance : float or None
         Largest distance between a circle and its polygon in the output geometry; None means
         ``spacing / 10``.
@@ -114,6 +123,8 @@ class DenoiseOptions:
     chains: str = "ends"
     follow: str = "smooth"
     min_gain: float = 0.0
+    min_turn: float = 0.0
+    min_spread: float = 0.0
     circle_tolerance: float | None = None
     remove_specks: bool = True
     fill_holes: bool = True
@@ -144,6 +155,8 @@ class DenoiseOptions:
             "fill_holes": bool(self.fill_holes),
             "tolerance": tolerance,
             "min_gain": check_nonnegative("min_gain", self.min_gain),
+            "min_turn": check_nonnegative("min_turn", self.min_turn),
+            "min_spread": check_nonnegative("min_spread", self.min_spread),
         }
         for name in ("spacing", "circle_tolerance"):
             value = getattr(self, name)

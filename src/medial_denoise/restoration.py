@@ -156,6 +156,8 @@ def restore_features(
     chains=DenoiseOptions.chains,
     follow=DenoiseOptions.follow,
     min_gain=DenoiseOptions.min_gain,
+    min_turn=DenoiseOptions.min_turn,
+    min_spread=DenoiseOptions.min_spread,
 ):
     """Select the pruned nodes that feature restoration brings back.
 
@@ -185,6 +187,14 @@ def restore_features(
     min_gain : float, optional
         Drop a restored chain whose circles reach at most this many sample spacings beyond
         its anchor's circle (it adds nothing to the shape); 0 (default) drops none.
+    min_turn : float, optional
+        Degrees: restore a chain only when the boundary turns by at least this much across
+        the stretch its pruned subtree stands for (:mod:`._excursion`); 0 (default) tests
+        nothing.
+    min_spread : float, optional
+        Degrees: restore a chain only when the spokes from its anchor's centre to the ends
+        of the chord its subtree hangs from spread by at least this much
+        (:func:`._excursion.chord_spreads`); 0 (default) tests nothing.
 
     Returns
     -------
@@ -218,6 +228,8 @@ def restore_features(
         chains=chains,
         follow=follow,
         min_gain=min_gain,
+        min_turn=min_turn,
+        min_spread=min_spread,
     )
     return _restore(axis, kept, opts)
 
@@ -236,4 +248,6 @@ def _restore(axis, kept, options):
         starts=options.chains,
         tolerance=options.tolerance,
         min_gain=options.min_gain,
+        min_turn=options.min_turn,
+        min_spread=options.min_spread,
     )
