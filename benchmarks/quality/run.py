@@ -70,6 +70,16 @@ OURS = {
     "average tol=0.1 min_gain=1": {"restoration": "average", "min_gain": 1.0},
     "average tol=0 chains=all": {"restoration": "average", "tolerance": 0.0, "chains": "all"},
     "average tol=0.1 chains=all": {"restoration": "average", "chains": "all"},
+    # Boundary-scale chain tests (min_turn, min_spread: "Restoration research: qb")
+    "average tol=0.1 turn=60": {"min_turn": 60.0},
+    "average tol=0.1 chains=all turn=60": {"chains": "all", "min_turn": 60.0},
+    "average tol=0.1 spread=50": {"min_spread": 50.0},
+    "average tol=0.1 spread=60": {"min_spread": 60.0},
+    "average tol=0.1 chains=all spread=60 turn=15": {
+        "chains": "all",
+        "min_spread": 60.0,
+        "min_turn": 15.0,
+    },
     "segment stretch-gradient tol=0.2": {
         "restoration": "segment",
         "gradient": "stretch",
