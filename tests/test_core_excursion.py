@@ -148,3 +148,40 @@ def test_no_pairs_give_no_turns():
     empty = np.zeros(0, dtype=np.int64)
     assert _excursion.stretch_turns(axis, empty, empty).shape == (0,)
     assert _excursion.chord_spreads(axis, empty, empty).shape == (0,)
+
+
+def _cli(*args):
+    import inspect
+
+    from click.testing import CliRunner
+
+    from medial_denoise.cli import main
+
+    kw = {"mix_stderr": False} if "mix_stderr" in inspect.signature(CliRunner).parameters else {}
+    return CliRunner(**kw).invoke(main, [str(a) for a in args])
+
+
+def test_the_command_line_passes_the_angles_and_records_them(tmp_path):
+    import json
+
+    s = noisy("animal", 0)
+    np.save(tmp_path / "a.npy", s.noisy_mask)
+    out = tmp_path / "out"
+    res = _cli("denoise", tmp_path / "a.npy", "--chains", "all", "--min-turn", "15",
+               "--min-spread", "60", "-f", "axis,mask", "-o", out, "-q")  # fmt: skip
+    assert res.exit_code == 0, res.output
+    opts = json.loads((out / "a.axis.json").read_text())["options"]
+    assert (opts["min_turn"], opts["min_spread"]) == (15.0, 60.0)
+    from PIL import Image
+
+    written = np.asarray(Image.open(out / "a.mask.png")) > 0
+    assert np.array_equal(written, md.denoise(s.noisy_mask, **TESTED).mask)
+
+
+@pytest.mark.parametrize("flag", ["--min-turn", "--min-spread"])
+def test_the_command_line_refuses_a_negative_angle_in_one_line(tmp_path, flag):
+    np.save(tmp_path / "a.npy", np.pad(np.ones((20, 20), bool), 2))
+    res = _cli("denoise", tmp_path / "a.npy", flag, "-5", "-o", tmp_path)
+    assert res.exit_code == 2
+    assert flag in res.stderr and "Traceback" not in res.stderr
+    assert not list(tmp_path.glob("a.*.png"))

@@ -108,6 +108,27 @@ logger = logging.getLogger("medial_denoise.cli")
     ),
 )
 @click.option(
+    "--min-turn",
+    type=PositiveFloatType(allow_zero=True),
+    default=DenoiseOptions.min_turn,
+    show_default=True,
+    help=(
+        "Degrees: restore a chain only when the boundary stretch it stands for turns the "
+        "boundary by at least this much (0: no test)."
+    ),
+)
+@click.option(
+    "--min-spread",
+    type=PositiveFloatType(allow_zero=True),
+    default=DenoiseOptions.min_spread,
+    show_default=True,
+    help=(
+        "Degrees: restore a chain only when the spokes from its anchor circle's centre to "
+        "the two samples its pruned subtree hangs from spread by at least this much (0: no "
+        "test)."
+    ),
+)
+@click.option(
     "--keep-specks",
     "remove_specks",
     flag_value=False,
@@ -197,6 +218,8 @@ def denoise_command(
     chains,
     follow,
     min_gain,
+    min_turn,
+    min_spread,
     remove_specks,
     fill_holes,
     connectivity,
@@ -238,6 +261,8 @@ def denoise_command(
         chains=chains,
         follow=follow,
         min_gain=min_gain,
+        min_turn=min_turn,
+        min_spread=min_spread,
         remove_specks=remove_specks,
         fill_holes=fill_holes,
         connectivity=int(connectivity),
