@@ -158,6 +158,8 @@ def restore_features(
     min_gain=DenoiseOptions.min_gain,
     ligature=DenoiseOptions.ligature,
     max_slope=DenoiseOptions.max_slope,
+    min_turn=DenoiseOptions.min_turn,
+    min_spread=DenoiseOptions.min_spread,
 ):
     """Select the pruned nodes that feature restoration brings back.
 
@@ -195,6 +197,14 @@ def restore_features(
     max_slope : float, optional
         Ceiling of ``gmax + tolerance`` in the chain test (the scale axis's test at scale
         ``1 / max_slope``, :mod:`._chains`); None (default): no ceiling.
+    min_turn : float, optional
+        Degrees: restore a chain only when the boundary turns by at least this much across
+        the stretch its pruned subtree stands for (:mod:`._excursion`); 0 (default) tests
+        nothing.
+    min_spread : float, optional
+        Degrees: restore a chain only when the spokes from its anchor's centre to the ends
+        of the chord its subtree hangs from spread by at least this much
+        (:func:`._excursion.chord_spreads`); 0 (default) tests nothing.
 
     Returns
     -------
@@ -230,6 +240,8 @@ def restore_features(
         min_gain=min_gain,
         ligature=ligature,
         max_slope=max_slope,
+        min_turn=min_turn,
+        min_spread=min_spread,
     )
     return _restore(axis, kept, opts)
 
@@ -250,4 +262,6 @@ def _restore(axis, kept, options):
         min_gain=options.min_gain,
         ligature=options.ligature,
         max_slope=options.max_slope,
+        min_turn=options.min_turn,
+        min_spread=options.min_spread,
     )
