@@ -1,7 +1,8 @@
 """Decide which reader a file needs, from its first bytes and its extension.
 
 A *kind* is the format a file holds: ``'png'``, ``'gif'``, ``'tiff'``, ``'bmp'``, ``'jpeg'``
-(images), ``'npy'`` (a NumPy array), ``'geojson'`` or ``'wkt'`` (vector text),
+(images), ``'npy'`` (a NumPy array), ``'geojson'`` or ``'wkt'`` (vector text), ``'svg'``
+(XML text: the SVG reader checks that the root element is ``<svg>``),
 ``'gpkg'``, ``'shapefile'`` or ``'flatgeobuf'`` (read through pyogrio). The content
 decides the kind; a known extension must agree with it, and an unknown or missing extension
 defers to the content.
@@ -38,6 +39,7 @@ EXTENSIONS = {
     ".gpkg": ("gpkg",),
     ".shp": ("shapefile",),
     ".fgb": ("flatgeobuf",),
+    ".svg": ("svg",),
 }
 
 #: Kinds read by the pyogrio reader (:mod:`.read_ogr`).
@@ -66,6 +68,9 @@ _WKT_KEYWORD = re.compile(
 )
 
 
+_XML_START = re.compile(r"<(?:\?xml[\s?]|svg[\s>/:]|!DOCTYPE\s|!--)")
+
+
 def sniff_content(head):
     """Return the kind of a file from its first bytes, or None when unrecognised.
 
@@ -82,7 +87,10 @@ def sniff_content(head):
     for magic, kind in _MAGIC:
         if head.startswith(magic):
             return kind
-    text = head.decode("utf-8", errors="ignore").lstrip("\ufeff \t\r\n")
+    encoding = "utf-16" if head[:2] in (b"\xff\xfe", b"\xfe\xff") else "utf-8"
+    text = head.decode(encoding, errors="ignore").lstrip("\ufeff \t\r\n")
+    if _XML_START.match(text):
+        return "svg"
     if text.startswith("{"):
         return "geojson"
     if _WKT_KEYWORD.match(text):
@@ -121,7 +129,7 @@ def decide_kind(path, head):
             )
         raise ReadError(
             f"{path}: unrecognised file format; supported are PNG, GIF, TIFF, BMP, JPEG, "
-            "NumPy .npy, GeoJSON, WKT, GeoPackage, Shapefile and FlatGeobuf"
+            "NumPy .npy, GeoJSON, WKT, GeoPackage, Shapefile, FlatGeobuf and SVG"
         )
     if allowed is not None and content not in allowed:
         raise ReadError(

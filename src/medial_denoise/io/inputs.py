@@ -39,13 +39,14 @@ class InputShape:
         Which of the two `data` is.
     properties : dict
         The GeoJSON feature's properties; empty for other inputs.
-    reader : {'image', 'npy', 'labels', 'geojson', 'wkt', 'ogr', 'geotiff'}
+    reader : {'image', 'npy', 'labels', 'geojson', 'wkt', 'ogr', 'geotiff', 'svg'}
         The reader that was used.
     source : str
         The path that was read.
     format : str
         The detected file format: ``'png'``, ``'gif'``, ``'tiff'``, ``'bmp'``, ``'jpeg'``,
-        ``'npy'``, ``'geojson'``, ``'wkt'``, ``'gpkg'``, ``'shapefile'`` or ``'flatgeobuf'``.
+        ``'npy'``, ``'geojson'``, ``'wkt'``, ``'gpkg'``, ``'shapefile'``, ``'flatgeobuf'`` or
+        ``'svg'``.
     crs : dict or None
         A GeoJSON file's legacy top-level ``crs`` member, copied to the outputs; else None.
     error : MedialDenoiseError or None
@@ -88,7 +89,9 @@ def read_inputs(
         A PNG, GIF, TIFF, BMP or JPEG image (single frame; see
         :mod:`medial_denoise.io.read_image` for how it is thresholded), a NumPy ``.npy``
         file holding a 2D array (non-zero = object), a GeoJSON file (a Polygon or
-        MultiPolygon geometry, a Feature, or a FeatureCollection of them) or a WKT file.
+        MultiPolygon geometry, a Feature, or a FeatureCollection of them), a WKT file or an
+        SVG drawing (the union of its filled shapes, in its user coordinates, y down:
+        :mod:`medial_denoise.io.read_svg`; needs the ``svg`` extra).
     foreground : {'auto', 'white', 'black'}, optional
         For images: which pixels are object. ``'auto'`` (default) takes the colour held by
         most of the border pixels as the background.
@@ -196,6 +199,11 @@ def read_inputs(
             for f in features
         ]
         return name_by_field(shapes, id_field, stem=stem, source=source)
+    if kind == "svg":
+        from .read_svg import read_svg
+
+        geom = read_svg(path)
+        return [InputShape(stem, geom, "geometry", {}, "svg", source, kind)]
     if kind == "wkt":
         geom = read_wkt(path)
         return [InputShape(stem, geom, "geometry", {}, "wkt", source, kind)]

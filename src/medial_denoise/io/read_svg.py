@@ -1,0 +1,328 @@
+"""Read the filled shapes of an SVG drawing as one polygonal geometry (via svgelements).
+
+*What is read.* Every filled shape element: ``<path>``, ``<polygon>``, ``<polyline>`` and
+open subpaths (closed by the fill, as SVG paints them), ``<rect>`` (rounded corners too),
+``<circle>`` and ``<ellipse>``, including those that ``<use>`` brings in, with the transforms
+of their groups and nested ``<svg>`` viewports applied. Each element's subpaths become closed
+rings and its ``fill-rule`` (``nonzero``, the default, or ``evenodd``) decides which parts are
+filled (:func:`._fill_rule.fill_region`): holes come from the rule, so a glyph's counters
+are holes under either rule when drawn as fonts draw them.
+
+*One geometry.* The filled regions of all elements are merged (their union) into one
+Polygon or MultiPolygon: the drawing's silhouette, what a user skeletonising a glyph, an icon
+or a logo expects. Its connected parts are the objects that
+:func:`medial_denoise.denoise` processes. Paint order and colour are not looked at: a white
+shape painted over a black one adds to the silhouette, it does not cut a hole (draw holes
+with the fill rule). Elements with ``fill="none"`` (or a fully transparent fill) are
+stroke-only and skipped, and so are ``<text>``, ``<image>`` and ``<line>`` elements and
+elements without area; one :class:`~medial_denoise.errors.DroppedPartsWarning` per file
+counts them. Strokes, clip paths, masks and ``display="none"`` elements are not drawn.
+
+*Coordinates.* The output is in the SVG's *user coordinates*: the coordinates of the root
+``<svg>`` element's ``viewBox`` when it has one (the root's mapping of the view box onto its
+``width`` and ``height`` is not applied; nested ``<svg>`` viewports are), else the root's
+user units. Like images, SVG is *y down*: ``y`` grows downwards on screen, and it is kept
+that way (no flip), so the outputs overlay the drawing in its own coordinates.
+
+*Flattening.* Curves (Bezier segments and elliptical arcs) are replaced by polylines whose
+distance to the curve is at most ``tolerance`` times the diagonal of the bounding box of
+all filled elements (default ``1e-4``: a thousandth of a percent of the drawing's size,
+far below the default sampling spacing of the boundary), from the bound
+``max |curve''| * h**2 / 8`` on the chord error of a step ``h``.
+
+*Bad input.* Malformed XML, entity declarations (never expanded), more than
+``max_elements`` elements (``<use>`` expanded), deep nesting, more than ``max_vertices``
+flattened vertices, NaN or infinite coordinates: :class:`~medial_denoise.errors.ReadError`.
+No filled area at all: :class:`~medial_denoise.errors.EmptyInputError`. svgelements is
+imported here, lazily (``pip install 'medial-denoise[svg]'``).
+"""
+
+from __future__ import annotations
+
+import io
+import math
+import warnings
+
+import numpy as np
+
+from ..errors import (
+    DroppedPartsWarning,
+    EmptyInputError,
+    GeometryError,
+    InputError,
+    MissingDependencyError,
+    ReadError,
+)
+from ._fill_rule import FILL_RULES, fill_region
+from ._svg_scan import MAX_ELEMENTS, scan_svg
+
+__all__ = ["DEFAULT_TOLERANCE", "MAX_VERTICES", "read_svg"]
+
+#: Default flattening tolerance, relative to the diagonal of the filled elements' bounds.
+DEFAULT_TOLERANCE = 1e-4
+#: Default cap on the vertices of the flattened rings of a file.
+MAX_VERTICES = 2_000_000
+
+
+def _svgelements():
+    try:
+        import svgelements
+    except ImportError as exc:
+        raise MissingDependencyError(
+            "reading SVG files needs svgelements: pip install 'medial-denoise[svg]'"
+        ) from exc
+    return svgelements
+
+
+def read_svg(
+    path, *, tolerance=DEFAULT_TOLERANCE, max_elements=MAX_ELEMENTS, max_vertices=MAX_VERTICES
+):
+    """Read the union of the filled shapes of an SVG file.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        The file.
+    tolerance : float, optional
+        Flattening tolerance of curves, relative to the diagonal of the bounding box of the
+        filled elements (see the module docstring).
+    max_elements : int, optional
+        Refuse documents with more elements (``<use>`` references expanded).
+    max_vertices : int, optional
+        Refuse drawings whose flattened rings have more vertices.
+
+    Returns
+    -------
+    shapely.Polygon or shapely.MultiPolygon
+        In the SVG's user coordinates, y down.
+
+    Raises
+    ------
+    ReadError
+        When the file is not a readable SVG or is refused (see the module docstring).
+    EmptyInputError
+        When no element fills any area.
+    MissingDependencyError
+        When svgelements is not installed.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> p = pathlib.Path(tempfile.mkdtemp()) / "frame.svg"
+    >>> _ = p.write_text('<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 10 10">'
+    ...     '<path fill-rule="evenodd" d="M1 1 H9 V9 H1 Z M3 3 H7 V7 H3 Z"/></svg>')
+    >>> g = read_svg(p)
+    >>> g.geom_type, g.area, len(g.interiors)
+    ('Polygon', 48.0, 1)
+    """
+    import shapely
+
+    if not (isinstance(tolerance, int | float) and 0 < tolerance < 1):
+        raise InputError(f"tolerance must be a number in (0, 1), got {tolerance!r}")
+    where = str(path)
+    try:
+        data = path.read_bytes()
+    except OSError as exc:
+        raise ReadError(f"{where}: cannot read the file ({exc.strerror or exc})") from exc
+    scan_svg(data, where=where, max_elements=max_elements)
+    svgelements = _svgelements()
+    shapes, skipped, to_user = _filled_shapes(svgelements, data, where)
+    paths = [_user_path(svgelements, shape, to_user) for shape in shapes]
+    tol = tolerance * _diagonal(paths, where)
+    budget = [max_vertices]
+    regions = []
+    for shape, p in zip(shapes, paths, strict=True):
+        rings = _rings(svgelements, p, tol, budget, where)
+        if budget[0] < 0:
+            raise ReadError(
+                f"{where}: the flattened shapes need more than {max_vertices} vertices; "
+                f"the cap is {max_vertices}"
+            )
+        rule = str(shape.values.get("fill-rule", "nonzero")).strip().lower()
+        region = fill_region(rings, rule if rule in FILL_RULES else "nonzero")
+        if region.is_empty or region.area <= 0:
+            skipped.append(_label(shape, "without area"))
+        else:
+            regions.append(region)
+    _warn_skipped(where, skipped)
+    if not regions:
+        raise EmptyInputError(f"{where}: no filled shape with an area (nothing to denoise)")
+    geom = shapely.union_all(regions)
+    from ..boundary import polygonal_parts
+
+    if geom.geom_type not in ("Polygon", "MultiPolygon"):
+        try:
+            geom = polygonal_parts(geom, where=where)
+        except GeometryError as exc:
+            raise ReadError(str(exc)) from None
+    if geom.is_empty or geom.area <= 0:
+        raise EmptyInputError(f"{where}: the filled shapes have no area (nothing to denoise)")
+    return geom
+
+
+def _filled_shapes(svgelements, data, where):
+    """The filled Shape elements (user coordinates pending) and labels of skipped elements."""
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # svgelements' own complaints about odd values
+            doc = svgelements.SVG.parse(io.BytesIO(data), reify=True)
+            elements = list(doc.elements())
+    except RecursionError:
+        raise ReadError(f"{where}: cannot parse the SVG (nested too deeply)") from None
+    except Exception as exc:  # svgelements raises many types on malformed attribute values
+        message = " ".join(str(exc).split())[:200]
+        reason = f"{type(exc).__name__}: {message}"
+        raise ReadError(f"{where}: cannot parse the SVG ({reason})") from exc
+    to_user = _to_user(svgelements, doc)
+    shapes, skipped = [], []
+    for element in elements:
+        if isinstance(element, svgelements.SimpleLine):
+            skipped.append(_label(element, "a line"))
+        elif isinstance(element, svgelements.Shape):
+            if _is_filled(element):
+                shapes.append(element)
+            else:
+                skipped.append(_label(element, "not filled"))
+        elif isinstance(element, svgelements.Text | svgelements.Image):
+            skipped.append(_label(element, "not a shape"))
+    return shapes, skipped, to_user
+
+
+def _to_user(svgelements, doc):
+    """The matrix from svgelements' viewport coordinates back to the root's user coordinates."""
+    if not isinstance(doc, svgelements.SVG) or doc.viewbox is None:
+        return None
+    try:
+        transform = doc.viewbox_transform
+    except ZeroDivisionError:
+        return None
+    if not transform:
+        return None
+    return ~svgelements.Matrix(transform)
+
+
+def _is_filled(shape):
+    raw = str(shape.values.get("fill", "black")).strip().lower()
+    if raw == "none":
+        return False
+    fill = shape.fill
+    if fill is not None and fill.value is not None and fill.alpha == 0:
+        return False
+    try:
+        opacity = float(shape.values.get("opacity", 1))
+    except (TypeError, ValueError):
+        opacity = 1.0
+    return opacity != 0
+
+
+def _label(element, why):
+    tag = element.values.get("tag", type(element).__name__.lower())
+    ident = element.values.get("id")
+    return f"<{tag}{f' id={ident!r}' if ident else ''}> ({why})"
+
+
+def _warn_skipped(where, skipped):
+    if not skipped:
+        return
+    shown = ", ".join(skipped[:3]) + (f" and {len(skipped) - 3} more" if len(skipped) > 3 else "")
+    warnings.warn(
+        f"{where}: skipped {len(skipped)} element(s) that fill no area: {shown}",
+        DroppedPartsWarning,
+        stacklevel=3,
+    )
+
+
+def _user_path(svgelements, shape, to_user):
+    path = svgelements.Path(shape)
+    if to_user is not None:
+        path = path * to_user
+        path.reify()
+    return path
+
+
+def _diagonal(paths, where):
+    boxes = []
+    for p in paths:
+        try:
+            box = p.bbox()
+        except (ValueError, ZeroDivisionError, OverflowError):
+            box = None
+        if box is not None:
+            boxes.append(box)
+    if not boxes:
+        raise EmptyInputError(f"{where}: no filled shape with an area (nothing to denoise)")
+    boxes = np.array(boxes, dtype=float)
+    if not np.isfinite(boxes).all():
+        raise ReadError(f"{where}: NaN or infinite coordinates")
+    with np.errstate(over="ignore"):
+        diagonal = math.hypot(
+            boxes[:, 2].max() - boxes[:, 0].min(), boxes[:, 3].max() - boxes[:, 1].min()
+        )
+    if not math.isfinite(diagonal):
+        raise ReadError(f"{where}: coordinates too large (the drawing's size overflows)")
+    if diagonal == 0:
+        raise EmptyInputError(f"{where}: the filled shapes have no area (nothing to denoise)")
+    return diagonal
+
+
+def _steps(svgelements, seg, tol):
+    """Number of chords for a curve segment, from the bound on its second derivative."""
+    if isinstance(seg, svgelements.CubicBezier):
+        p = np.array([seg.start, seg.control1, seg.control2, seg.end], dtype=float)
+        bend = max(np.hypot(*(p[0] - 2 * p[1] + p[2])), np.hypot(*(p[1] - 2 * p[2] + p[3])))
+        return math.sqrt(6 * bend / (8 * tol))
+    if isinstance(seg, svgelements.QuadraticBezier):
+        p = np.array([seg.start, seg.control, seg.end], dtype=float)
+        return math.sqrt(2 * np.hypot(*(p[0] - 2 * p[1] + p[2])) / (8 * tol))
+    # An elliptical arc, parametrised by angle: |curve''| <= max(rx, ry) per radian squared.
+    return abs(float(seg.sweep)) * math.sqrt(max(abs(seg.rx), abs(seg.ry)) / (8 * tol))
+
+
+def _rings(svgelements, path, tol, budget, where):
+    """The closed rings (arrays of points) of a path's subpaths, curves flattened."""
+    rings, current = [], []
+    line_types = (svgelements.Line, svgelements.Close)
+    for seg in path.segments():
+        if isinstance(seg, svgelements.Move):
+            if len(current) > 1:
+                rings.append(current)
+            current = [np.array([[seg.end.x, seg.end.y]], dtype=float)]
+            continue
+        if not current and seg.start is not None:
+            current = [np.array([[seg.start.x, seg.start.y]], dtype=float)]
+        if isinstance(seg, line_types):
+            if seg.end is not None:
+                current.append(np.array([[seg.end.x, seg.end.y]], dtype=float))
+            if isinstance(seg, svgelements.Close):
+                if len(current) > 1:
+                    rings.append(current)
+                current = []
+            budget[0] -= 1
+        else:
+            with np.errstate(over="ignore", invalid="ignore"):
+                steps = _steps(svgelements, seg, tol)
+            if not math.isfinite(steps):
+                raise ReadError(f"{where}: NaN or infinite coordinates in a curve")
+            n = max(1, math.ceil(steps))
+            budget[0] -= n
+            if budget[0] < 0:
+                break
+            current.append(np.asarray(seg.npoint(np.arange(1, n + 1) / n), dtype=float))
+        if budget[0] < 0:
+            break
+    if budget[0] < 0:
+        return []
+    if len(current) > 1:
+        rings.append(current)
+    out = []
+    for parts in rings:
+        ring = np.vstack(parts)
+        if not np.isfinite(ring).all():
+            raise ReadError(f"{where}: NaN or infinite coordinates")
+        keep = np.r_[True, (np.diff(ring, axis=0) != 0).any(axis=1)]
+        ring = ring[keep]
+        if len(ring) > 1 and (ring[0] == ring[-1]).all():
+            ring = ring[:-1]
+        if len(ring) >= 3:
+            out.append(ring)
+    return out
