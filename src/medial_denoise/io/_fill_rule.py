@@ -107,7 +107,8 @@ def fill_region(rings, fill_rule="nonzero"):
         polygon = shapely.Polygon(rings[0])
         if polygon.is_valid:  # a simple ring: both rules fill its inside
             return polygon
-    lines = shapely.linearrings([np.vstack([r, r[:1]]) for r in rings])
+    sizes = np.array([len(r) for r in rings])
+    lines = shapely.linearrings(np.vstack(rings), indices=np.repeat(np.arange(len(rings)), sizes))
     noded = shapely.union_all(lines)
     faces = shapely.get_parts(shapely.polygonize(shapely.get_parts(noded)))
     faces = faces[shapely.area(faces) > 0]

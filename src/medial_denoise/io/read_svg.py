@@ -45,6 +45,7 @@ import warnings
 
 import numpy as np
 
+from ..boundary import MAX_COORDINATE
 from ..errors import (
     DroppedPartsWarning,
     EmptyInputError,
@@ -127,12 +128,19 @@ def read_svg(
     scan_svg(data, where=where, max_elements=max_elements)
     svgelements = _svgelements()
     shapes, skipped, to_user = _filled_shapes(svgelements, data, where)
-    paths = [_user_path(svgelements, shape, to_user) for shape in shapes]
-    tol = tolerance * _diagonal(paths, where)
+    matrices = [_matrix(shape.transform, to_user) for shape in shapes]
+    tol = tolerance * _diagonal(shapes, matrices, where)
     budget = [max_vertices]
     regions = []
-    for shape, p in zip(shapes, paths, strict=True):
-        rings = _rings(svgelements, p, tol, budget, where)
+    for shape, m in zip(shapes, matrices, strict=True):
+        # Flattened in the element's own coordinates (svgelements' transformed arcs are
+        # wrong under skews), at the tolerance divided by the map's largest stretch.
+        stretch = np.linalg.norm(m[:2, :2], ord=2)
+        rings = []
+        if stretch > 0 and math.isfinite(stretch):
+            local = _rings(svgelements, shape.segments(transformed=False), tol / stretch,
+                           budget, where)  # fmt: skip
+            rings = [_apply(m, ring, where) for ring in local]
         if budget[0] < 0:
             raise ReadError(
                 f"{where}: the flattened shapes need more than {max_vertices} vertices; "
@@ -165,7 +173,7 @@ def _filled_shapes(svgelements, data, where):
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # svgelements' own complaints about odd values
-            doc = svgelements.SVG.parse(io.BytesIO(data), reify=True)
+            doc = svgelements.SVG.parse(io.BytesIO(data), reify=False)
             elements = list(doc.elements())
     except RecursionError:
         raise ReadError(f"{where}: cannot parse the SVG (nested too deeply)") from None
@@ -189,16 +197,35 @@ def _filled_shapes(svgelements, data, where):
 
 
 def _to_user(svgelements, doc):
-    """The matrix from svgelements' viewport coordinates back to the root's user coordinates."""
+    """The 3 x 3 map from svgelements' viewport coordinates to the root's user coordinates."""
     if not isinstance(doc, svgelements.SVG) or doc.viewbox is None:
-        return None
+        return np.eye(3)
     try:
         transform = doc.viewbox_transform
     except ZeroDivisionError:
-        return None
+        return np.eye(3)
     if not transform:
-        return None
-    return ~svgelements.Matrix(transform)
+        return np.eye(3)
+    forward = _matrix(svgelements.Matrix(transform), np.eye(3))
+    try:
+        return np.linalg.inv(forward)
+    except np.linalg.LinAlgError:  # a zero-sized viewport: svgelements drew nothing anyway
+        return np.eye(3)
+
+
+def _matrix(m, to_user):
+    """``to_user @ M`` for an svgelements Matrix `m` (``x' = a x + c y + e``...)."""
+    own = np.array([[m.a, m.c, m.e], [m.b, m.d, m.f], [0, 0, 1]], dtype=float)
+    with np.errstate(over="ignore", invalid="ignore"):
+        return to_user @ own
+
+
+def _apply(m, ring, where):
+    with np.errstate(over="ignore", invalid="ignore"):
+        out = ring @ m[:2, :2].T + m[:2, 2]
+    if not np.isfinite(out).all():
+        raise ReadError(f"{where}: NaN or infinite coordinates")
+    return out
 
 
 def _is_filled(shape):
@@ -232,34 +259,29 @@ def _warn_skipped(where, skipped):
     )
 
 
-def _user_path(svgelements, shape, to_user):
-    path = svgelements.Path(shape)
-    if to_user is not None:
-        path = path * to_user
-        path.reify()
-    return path
-
-
-def _diagonal(paths, where):
-    boxes = []
-    for p in paths:
+def _diagonal(shapes, matrices, where):
+    """Diagonal of a box holding every filled shape (its own box's corners, mapped)."""
+    corners = []
+    for shape, m in zip(shapes, matrices, strict=True):
         try:
-            box = p.bbox()
-        except (ValueError, ZeroDivisionError, OverflowError):
+            box = shape.bbox(transformed=False)
+        except (ValueError, ZeroDivisionError, OverflowError, TypeError):
             box = None
-        if box is not None:
-            boxes.append(box)
-    if not boxes:
+        if box is None:
+            continue
+        x0, y0, x1, y1 = box
+        local = np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], dtype=float)
+        with np.errstate(over="ignore", invalid="ignore"):
+            corners.append(local @ m[:2, :2].T + m[:2, 2])
+    if not corners:
         raise EmptyInputError(f"{where}: no filled shape with an area (nothing to denoise)")
-    boxes = np.array(boxes, dtype=float)
-    if not np.isfinite(boxes).all():
+    corners = np.vstack(corners)
+    if not np.isfinite(corners).all():
         raise ReadError(f"{where}: NaN or infinite coordinates")
-    with np.errstate(over="ignore"):
-        diagonal = math.hypot(
-            boxes[:, 2].max() - boxes[:, 0].min(), boxes[:, 3].max() - boxes[:, 1].min()
-        )
-    if not math.isfinite(diagonal):
-        raise ReadError(f"{where}: coordinates too large (the drawing's size overflows)")
+    if np.abs(corners).max() > MAX_COORDINATE:
+        raise ReadError(f"{where}: coordinates beyond {MAX_COORDINATE:.0e} (areas would overflow)")
+    lo, hi = corners.min(axis=0), corners.max(axis=0)
+    diagonal = math.hypot(*(hi - lo))
     if diagonal == 0:
         raise EmptyInputError(f"{where}: the filled shapes have no area (nothing to denoise)")
     return diagonal
@@ -278,11 +300,11 @@ def _steps(svgelements, seg, tol):
     return abs(float(seg.sweep)) * math.sqrt(max(abs(seg.rx), abs(seg.ry)) / (8 * tol))
 
 
-def _rings(svgelements, path, tol, budget, where):
+def _rings(svgelements, segments, tol, budget, where):
     """The closed rings (arrays of points) of a path's subpaths, curves flattened."""
     rings, current = [], []
     line_types = (svgelements.Line, svgelements.Close)
-    for seg in path.segments():
+    for seg in segments:
         if isinstance(seg, svgelements.Move):
             if len(current) > 1:
                 rings.append(current)
