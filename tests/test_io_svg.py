@@ -46,8 +46,7 @@ def circle_path(cx, cy, r, *, clockwise):
     """A circle as two arcs, drawn clockwise or counter-clockwise on screen."""
     sweep = 1 if clockwise else 0
     return (
-        f"M{cx - r} {cy} A{r} {r} 0 0 {sweep} {cx + r} {cy} "
-        f"A{r} {r} 0 0 {sweep} {cx - r} {cy} Z"
+        f"M{cx - r} {cy} A{r} {r} 0 0 {sweep} {cx + r} {cy} A{r} {r} 0 0 {sweep} {cx - r} {cy} Z"
     )
 
 
@@ -70,7 +69,8 @@ def diagonal_tolerance(geom):
 def test_ring_glyph_holes_follow_the_fill_rule(tmp_path, rule, inner_clockwise):
     # An "O": outer circle r=40, counter r=20. Drawn the other way round (as fonts do) the
     # counter is a hole under both rules; drawn the same way, only under evenodd.
-    d = circle_path(50, 50, 40, clockwise=True) + circle_path(50, 50, 20, clockwise=inner_clockwise)
+    outer = circle_path(50, 50, 40, clockwise=True)
+    d = outer + circle_path(50, 50, 20, clockwise=inner_clockwise)
     g = read(tmp_path, svg(f'<path fill-rule="{rule}" d="{d}"/>'))
     hole = rule == "evenodd" or not inner_clockwise
     expected = math.pi * (40**2 - 20**2) if hole else math.pi * 40**2
@@ -281,7 +281,7 @@ def test_a_file_with_only_strokes_is_empty(tmp_path):
 LAUGHS = (
     '<?xml version="1.0"?><!DOCTYPE svg [<!ENTITY a "lol">'
     + "".join(f'<!ENTITY {chr(98 + i)} "{("&" + chr(97 + i) + ";") * 10}">' for i in range(9))
-    + f']><svg {NS}><text>&j;</text></svg>'
+    + f"]><svg {NS}><text>&j;</text></svg>"
 )
 
 
@@ -312,8 +312,10 @@ BAD = {
     ),
     "use-bomb": (use_bomb(), ReadError, "expand it to more than"),
     "use-cycle": (
-        svg('<g id="a"><rect width="1" height="1"/><use href="#b"/></g>'
-            '<g id="b"><use href="#a"/></g>'),
+        svg(
+            '<g id="a"><rect width="1" height="1"/><use href="#b"/></g>'
+            '<g id="b"><use href="#a"/></g>'
+        ),
         ReadError,
         "cycle",
     ),  # fmt: skip
