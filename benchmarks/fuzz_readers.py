@@ -1,4 +1,4 @@
-"""Fuzz every reader: mutated PNG, GIF, TIFF, BMP, JPEG, NPY, GeoJSON and WKT files.
+"""Fuzz every reader: mutated PNG, GIF, TIFF, BMP, JPEG, NPY, GeoJSON, WKT and SVG files.
 
 Each mutated file goes through ``medial_denoise.io.read_inputs`` and then
 ``medial_denoise.denoise`` (threshold 1 %) on every shape it returns. The only acceptable
@@ -46,7 +46,7 @@ import warnings
 
 import numpy as np
 
-KINDS = ("png", "gif", "tiff", "bmp", "jpeg", "npy", "geojson", "wkt")
+KINDS = ("png", "gif", "tiff", "bmp", "jpeg", "npy", "geojson", "wkt", "svg")
 EXTENSION = {
     "png": ".png",
     "gif": ".gif",
@@ -56,8 +56,9 @@ EXTENSION = {
     "npy": ".npy",
     "geojson": ".geojson",
     "wkt": ".wkt",
+    "svg": ".svg",
 }
-TEXT_KINDS = ("geojson", "wkt")
+TEXT_KINDS = ("geojson", "wkt", "svg")
 THRESHOLD = 0.01
 
 
@@ -110,6 +111,24 @@ def seed_corpus():
             {"type": "Feature", "properties": None, "geometry": multi},
         ],
     }
+    svg_ns = 'xmlns="http://www.w3.org/2000/svg" xmlns:xlink="http://www.w3.org/1999/xlink"'
+    svg_glyph = (
+        f'<?xml version="1.0" encoding="UTF-8"?>\n<svg {svg_ns} viewBox="0 0 40 24">'
+        '<g transform="translate(2 1) scale(1.1)"><path fill-rule="evenodd" '
+        'd="M2 2 H20 V14 L11 18 L2 14 Z M8 6 C12 6 12 6 12 10 Q10 12 8 10 Z"/></g>'
+        '<circle cx="33" cy="4" r="3" transform="rotate(10 33 4)"/>'
+        '<path d="M30 10 h4 v4 z" fill="none" stroke="black"/></svg>'
+    )
+    svg_shapes = (
+        f'<svg {svg_ns} width="80mm" height="48mm" viewBox="0 0 40 24">'
+        '<defs><rect id="r" width="3" height="2" rx="0.5"/></defs>'
+        '<use xlink:href="#r" x="30" y="2"/><use href="#r" x="30" y="8"/>'
+        '<ellipse cx="10" cy="12" rx="8" ry="5" transform="skewX(10)"/>'
+        '<polyline points="20,2 28,2 28,10"/>'
+        '<svg x="18" y="14" width="8" height="8" viewBox="0 0 1 1">'
+        '<polygon points="0,0 1,0 0.5,1"/></svg>'
+        '<path d="M2 20 A3 3 0 1 1 8 20 A3 3 0 1 1 2 20 Z" style="fill:#800"/></svg>'
+    )
     wkt_ring = ", ".join(f"{x} {y}" for x, y in ring)
     wkt_hole = ", ".join(f"{x} {y}" for x, y in hole)
     wkt_square = ", ".join(f"{x} {y}" for x, y in square)
@@ -143,6 +162,7 @@ def seed_corpus():
             f"POLYGON (({wkt_ring}), ({wkt_hole}))".encode(),
             f"SRID=4326;MULTIPOLYGON ((({wkt_ring}), ({wkt_hole})), (({wkt_square})))".encode(),
         ],
+        "svg": [svg_glyph.encode(), svg_shapes.encode()],
     }
 
 
@@ -190,9 +210,28 @@ _TOKENS = [
     b"\xc3",
     b"\x00",
 ]
+#: Extra tokens for XML (SVG) text.
+_XML_TOKENS = [
+    b"<",
+    b">",
+    b"/>",
+    b"&",
+    b"&amp;",
+    b"&x;",
+    b"<!ENTITY a 'b'>",
+    b"<!DOCTYPE svg [<!ENTITY a 'aa'>]>",
+    b"<g>",
+    b"</g>",
+    b'<use href="#r"/>',
+    b'transform="scale(1e308)"',
+    b'fill="none"',
+    b'fill-rule="evenodd"',
+    b"]]>",
+    b"A1 1 0 1 1",
+]
 
 
-def mutate(data, rng, *, text=False, corpus=()):
+def mutate(data, rng, *, text=False, corpus=(), tokens=()):
     """Return a mutated copy of `data` (bytes), using the numpy Generator `rng`.
 
     Parameters
@@ -205,7 +244,10 @@ def mutate(data, rng, *, text=False, corpus=()):
         Also use token-level mutations meant for JSON and WKT text.
     corpus : sequence of bytes, optional
         Other files of the same format, for splicing.
+    tokens : sequence of bytes, optional
+        More tokens to insert (with `text`), for one format.
     """
+    pool = _TOKENS + list(tokens)
     out = bytearray(data)
     for _ in range(int(rng.integers(1, 5))):
         n = len(out)
@@ -233,7 +275,7 @@ def mutate(data, rng, *, text=False, corpus=()):
             cut = int(rng.integers(0, len(other))) if other else 0
             out = out[:pos] + bytearray(other[cut:])
         elif op == 8:  # text: insert a token
-            token = _TOKENS[int(rng.integers(0, len(_TOKENS)))]
+            token = pool[int(rng.integers(0, len(pool)))]
             out[pos:pos] = token
         elif op == 9 and n:  # text: replace a number by a token
             digits = [i for i in range(n) if 48 <= out[i] <= 57]
@@ -436,6 +478,7 @@ def fuzz(
                 rng,
                 text=kind in TEXT_KINDS,
                 corpus=seeds,
+                tokens=_XML_TOKENS if kind == "svg" else (),
             )
             path = workdir / f"input{EXTENSION[kind]}"
             path.write_bytes(data)

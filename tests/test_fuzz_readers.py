@@ -16,7 +16,7 @@ import pytest
 from PIL import Image
 
 import medial_denoise as md
-from medial_denoise.errors import InputError, ReadError
+from medial_denoise.errors import DroppedPartsWarning, InputError, ReadError
 from medial_denoise.io import read_inputs
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
@@ -289,3 +289,25 @@ def test_needle_polygon_finishes(tmp_path):
     path.write_text("POLYGON ((30 0, 36 0, 3630 6, 30 0))")
     with fuzz_readers.Runner(seconds=6) as run:
         assert run(path) == ("ok", "")
+
+
+def test_largest_part_that_is_a_needle_is_not_dropped_as_a_sliver(tmp_path):
+    # Found by the fuzzer through an SVG: every part, the largest (a needle 8e12 long) too,
+    # was thinner than 1e-6 x sqrt(largest area), all were dropped as slivers and
+    # remove_specks raised IndexError on a boundary without objects.
+    path = tmp_path / "a.wkt"
+    path.write_text(
+        "MULTIPOLYGON (((30 2, 33 2, 33 4, 30 4, 30 2)), "
+        "((22 22, 8000000000010 14, 26 14, 22 22)))"
+    )
+    (shape,) = read_inputs(path)
+    with pytest.warns(DroppedPartsWarning, match="dropped 1 sliver"):
+        result = md.denoise(shape.data, threshold=0.01)
+    assert result.geometry.bounds[2] > 1e12  # the needle is what is left
+
+
+def test_svg_seeds_cover_every_element_kind():
+    # Guard the harness: the SVG seeds hold each kind of filled element the reader takes.
+    text = b"".join(fuzz_readers.seed_corpus()["svg"])
+    for tag in (b"<path", b"<circle", b"<ellipse", b"<rect", b"<polyline", b"<polygon", b"<use"):
+        assert tag in text, tag

@@ -581,6 +581,7 @@ def _drop_slivers(parts):
     areas = np.array([p.area for p in parts])
     widths = 2 * areas / np.array([p.length for p in parts])
     thin = widths < SLIVER_WIDTH_FRACTION * np.sqrt(areas.max())
+    thin[np.argmax(areas)] = False  # a needle that is the largest part is the shape itself
     if not thin.any():
         return parts
     n = int(thin.sum())
