@@ -329,6 +329,8 @@ BAD = {
     "huge-coordinates": (svg('<rect x="1e300" width="1e300" height="5"/>'), ReadError, "beyond"),
     "infinite": (svg('<rect x="1e400" width="1" height="5"/>'), ReadError, "NaN or infinite"),
     "overflowing-curve": (svg('<path d="M0 0 C1e308 0 -1e308 4 4 4 Z"/>'), ReadError, "infinite"),
+    # Found by the fuzzer: svgelements' bounding box of this curve warned (RuntimeWarning).
+    "infinite-control-point": (svg('<path d="M8 6 C12 1e400 12 6 12 10 Z"/>'), ReadError, "NaN"),
     "zero-viewport": (
         svg('<rect width="4" height="4"/>', extra='width="0" height="0"'),
         EmptyInputError,

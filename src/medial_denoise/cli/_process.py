@@ -34,6 +34,7 @@ __all__ = [
     "progress",
     "set_verbosity",
     "show_progress",
+    "spare_input",
     "unique_name",
 ]
 
@@ -221,6 +222,21 @@ def unique_name(name, used):
         candidate = f"{name}-{k}"
     used.add(candidate)
     return candidate
+
+
+def spare_input(name, used, source, out_dir, formats):
+    """Return `name`, or the next free ``name-2``... when one of its outputs is `source` itself.
+
+    ``denoise icon.svg`` in the folder of ``icon.svg`` would write its drawing over the input.
+    """
+    from ..io.outputs import output_paths, overwritten_input
+
+    chosen = name
+    while formats and overwritten_input(
+        output_paths(chosen, out_dir, formats=formats).values(), source
+    ):
+        chosen = unique_name(name, used)
+    return chosen
 
 
 class Failures:

@@ -20,7 +20,7 @@ import time
 
 import click
 
-from ._process import Failures, progress, show_progress, unique_name
+from ._process import Failures, progress, show_progress, spare_input, unique_name
 from .denoise import denoise_command
 from .options import out_dir_option
 from .options import verbosity as _verbosity
@@ -163,6 +163,7 @@ def batch_command(obj, inputs, out_dir, jobs, scheduler, force, **params):
         used = set()
         for i, task in enumerate(tasks):
             name = unique_name(task.name, used)
+            name = spare_input(name, used, task.input, out_dir, tuple(formats))
             if name != task.name:
                 logger.warning("%s: output name %r already used; writing %r", task.label,
                                task.name, name)  # fmt: skip

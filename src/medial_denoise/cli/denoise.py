@@ -25,6 +25,7 @@ from ._process import (
     denoise_and_write,
     progress,
     show_progress,
+    spare_input,
     unique_name,
 )
 from .options import (
@@ -346,6 +347,10 @@ def denoise_command(
                         failures.warn(
                             label, f"output name {shape.name!r} already used; writing {name!r}"
                         )
+                    spared = spare_input(name, used, path, out_dir, collector.shape_formats)
+                    if spared != name:
+                        failures.warn(label, f"writing {spared!r}: {name!r} is the input's name")
+                        name = spared
                     try:
                         with captured_warnings(failures, label):
                             written += denoise_and_write(

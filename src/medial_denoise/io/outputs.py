@@ -49,6 +49,7 @@ __all__ = [
     "SUFFIXES",
     "check_formats",
     "output_paths",
+    "overwritten_input",
     "write_outputs",
 ]
 
@@ -132,6 +133,29 @@ def output_paths(name, out_dir, *, formats=DEFAULT_FORMATS):
     """
     out_dir = pathlib.Path(out_dir)
     return {f: out_dir / f"{name}{SUFFIXES[f]}" for f in check_formats(formats)}
+
+
+def overwritten_input(paths, source):
+    """Return the first of `paths` that is the file `source` itself, else None.
+
+    An SVG input ``STEM.svg`` and its drawing ``STEM.svg`` in the input's folder are one file.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> d = pathlib.Path(tempfile.mkdtemp())
+    >>> _ = (d / "a.svg").write_text("<svg/>")
+    >>> overwritten_input([d / "a.axis.json", d / "a.svg"], str(d / "a.svg")).name
+    'a.svg'
+    """
+    if not source:
+        return None
+    for path in paths:
+        path = pathlib.Path(path)
+        with contextlib.suppress(OSError):
+            if path.exists() and os.path.samefile(path, source):
+                return path
+    return None
 
 
 def _dumps(obj):
@@ -235,11 +259,18 @@ def write_outputs(result, shape, out_dir, *, formats=DEFAULT_FORMATS, raster_tra
     Raises
     ------
     InputError
-        When a format is unknown.
+        When a format is unknown, or an output would overwrite the input file (an SVG
+        input's drawing ``STEM.svg`` in the input's own folder).
     OSError
         When the folder or a file cannot be written; nothing of this input is left.
     """
     paths = output_paths(shape.name, out_dir, formats=formats)
+    clash = overwritten_input(paths.values(), shape.source)
+    if clash is not None:
+        raise InputError(
+            f"{shape.source}: the output {clash.name} would overwrite the input; "
+            "choose another output folder or name"
+        )
     ordered = [f for f in FORMATS if f in paths]
     grid = raster_transform
     if grid is None and {"mask", "axis", "skeleton"} & set(ordered):

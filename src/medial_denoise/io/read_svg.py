@@ -264,7 +264,8 @@ def _diagonal(shapes, matrices, where):
     corners = []
     for shape, m in zip(shapes, matrices, strict=True):
         try:
-            box = shape.bbox(transformed=False)
+            with np.errstate(all="ignore"):  # inf control points: refused just below
+                box = shape.bbox(transformed=False)
         except (ValueError, ZeroDivisionError, OverflowError, TypeError):
             box = None
         if box is None:
@@ -329,7 +330,8 @@ def _rings(svgelements, segments, tol, budget, where):
             budget[0] -= n
             if budget[0] < 0:
                 break
-            current.append(np.asarray(seg.npoint(np.arange(1, n + 1) / n), dtype=float))
+            with np.errstate(all="ignore"):  # overflow gives inf: refused with the ring
+                current.append(np.asarray(seg.npoint(np.arange(1, n + 1) / n), dtype=float))
         if budget[0] < 0:
             break
     if budget[0] < 0:
