@@ -87,3 +87,18 @@ def test_bad_svg_is_one_line_exit_1_and_nothing_written(tmp_path, name):
     assert len(lines) == 1 and str(src) in lines[0] and words in lines[0], result.stderr
     assert "Traceback" not in result.stderr
     assert not out.exists() or not any(out.iterdir())
+
+
+def test_write_outputs_refuses_to_overwrite_its_input(tmp_path):
+    import medial_denoise as md
+    from medial_denoise.errors import InputError
+    from medial_denoise.io import read_inputs, write_outputs
+
+    src = tmp_path / "ring.svg"
+    src.write_text(RING)
+    (shape,) = read_inputs(src)
+    result = md.denoise(shape.data, threshold=0.01)
+    with pytest.raises(InputError, match="would overwrite the input"):
+        write_outputs(result, shape, tmp_path, formats=("axis", "svg"))
+    assert src.read_text() == RING
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["ring.svg"]  # nothing written

@@ -112,6 +112,28 @@ def test_glyph_with_two_counters_and_a_dot(tmp_path):
     assert len(letter.interiors) == 2
 
 
+def star_points(n):
+    k = (n - 1) // 2
+    t = 2 * np.pi * k * np.arange(n) / n
+    return " ".join(f"{50 + 40 * np.cos(a):.12f},{50 + 40 * np.sin(a):.12f}" for a in t)
+
+
+@pytest.mark.parametrize("rule", ["nonzero", "evenodd"])
+def test_a_star_with_thousands_of_crossings_is_refused(tmp_path, rule):
+    # 501 points, each edge crossing nearly every other: 62,000 crossings, as many faces.
+    path = write(tmp_path, svg(f'<polygon fill-rule="{rule}" points="{star_points(501)}"/>'))
+    with pytest.raises(ReadError, match="cross themselves or each other more than 10000") as info:
+        read_svg(path)
+    assert "<polygon>" in str(info.value) and "\n" not in str(info.value)
+
+
+def test_a_star_with_few_crossings_is_filled(tmp_path):
+    # 11 points, step 5: 44 crossings; nonzero fills the star and its centre.
+    g = read(tmp_path, svg(f'<polygon points="{star_points(11)}"/>'))
+    assert g.geom_type == "Polygon" and not g.interiors
+    assert g.contains(shapely.Point(50, 50))
+
+
 def test_winding_numbers_of_a_doubled_loop():
     # A square traversed twice: winding number 2 inside, 0 outside.
     square = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], dtype=float)
@@ -328,7 +350,7 @@ BAD = {
     ),
     "huge-coordinates": (svg('<rect x="1e300" width="1e300" height="5"/>'), ReadError, "beyond"),
     "infinite": (svg('<rect x="1e400" width="1" height="5"/>'), ReadError, "NaN or infinite"),
-    "overflowing-curve": (svg('<path d="M0 0 C1e308 0 -1e308 4 4 4 Z"/>'), ReadError, "infinite"),
+    "overflowing-curve": (svg('<path d="M0 0 C1e308 0 -1e308 4 4 4 Z"/>'), ReadError, "beyond"),
     # Found by the fuzzer: svgelements' bounding box of this curve warned (RuntimeWarning).
     "infinite-control-point": (svg('<path d="M8 6 C12 1e400 12 6 12 10 Z"/>'), ReadError, "NaN"),
     "zero-viewport": (

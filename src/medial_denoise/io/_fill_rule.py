@@ -13,12 +13,17 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import InputError
+from ..errors import GeometryError, InputError
 
-__all__ = ["FILL_RULES", "fill_region", "winding_numbers"]
+__all__ = ["FILL_RULES", "MAX_CROSSINGS", "MAX_WINDING_WORK", "fill_region", "winding_numbers"]
 
 #: The fill rules of SVG.
 FILL_RULES = ("nonzero", "evenodd")
+#: Default cap on the crossings between the rings' edges: a star of n points crossing
+#: itself n**2 / 4 times has as many faces, and noding them costs seconds from n ~ 500.
+MAX_CROSSINGS = 10_000
+#: Cap on (faces x edges of self-crossing rings) in the winding-number computation.
+MAX_WINDING_WORK = 2 * 10**8
 
 
 def winding_numbers(ring, points):
@@ -61,7 +66,33 @@ def winding_numbers(ring, points):
     return out
 
 
-def fill_region(rings, fill_rule="nonzero"):
+def _count_crossings(rings, cap):
+    """Crossings between non-adjacent edges of `rings` (stopping once above `cap`)."""
+    import shapely
+
+    starts = np.vstack(rings)
+    ends = np.vstack([np.roll(r, -1, axis=0) for r in rings])
+    sizes = np.array([len(r) for r in rings])
+    ring_of = np.repeat(np.arange(len(rings)), sizes)
+    position = np.concatenate([np.arange(n) for n in sizes])
+    segments = shapely.linestrings(np.stack([starts, ends], axis=1))
+    tree = shapely.STRtree(segments)
+    total, step = 0, 256
+    for lo in range(0, len(segments), step):
+        i, j = tree.query(segments[lo : lo + step], predicate="intersects")
+        i = i + lo
+        later = i < j
+        i, j = i[later], j[later]
+        same = ring_of[i] == ring_of[j]
+        gap = np.abs(position[i] - position[j])
+        adjacent = same & ((gap == 1) | (gap == sizes[ring_of[i]] - 1))
+        total += int((~adjacent).sum())
+        if total > cap:
+            break
+    return total
+
+
+def fill_region(rings, fill_rule="nonzero", *, max_crossings=MAX_CROSSINGS):
     """Return the region that `rings` fill under `fill_rule`.
 
     Parameters
@@ -71,6 +102,9 @@ def fill_region(rings, fill_rule="nonzero"):
         ignored.
     fill_rule : {'nonzero', 'evenodd'}, optional
         The SVG fill rule.
+    max_crossings : int, optional
+        Refuse rings whose edges cross (or touch) each other more often than this: the
+        arrangement of a many-pointed star has quadratically many faces.
 
     Returns
     -------
@@ -82,6 +116,9 @@ def fill_region(rings, fill_rule="nonzero"):
     ------
     InputError
         When `fill_rule` is not one of the choices.
+    GeometryError
+        When the rings cross more than `max_crossings` times, or the winding numbers of a
+        self-crossing ring would need more than ``MAX_WINDING_WORK`` steps.
 
     Examples
     --------
@@ -108,6 +145,12 @@ def fill_region(rings, fill_rule="nonzero"):
         if polygon.is_valid:  # a simple ring: both rules fill its inside
             return polygon
     sizes = np.array([len(r) for r in rings])
+    crossings = _count_crossings(rings, max_crossings)
+    if crossings > max_crossings:
+        raise GeometryError(
+            f"its outlines cross themselves or each other more than {max_crossings} times "
+            "(too complex to fill)"
+        )
     lines = shapely.linearrings(np.vstack(rings), indices=np.repeat(np.arange(len(rings)), sizes))
     noded = shapely.union_all(lines)
     faces = shapely.get_parts(shapely.polygonize(shapely.get_parts(noded)))
@@ -116,8 +159,15 @@ def fill_region(rings, fill_rule="nonzero"):
         return shapely.Polygon()
     probes = shapely.get_coordinates(shapely.point_on_surface(faces))
     winding = np.zeros(len(faces), dtype=np.int64)
-    for ring, line in zip(rings, lines, strict=True):
-        if shapely.is_simple(line):
+    simple = shapely.is_simple(lines)
+    work = len(faces) * int(sizes[~simple].sum())
+    if work > MAX_WINDING_WORK:
+        raise GeometryError(
+            f"its self-crossing outlines make {len(faces)} faces on {int(sizes[~simple].sum())} "
+            "edges (too complex to fill)"
+        )
+    for ring, line, is_simple in zip(rings, lines, simple, strict=True):
+        if is_simple:
             polygon = shapely.Polygon(ring)
             shapely.prepare(polygon)
             inside = shapely.contains_xy(polygon, probes[:, 0], probes[:, 1])

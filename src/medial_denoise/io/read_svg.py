@@ -32,7 +32,9 @@ far below the default sampling spacing of the boundary), from the bound
 
 *Bad input.* Malformed XML, entity declarations (never expanded), more than
 ``max_elements`` elements (``<use>`` expanded), deep nesting, more than ``max_vertices``
-flattened vertices, NaN or infinite coordinates: :class:`~medial_denoise.errors.ReadError`.
+flattened vertices, an element whose outlines cross more than
+:data:`._fill_rule.MAX_CROSSINGS` times, NaN or infinite coordinates:
+:class:`~medial_denoise.errors.ReadError`.
 No filled area at all: :class:`~medial_denoise.errors.EmptyInputError`. svgelements is
 imported here, lazily (``pip install 'medial-denoise[svg]'``).
 """
@@ -116,8 +118,6 @@ def read_svg(
     >>> g.geom_type, g.area, len(g.interiors)
     ('Polygon', 48.0, 1)
     """
-    import shapely
-
     if not (isinstance(tolerance, int | float) and 0 < tolerance < 1):
         raise InputError(f"tolerance must be a number in (0, 1), got {tolerance!r}")
     where = str(path)
@@ -129,17 +129,17 @@ def read_svg(
     svgelements = _svgelements()
     shapes, skipped, to_user = _filled_shapes(svgelements, data, where)
     matrices = [_matrix(shape.transform, to_user) for shape in shapes]
-    tol = tolerance * _diagonal(shapes, matrices, where)
+    segments = [_segments(shape, where) for shape in shapes]
+    tol = tolerance * _diagonal(svgelements, segments, matrices, where)
     budget = [max_vertices]
     regions = []
-    for shape, m in zip(shapes, matrices, strict=True):
+    for shape, m, segs in zip(shapes, matrices, segments, strict=True):
         # Flattened in the element's own coordinates (svgelements' transformed arcs are
         # wrong under skews), at the tolerance divided by the map's largest stretch.
-        stretch = np.linalg.norm(m[:2, :2], ord=2)
+        stretch = _stretch(m)
         rings = []
         if stretch > 0 and math.isfinite(stretch):
-            local = _rings(svgelements, shape.segments(transformed=False), tol / stretch,
-                           budget, where)  # fmt: skip
+            local = _rings(svgelements, segs, tol / stretch, budget, where)
             rings = [_apply(m, ring, where) for ring in local]
         if budget[0] < 0:
             raise ReadError(
@@ -147,7 +147,10 @@ def read_svg(
                 f"the cap is {max_vertices}"
             )
         rule = str(shape.values.get("fill-rule", "nonzero")).strip().lower()
-        region = fill_region(rings, rule if rule in FILL_RULES else "nonzero")
+        try:
+            region = fill_region(rings, rule if rule in FILL_RULES else "nonzero")
+        except GeometryError as exc:
+            raise ReadError(f"{where}: {_label(shape, 'filled')}: {exc}") from None
         if region.is_empty or region.area <= 0:
             skipped.append(_label(shape, "without area"))
         else:
@@ -155,7 +158,7 @@ def read_svg(
     _warn_skipped(where, skipped)
     if not regions:
         raise EmptyInputError(f"{where}: no filled shape with an area (nothing to denoise)")
-    geom = shapely.union_all(regions)
+    geom = _union(regions)
     from ..boundary import polygonal_parts
 
     if geom.geom_type not in ("Polygon", "MultiPolygon"):
@@ -259,21 +262,39 @@ def _warn_skipped(where, skipped):
     )
 
 
-def _diagonal(shapes, matrices, where):
-    """Diagonal of a box holding every filled shape (its own box's corners, mapped)."""
+def _segments(shape, where):
+    try:
+        with np.errstate(all="ignore"):
+            return list(shape.segments(transformed=False))
+    except (ValueError, ZeroDivisionError, OverflowError, TypeError) as exc:
+        raise ReadError(f"{where}: cannot read a shape's geometry ({exc})") from None
+
+
+def _control_points(svgelements, segs):
+    """Points whose bounding box holds the segments (Bezier hulls; an arc's full ellipse)."""
+    pts = []
+    for seg in segs:
+        if isinstance(seg, svgelements.Arc):
+            r = max(abs(seg.rx), abs(seg.ry))
+            c = seg.center
+            pts += [(c.x - r, c.y - r), (c.x + r, c.y + r)]
+        for name in ("start", "control", "control1", "control2", "end"):
+            q = getattr(seg, name, None)
+            if q is not None:
+                pts.append((q.x, q.y))
+    return pts
+
+
+def _diagonal(svgelements, segments, matrices, where):
+    """Diagonal of a box holding every filled shape (its control points, mapped)."""
     corners = []
-    for shape, m in zip(shapes, matrices, strict=True):
-        try:
-            with np.errstate(all="ignore"):  # inf control points: refused just below
-                box = shape.bbox(transformed=False)
-        except (ValueError, ZeroDivisionError, OverflowError, TypeError):
-            box = None
-        if box is None:
-            continue
-        x0, y0, x1, y1 = box
-        local = np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], dtype=float)
-        with np.errstate(over="ignore", invalid="ignore"):
-            corners.append(local @ m[:2, :2].T + m[:2, 2])
+    for segs, m in zip(segments, matrices, strict=True):
+        local = np.array(_control_points(svgelements, segs), dtype=float).reshape(-1, 2)
+        if len(local):
+            with np.errstate(over="ignore", invalid="ignore"):
+                lo, hi = local.min(axis=0), local.max(axis=0)
+                box = np.array([[lo[0], lo[1]], [hi[0], lo[1]], [hi[0], hi[1]], [lo[0], hi[1]]])
+                corners.append(box @ m[:2, :2].T + m[:2, 2])
     if not corners:
         raise EmptyInputError(f"{where}: no filled shape with an area (nothing to denoise)")
     corners = np.vstack(corners)
@@ -286,6 +307,38 @@ def _diagonal(shapes, matrices, where):
     if diagonal == 0:
         raise EmptyInputError(f"{where}: the filled shapes have no area (nothing to denoise)")
     return diagonal
+
+
+def _stretch(m):
+    """Largest singular value of the 2 x 2 linear part of `m` (closed form)."""
+    a, b, c, d = m[0, 0], m[0, 1], m[1, 0], m[1, 1]
+    with np.errstate(over="ignore", invalid="ignore"):
+        sq = a * a + b * b + c * c + d * d
+        det = a * d - b * c
+        return math.sqrt(max(0.0, (sq + math.sqrt(max(0.0, sq * sq - 4 * det * det))) / 2))
+
+
+def _union(regions):
+    """Union of the regions, merging only those that touch (a plain union is slow for many)."""
+    import shapely
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    regions = np.asarray(regions, dtype=object)
+    tree = shapely.STRtree(regions)
+    i, j = tree.query(regions, predicate="intersects")
+    n = len(regions)
+    graph = coo_matrix((np.ones(len(i)), (i, j)), shape=(n, n))
+    _, label = connected_components(graph, directed=False)
+    order = np.argsort(label, kind="stable")
+    starts = np.flatnonzero(np.r_[True, np.diff(label[order]) != 0])
+    parts = []
+    for group in np.split(order, starts[1:]):
+        merged = regions[group[0]] if len(group) == 1 else shapely.union_all(regions[group])
+        parts.extend(shapely.get_parts(merged))
+    parts = [p for p in parts if p.geom_type == "Polygon" and not p.is_empty]
+    # Parts of different groups do not intersect: together they are a valid MultiPolygon.
+    return shapely.MultiPolygon(parts) if len(parts) > 1 else parts[0]
 
 
 def _steps(svgelements, seg, tol):
@@ -303,19 +356,19 @@ def _steps(svgelements, seg, tol):
 
 def _rings(svgelements, segments, tol, budget, where):
     """The closed rings (arrays of points) of a path's subpaths, curves flattened."""
-    rings, current = [], []
+    rings, current = [], []  # current: the subpath's points, (x, y) tuples
     line_types = (svgelements.Line, svgelements.Close)
     for seg in segments:
         if isinstance(seg, svgelements.Move):
             if len(current) > 1:
                 rings.append(current)
-            current = [np.array([[seg.end.x, seg.end.y]], dtype=float)]
+            current = [(seg.end.x, seg.end.y)]
             continue
         if not current and seg.start is not None:
-            current = [np.array([[seg.start.x, seg.start.y]], dtype=float)]
+            current = [(seg.start.x, seg.start.y)]
         if isinstance(seg, line_types):
             if seg.end is not None:
-                current.append(np.array([[seg.end.x, seg.end.y]], dtype=float))
+                current.append((seg.end.x, seg.end.y))
             if isinstance(seg, svgelements.Close):
                 if len(current) > 1:
                     rings.append(current)
@@ -329,18 +382,17 @@ def _rings(svgelements, segments, tol, budget, where):
             n = max(1, math.ceil(steps))
             budget[0] -= n
             if budget[0] < 0:
-                break
+                return []
             with np.errstate(all="ignore"):  # overflow gives inf: refused with the ring
-                current.append(np.asarray(seg.npoint(np.arange(1, n + 1) / n), dtype=float))
+                pts = np.asarray(seg.npoint(np.arange(1, n + 1) / n), dtype=float)
+            current.extend(map(tuple, pts.tolist()))
         if budget[0] < 0:
-            break
-    if budget[0] < 0:
-        return []
+            return []
     if len(current) > 1:
         rings.append(current)
     out = []
-    for parts in rings:
-        ring = np.vstack(parts)
+    for points in rings:
+        ring = np.array(points, dtype=float)
         if not np.isfinite(ring).all():
             raise ReadError(f"{where}: NaN or infinite coordinates")
         keep = np.r_[True, (np.diff(ring, axis=0) != 0).any(axis=1)]
