@@ -102,3 +102,13 @@ def test_write_outputs_refuses_to_overwrite_its_input(tmp_path):
         write_outputs(result, shape, tmp_path, formats=("axis", "svg"))
     assert src.read_text() == RING
     assert sorted(p.name for p in tmp_path.iterdir()) == ["ring.svg"]  # nothing written
+
+
+def test_a_drawing_written_by_medial_denoise_is_not_read_back(tmp_path):
+    src = tmp_path / "ring.svg"
+    src.write_text(RING)
+    out = tmp_path / "out"
+    assert runner().invoke(main, ["denoise", str(src), "-o", str(out), "-f", "svg"]).exit_code == 0
+    result = runner().invoke(main, ["-q", "denoise", str(out / "ring.svg"), "-o", str(out)])
+    assert result.exit_code == 1
+    assert "is a drawing written by medial-denoise" in result.stderr

@@ -8,7 +8,8 @@ else is done:
 * malformed XML (the message gives expat's reason, line and column);
 * any entity declaration (``<!ENTITY ...>``) and any external entity reference: entities are
   never expanded (a plain ``<!DOCTYPE svg PUBLIC ...>`` without entities is fine);
-* a root element that is not ``<svg>``;
+* a root element that is not ``<svg>``, or a drawing that medial-denoise wrote (its root
+  has ``data-affine``: the ``svg`` output, which would otherwise be read back as a shape);
 * more than `max_elements` elements, counting those that ``<use>`` references bring in
   (computed on the reference graph, without expanding it); a ``<use>`` that references
   itself, directly or through others;
@@ -106,6 +107,10 @@ def scan_svg(
         state["elements"] += 1
         if state["root"] is None:
             state["root"] = name
+            if "data-affine" in attrs:  # the root of medial_denoise.io.svg's drawings
+                raise _Refused(
+                    "is a drawing written by medial-denoise (its svg output), not an input shape"
+                )
         if state["elements"] > max_elements:
             raise _Refused(f"more than {max_elements} elements; the cap is {max_elements}")
         if len(frames) > max_depth:
