@@ -112,3 +112,35 @@ def test_a_drawing_written_by_medial_denoise_is_not_read_back(tmp_path):
     result = runner().invoke(main, ["-q", "denoise", str(out / "ring.svg"), "-o", str(out)])
     assert result.exit_code == 1
     assert "is a drawing written by medial-denoise" in result.stderr
+
+
+def test_drawings_of_an_svg_input_keep_y_down(tmp_path):
+    import xml.etree.ElementTree as ET
+
+    src = tmp_path / "ring.svg"
+    src.write_text(RING)
+    wkt = tmp_path / "square.wkt"
+    wkt.write_text("POLYGON ((0 0, 4 0, 4 4, 0 4, 0 0))")
+    out = tmp_path / "out"
+    result = runner().invoke(main, ["denoise", str(src), str(wkt), "-o", str(out), "-f", "svg"])
+    assert result.exit_code == 0, result.stderr
+    e_svg = float(ET.parse(out / "ring.svg").getroot().get("data-affine").split()[4])
+    e_wkt = float(ET.parse(out / "square.svg").getroot().get("data-affine").split()[4])
+    assert e_svg > 0 > e_wkt  # the SVG input is drawn as it is; other geometry y up
+
+
+@pytest.mark.parametrize("y_down", [False, True])
+def test_figure_of_a_geometry_inverts_y_only_when_asked(y_down):
+    import shapely
+
+    import medial_denoise as md
+    from medial_denoise.plotting import plot_figure
+
+    result = md.denoise(shapely.box(0, 0, 4, 2), threshold=0.01)
+    fig = plot_figure(result, y_down=y_down)
+    try:
+        assert all(ax.yaxis_inverted() == y_down for ax in fig.axes)
+    finally:
+        import matplotlib.pyplot as plt
+
+        plt.close(fig)

@@ -349,7 +349,7 @@ def _threshold_text(result):
     return f"t = {opts.threshold_area:g} units\N{SUPERSCRIPT TWO}"
 
 
-def _draw_panels(fig, result, original, linewidth):
+def _draw_panels(fig, result, original, linewidth, y_down=False):
     axes = fig.subplots(1, 4)
     bg = original if original is not None else "input"
     if isinstance(bg, np.ndarray) and bg.dtype != bool:
@@ -368,6 +368,8 @@ def _draw_panels(fig, result, original, linewidth):
     plot_shape(result, ax=axes[3])
     axes[3].set_title("(4) final shape\noriginal boundary in orange")
     for ax in axes:
+        if y_down and result.mask is None:  # an SVG input: y points down, as drawn
+            ax.invert_yaxis()
         ax.set_xticks([])
         ax.set_yticks([])
         for spine in ax.spines.values():
@@ -397,7 +399,7 @@ def _new_figure(result, *, pyplot, dpi):
     return fig
 
 
-def plot_figure(result, *, original=None, path=None, dpi=150, linewidth=0.8):
+def plot_figure(result, *, original=None, path=None, dpi=150, linewidth=0.8, y_down=False):
     """Draw the paper's four panels side by side; optionally save them.
 
     Parameters
@@ -416,13 +418,15 @@ def plot_figure(result, *, original=None, path=None, dpi=150, linewidth=0.8):
         Resolution of the saved file.
     linewidth : float, optional
         Line width of the axes, in points.
+    y_down : bool, optional
+        Draw a geometry with ``y`` pointing down (an SVG input's coordinates), as masks are.
 
     Returns
     -------
     matplotlib.figure.Figure
     """
     fig = _new_figure(result, pyplot=path is None, dpi=dpi)
-    _draw_panels(fig, result, original, linewidth)
+    _draw_panels(fig, result, original, linewidth, y_down)
     if path is not None:
         import pathlib
 
@@ -434,7 +438,7 @@ def plot_figure(result, *, original=None, path=None, dpi=150, linewidth=0.8):
     return fig
 
 
-def render_figure(result, *, original=None, format="png", dpi=150, linewidth=0.8):
+def render_figure(result, *, original=None, format="png", dpi=150, linewidth=0.8, y_down=False):
     """Return the four-panel figure of :func:`plot_figure` as file content (Agg backend).
 
     Parameters
@@ -449,13 +453,15 @@ def render_figure(result, *, original=None, format="png", dpi=150, linewidth=0.8
         Resolution.
     linewidth : float, optional
         Line width of the axes, in points.
+    y_down : bool, optional
+        Draw a geometry with ``y`` pointing down (an SVG input's coordinates), as masks are.
 
     Returns
     -------
     bytes
     """
     fig = _new_figure(result, pyplot=False, dpi=dpi)
-    _draw_panels(fig, result, original, linewidth)
+    _draw_panels(fig, result, original, linewidth, y_down)
     return figure_bytes(fig, format=format, dpi=dpi)
 
 

@@ -202,8 +202,10 @@ def _render(fmt, result, shape, grid):
         from .write_tables import gpkg_bytes
 
         return gpkg_bytes(input_tables([(shape, result)]))
+    y_down = getattr(shape, "reader", "") == "svg"  # SVG user coordinates point down
     if fmt == "svg":
-        return axis_to_svg(result, title=f"{shape.name}: medial-denoise").encode()
+        title = f"{shape.name}: medial-denoise"
+        return axis_to_svg(result, title=title, y_down=y_down).encode()
     if fmt == "branches":
         from .branches_csv import branches_csv
 
@@ -214,7 +216,7 @@ def _render(fmt, result, shape, grid):
         return mask_png_bytes(skeleton_image(result, grid=grid))
     from ..plotting import render_figure
 
-    return render_figure(result, original=getattr(shape, "data", None))
+    return render_figure(result, original=getattr(shape, "data", None), y_down=y_down)
 
 
 def _grid(result, shape):

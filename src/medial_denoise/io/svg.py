@@ -22,8 +22,9 @@ given on the root element as ``data-affine="a b c d e f"`` (full precision)::
 
 Image inputs keep the image's orientation (``e > 0``): pixel ``(row, col)`` covers
 ``[col, col + 1] x [row, row + 1]`` times the scale ``a``. Geometry inputs are drawn ``y`` up
-(``e = -a``), with a margin of 3 % of the longer side. Drawing coordinates are written with
-three decimals (a thousandth of a drawing pixel).
+(``e = -a``), with a margin of 3 % of the longer side, unless ``y_down=True`` (SVG inputs,
+whose user coordinates point down): then ``e = a``, as in the input drawing. Drawing
+coordinates are written with three decimals (a thousandth of a drawing pixel).
 """
 
 from __future__ import annotations
@@ -59,7 +60,7 @@ def _segment_path(a, b):
     return "".join(line % tuple(row) for row in arr)
 
 
-def svg_affine(result, *, size=800):
+def svg_affine(result, *, size=800, y_down=False):
     """Return the map from a result's coordinates to the drawing's, and the drawing's size.
 
     Parameters
@@ -68,6 +69,9 @@ def svg_affine(result, *, size=800):
         The result of :func:`medial_denoise.denoise`.
     size : int, optional
         Length in drawing pixels of the drawing's longer side.
+    y_down : bool, optional
+        Draw a geometry with ``y`` pointing down (an SVG input's coordinates); masks are
+        always drawn that way.
 
     Returns
     -------
@@ -99,10 +103,13 @@ def svg_affine(result, *, size=800):
     pad = 0.03 * extent if extent > 0 else 1.0
     lo, hi = lo - pad, hi + pad
     s = size / float((hi - lo).max())
-    return (s, 0.0, -s * lo[0], 0.0, -s, s * hi[1]), (hi[0] - lo[0]) * s, (hi[1] - lo[1]) * s
+    size_xy = (hi[0] - lo[0]) * s, (hi[1] - lo[1]) * s
+    if y_down:
+        return (s, 0.0, -s * lo[0], 0.0, s, -s * lo[1]), *size_xy
+    return (s, 0.0, -s * lo[0], 0.0, -s, s * hi[1]), *size_xy
 
 
-def axis_to_svg(result, *, title=None, size=800):
+def axis_to_svg(result, *, title=None, size=800, y_down=False):
     """Return an SVG document (a string) drawing a result.
 
     Parameters
@@ -113,6 +120,8 @@ def axis_to_svg(result, *, title=None, size=800):
         The document's ``<title>``; default ``"medial-denoise result"``.
     size : int, optional
         Width or height in pixels of the drawing's longer side, and of its view box.
+    y_down : bool, optional
+        Draw a geometry ``y`` down, as an SVG input is (:func:`svg_affine`).
 
     Returns
     -------
@@ -121,7 +130,7 @@ def axis_to_svg(result, *, title=None, size=800):
     """
     import shapely
 
-    (a, _, c, _, e, f), width, height = svg_affine(result, size=size)
+    (a, _, c, _, e, f), width, height = svg_affine(result, size=size, y_down=y_down)
     a, c, e, f = float(a), float(c), float(e), float(f)
 
     def tr(xy):
