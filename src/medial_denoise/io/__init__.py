@@ -1,7 +1,8 @@
 """Read shapes from files and write the outputs of :func:`medial_denoise.denoise`.
 
 Readers (:func:`read_inputs`) take PNG, GIF, TIFF, BMP and JPEG images, NumPy ``.npy``
-arrays, GeoJSON and WKT; writers (:func:`write_outputs`) produce ``STEM.mask.png``,
+arrays, GeoJSON, WKT and SVG (:func:`read_svg`, the union of a drawing's filled shapes);
+writers (:func:`write_outputs`) produce ``STEM.mask.png``,
 ``STEM.axis.json``, ``STEM.axis.geojson``, ``STEM.svg`` and ``STEM.figure.png``. The
 submodules document the formats: :mod:`.read_image` (thresholding and the foreground rule),
 :mod:`.read_vector`, :mod:`.axis_json` (the axis schema), :mod:`.axis_geojson`,
@@ -15,6 +16,7 @@ from .outputs import DEFAULT_FORMATS, FORMATS, SUFFIXES, check_formats, output_p
 from .raster import mask_png_bytes, raster_grid, rasterize_geometry, write_mask_png
 from .read_axis import SavedAxis, read_axis_json
 from .read_image import FOREGROUNDS, read_image_mask, read_npy_mask, threshold_image
+from .read_svg import read_svg
 from .read_vector import geometry_from_geojson, read_geojson, read_wkt
 from .svg import axis_to_svg, write_svg
 
@@ -42,6 +44,7 @@ __all__ = [
     "read_axis_json",
     "read_inputs",
     "read_npy_mask",
+    "read_svg",
     "read_wkt",
     "threshold_image",
     "write_mask_png",
