@@ -290,6 +290,19 @@ def test_stroke_only_elements_are_skipped_with_one_warning(tmp_path):
     assert "\n" not in message
 
 
+def test_hidden_and_transparent_elements_are_not_drawn(tmp_path):
+    body = (
+        '<g style="display:none"><rect width="4" height="3"/></g>'
+        '<rect x="50" width="2" height="2" fill-opacity="0"/>'
+        '<g visibility="hidden"><rect x="60" width="2" height="2"/></g>'
+        '<rect x="70" width="2" height="2" opacity="0"/>'
+        '<rect x="80" y="80" width="5" height="4"/>'
+    )
+    with pytest.warns(DroppedPartsWarning, match="skipped 3 element"):
+        g = read(tmp_path, svg(body))
+    assert g.bounds == (80, 80, 85, 84)
+
+
 def test_a_file_with_only_strokes_is_empty(tmp_path):
     path = write(tmp_path, svg('<path d="M0 0 H9 V9 Z" fill="none" stroke="black"/>'))
     with warnings.catch_warnings():

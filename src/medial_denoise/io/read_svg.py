@@ -16,7 +16,8 @@ shape painted over a black one adds to the silhouette, it does not cut a hole (d
 with the fill rule). Elements with ``fill="none"`` (or a fully transparent fill) are
 stroke-only and skipped, and so are ``<text>``, ``<image>`` and ``<line>`` elements and
 elements without area; one :class:`~medial_denoise.errors.DroppedPartsWarning` per file
-counts them. Strokes, clip paths, masks and ``display="none"`` elements are not drawn.
+counts them, with the hidden ones (``visibility="hidden"``). Strokes, clip paths, masks and
+``display="none"`` elements are not drawn.
 
 *Coordinates.* The output is in the SVG's *user coordinates*: the coordinates of the root
 ``<svg>`` element's ``viewBox`` when it has one (the root's mapping of the view box onto its
@@ -190,7 +191,10 @@ def _filled_shapes(svgelements, data, where):
         if isinstance(element, svgelements.SimpleLine):
             skipped.append(_label(element, "a line"))
         elif isinstance(element, svgelements.Shape):
-            if _is_filled(element):
+            hidden = str(element.values.get("visibility", "visible")).strip().lower()
+            if hidden in ("hidden", "collapse"):
+                skipped.append(_label(element, "hidden"))
+            elif _is_filled(element):
                 shapes.append(element)
             else:
                 skipped.append(_label(element, "not filled"))
