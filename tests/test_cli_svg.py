@@ -144,3 +144,34 @@ def test_figure_of_a_geometry_inverts_y_only_when_asked(y_down):
         import matplotlib.pyplot as plt
 
         plt.close(fig)
+
+
+def test_viewer_draws_an_svg_input_y_down(tmp_path):
+    import threading
+    import urllib.request
+
+    import numpy as np
+
+    from medial_denoise.io import InputShape, read_inputs
+    from medial_denoise.viewer import make_server
+
+    src = tmp_path / "ring.svg"
+    src.write_text(RING)
+    mask = np.zeros((20, 20), dtype=bool)
+    mask[4:16, 4:16] = True
+    shapes = [*read_inputs(src, errors="keep"), InputShape("box", mask, "mask")]
+    srv = make_server(shapes, host="127.0.0.1", port=0)
+    thread = threading.Thread(target=srv.serve_forever, daemon=True)
+    thread.start()
+    try:
+        docs = []
+        for index in (0, 1):
+            url = f"http://127.0.0.1:{srv.server_address[1]}/api/result?input={index}"
+            with urllib.request.urlopen(url, timeout=60) as resp:
+                docs.append(json.loads(resp.read()))
+    finally:
+        srv.shutdown()
+        srv.server_close()
+        thread.join(timeout=5)
+    assert docs[0]["coordinates"] == "geometry" and docs[0]["y_down"] is True
+    assert docs[1]["y_down"] is False

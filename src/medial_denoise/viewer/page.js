@@ -53,7 +53,7 @@ function loadGeometry(doc) {
   const g = {
     n, x: new Float64Array(n), y: new Float64Array(n), r: new Float64Array(n),
     edges: new Int32Array(doc.edges.length * 2), loops: [],
-    flip: doc.coordinates === "geometry" ? -1 : 1,
+    flip: doc.coordinates === "geometry" && !doc.y_down ? -1 : 1,
   };
   const status = new Uint8Array(n);
   doc.nodes.forEach((node, i) => {

@@ -5,8 +5,9 @@ Routes (``GET`` and ``HEAD`` only):
 - ``/`` (or ``/index.html``): the page; ``/page.js``: its script (package data);
 - ``/api/inputs``: the inputs served, ``[{index, name, kind, source}]``;
 - ``/api/result?input=I&...``: the axis JSON document of a view (schema
-  ``medial-denoise/axis/2``, :func:`medial_denoise.io.axis_to_json`) plus ``axis_id`` and
-  ``counts``; with ``compact=1`` only the statuses (:func:`.session.compact_document`).
+  ``medial-denoise/axis/2``, :func:`medial_denoise.io.axis_to_json`) plus ``axis_id``,
+  ``counts`` and ``y_down`` (true for an SVG input: the page draws it y down); with
+  ``compact=1`` only the statuses (:func:`.session.compact_document`).
   The query is described in :mod:`.params`;
 - ``/api/download?input=I&format=F&...``: one output file of the view, made by the same
   writers as the command line (``F`` one of :data:`medial_denoise.io.FORMATS`), sent as an
@@ -145,6 +146,7 @@ class _Handler(BaseHTTPRequestHandler):
         )
         doc["axis_id"] = axis_id
         doc["counts"] = counts(result)
+        doc["y_down"] = shape.reader == "svg"  # SVG user coordinates point down, as drawn
         self._json(200, doc)
 
     def _download(self, query):
