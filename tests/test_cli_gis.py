@@ -292,15 +292,6 @@ def test_sigint_to_the_executable(tmp_path):
     assert all(not name.startswith(".") for name in os.listdir(out))
 
 
-@pytest.mark.parametrize("option", [("--level", "otsu"), ("--max-samples", "10")])
-def test_batch_refuses_the_options_it_does_not_pass_on_yet(tmp_path, option):
-    png = save_png(tmp_path / "r.png", spur_mask())
-    result = invoke("batch", png, "-o", tmp_path / "out", "-j", "1", *option)
-    assert result.exit_code == 2
-    assert f"batch does not take {option[0]} yet" in result.stderr
-    assert files(tmp_path / "out") == []
-
-
 def test_batch_takes_quiet_after_the_subcommand(tmp_path):
     png = save_png(tmp_path / "r.png", spur_mask())
     result = invoke("batch", png, "-o", tmp_path / "out", "-j", "1", "-f", "axis", "-q")

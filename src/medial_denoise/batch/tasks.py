@@ -1,10 +1,11 @@
 """Tasks of a batch: what to denoise, expanded from files, folders and globs.
 
 A *task* is one shape: an image, a ``.npy`` array or a WKT file (read by the worker that
-runs it), or one feature of a GeoJSON file (read once, when the tasks are collected, and
-shipped to the worker with the task). Its *digest* is the SHA-256 of its content (the
-file's bytes; for a feature, its WKB, properties and name), so that a rerun can tell whether
-it changed.
+runs it), one label of a label image (``labels=True``: the labels are listed when the tasks
+are collected, and the worker reads the file and takes its label), or one feature of a
+vector file (read once, when the tasks are collected, and shipped to the worker with the
+task). Its *digest* is the SHA-256 of its content (the file's bytes; for a feature, its WKB,
+properties and name), so that a rerun can tell whether it changed.
 """
 
 from __future__ import annotations
@@ -79,6 +80,14 @@ class BatchOptions:
     planar : bool
         Use longitude and latitude as they are (``--planar``) instead of computing in a
         local metric projection (:func:`medial_denoise.geo.localize.localize`).
+    level : float or 'otsu' or None
+        The grey level from which an image pixel is bright (None: mid-grey); see
+        :func:`medial_denoise.io.read_inputs`.
+    max_samples : int or None
+        Cap on the boundary samples of a shape (None: the library's); see
+        :func:`medial_denoise.sample_boundary`.
+    labels : bool
+        The inputs are label images: one task per non-zero label.
     """
 
     out_dir: str
@@ -86,6 +95,9 @@ class BatchOptions:
     formats: tuple = ("mask", "axis", "geojson", "svg", "figure")
     foreground: str = "auto"
     planar: bool = False
+    level: object = None
+    max_samples: int | None = None
+    labels: bool = False
 
     def task_hash(self, task):
         """Return the SHA-256 (hex) of the options, the output name and `task`'s content.
@@ -106,6 +118,9 @@ class BatchOptions:
             "denoise": self.denoise_kwargs,
             "formats": list(self.formats),
             "foreground": self.foreground,
+            "level": self.level,
+            "max_samples": self.max_samples,
+            "labels": self.labels,
             "name": task.name,
             "content": task.digest,
         }
@@ -242,11 +257,14 @@ def _feature_digest(shape):
     return h.hexdigest()
 
 
-def collect_tasks(paths, *, foreground="auto", layer=None, id_field=None, on_error=None):
-    """Make the tasks of a list of files: one per file, one per feature of a GeoJSON file.
+def collect_tasks(
+    paths, *, foreground="auto", layer=None, id_field=None, labels=False, on_error=None
+):
+    """Make the tasks of a list of files: one per file, feature or label.
 
-    GeoJSON files are read here (their features travel with the tasks); other files are
-    only hashed, and read by the worker that runs the task.
+    Vector files are read here (their features travel with the tasks); label images are
+    read here to list their labels; other files are only hashed. The worker that runs a
+    task reads its file (again).
 
     Parameters
     ----------
@@ -257,10 +275,15 @@ def collect_tasks(paths, *, foreground="auto", layer=None, id_field=None, on_err
     layer, id_field : str, optional
         Passed to :func:`medial_denoise.io.read_inputs` for vector files (GeoJSON,
         GeoPackage, Shapefile, FlatGeobuf: read here, one task per feature).
+    labels : bool, optional
+        Every file is a label image (PNG, TIFF or ``.npy``): one task per distinct non-zero
+        value ``N``, with shape id ``label-N`` and output stem ``STEM.label-N``, as
+        ``read_inputs(path, labels=True)`` names them.
     on_error : callable, optional
-        Called as ``on_error(path, exc)`` while the exception of a vector file that cannot
-        be read is being handled; by default it is raised. A feature that cannot be read
-        (no geometry, NaN coordinates, a line...) is a task of its own that fails when run.
+        Called as ``on_error(path, exc)`` while the exception of a vector or label file that
+        cannot be read is being handled; by default it is raised. A feature that cannot be
+        read (no geometry, NaN coordinates, a line...) is a task of its own that fails when
+        run.
 
     Returns
     -------
@@ -283,6 +306,17 @@ def collect_tasks(paths, *, foreground="auto", layer=None, id_field=None, on_err
     tasks = []
     for path in paths:
         stem = pathlib.Path(path).stem
+        if labels:
+            try:
+                values = _label_values(path)
+            except Exception as exc:
+                if on_error is None:
+                    raise
+                on_error(path, exc)
+                continue
+            digest = _file_digest(path)
+            tasks += [Task(path, f"label-{v}", f"{stem}.label-{v}", digest) for v in values]
+            continue
         if not _is_vector(path):
             tasks.append(Task(path, "", stem, _file_digest(path)))
             continue
@@ -300,6 +334,63 @@ def collect_tasks(paths, *, foreground="auto", layer=None, id_field=None, on_err
             digest = "" if shape.error is not None else _feature_digest(shape)
             tasks.append(Task(path, shape_id, shape.name, digest, shape))
     return tasks
+
+
+def _read_label_array(path):
+    """The label image at `path` (ndarray of int64) and its detected format."""
+    from ..io._sniff import decide_kind
+    from ..io.read_labels import read_label_array
+
+    # read_inputs(path, labels=True) reports a missing or empty file the same way
+    path = pathlib.Path(path)
+    try:
+        with path.open("rb") as fh:
+            head = fh.read(512)
+    except FileNotFoundError:
+        raise ReadError(f"{path}: no such file") from None
+    except OSError as exc:
+        raise ReadError(f"{path}: cannot read the file ({exc.strerror or exc})") from exc
+    if not head:
+        raise ReadError(f"{path}: the file is empty")
+    kind = decide_kind(path, head)
+    return read_label_array(path, kind), kind
+
+
+def _label_values(path):
+    """The distinct non-zero labels of a label image (list of int, increasing)."""
+    import numpy as np
+
+    lab, _ = _read_label_array(path)
+    return [int(v) for v in np.unique(lab[lab != 0]).tolist()]
+
+
+def _label_shape(task):
+    """The :class:`~medial_denoise.io.InputShape` of one label, as ``read_inputs`` makes it."""
+    from ..io import InputShape
+
+    value = int(task.shape_id.removeprefix("label-"))
+    lab, kind = _read_label_array(task.input)
+    mask = lab == value
+    if not mask.any():
+        raise ReadError(f"{task.input}: no label {value} (the file changed)")
+    mask.flags.writeable = False
+    stem, source = pathlib.Path(task.input).stem, str(pathlib.Path(task.input))
+    return InputShape(f"{stem}.label-{value}", mask, "mask", {"label": value}, "labels",
+                      source, kind)  # fmt: skip
+
+
+def _read_shape(task, options):
+    """The shape of `task`: shipped with it, one label of its file, or its file's one shape."""
+    from ..io import read_inputs
+
+    if task.shape is not None:
+        return task.shape
+    if options.labels:
+        return _label_shape(task)
+    shapes = read_inputs(task.input, foreground=options.foreground, level=options.level)
+    if len(shapes) != 1:
+        raise ReadError(f"{task.input}: holds {len(shapes)} shapes, expected one")
+    return shapes[0]
 
 
 def run_task(task, *, options):
@@ -328,17 +419,13 @@ def run_task(task, *, options):
     """
     import numpy as np
 
+    from ..boundary import sample_boundary
     from ..denoise import denoise
-    from ..io import read_inputs, write_outputs
+    from ..io import write_outputs
     from ..result import KEPT, PRUNED, RESTORED
 
     start = time.perf_counter()
-    shape = task.shape
-    if shape is None:
-        shapes = read_inputs(task.input, foreground=options.foreground)
-        if len(shapes) != 1:
-            raise ReadError(f"{task.input}: holds {len(shapes)} shapes, expected one")
-        shape = shapes[0]
+    shape = _read_shape(task, options)
     from ..geo.localize import localize
 
     if shape.error is not None:  # a feature that could not be read
@@ -346,7 +433,16 @@ def run_task(task, *, options):
     if shape.name != task.name:
         shape = dataclasses.replace(shape, name=task.name)
     shape = localize(shape, planar=options.planar)
-    result = denoise(shape.data, **options.denoise_kwargs)
+    data = shape.data
+    if options.max_samples is not None:  # as the denoise command does
+        kwargs = options.denoise_kwargs
+        data = sample_boundary(
+            data,
+            spacing=kwargs.get("spacing"),
+            connectivity=kwargs.get("connectivity", 2),
+            max_samples=options.max_samples,
+        )
+    result = denoise(data, **options.denoise_kwargs)
     written = write_outputs(result, shape, options.out_dir, formats=options.formats)
     counts = np.bincount(result.status, minlength=3)
     return {

@@ -32,10 +32,6 @@ logger = logging.getLogger("medial_denoise.cli")
 #: Parameters of ``denoise`` that ``batch`` defines its own way.
 _OWN = {"inputs", "out_dir"}
 
-#: Options of ``denoise`` that batch tasks do not pass on yet (they read images at mid-grey
-#: and sample geometries with the library's default cap): refused rather than ignored.
-_NOT_YET = ("level", "max_samples")
-
 # Temporary files of the atomic writers (".NAME.SUFFIX.RANDOM.tmp"), left by a killed run.
 _STALE = re.compile(r"\..+\.(png|json|geojson|svg|csv|gpkg)\.[A-Za-z0-9_]+\.tmp\Z")
 
@@ -106,22 +102,17 @@ def batch_command(obj, inputs, out_dir, jobs, scheduler, force, **params):
     if out_dir is None:
         raise click.UsageError("Missing option '--out-dir' / '-o'.", ctx)
     verbosity = _verbosity(obj, params.pop("sub_verbose"), params.pop("sub_quiet"))
-    for name in _NOT_YET:
-        if params.pop(name) is not None:
-            flag = "--" + name.replace("_", "-")
-            raise click.UsageError(f"batch does not take {flag} yet; use 'denoise'", ctx)
     show_bar = show_progress(verbosity)
     failures = Failures(verbosity=verbosity, clear_line=show_bar)
-    if params.pop("labels"):  # its tasks read one shape per image file
-        raise click.UsageError("--labels is not supported by batch yet; use denoise", ctx)
     formats, foreground = params.pop("formats"), params.pop("foreground")
     layer, id_field = params.pop("layer"), params.pop("id_field")
     planar = params.pop("planar")
+    read = {k: params.pop(k) for k in ("level", "max_samples", "labels")}
     if params.pop("split"):
         logger.info("--split: batch writes every format per feature anyway")
     options = BatchOptions(
-        out_dir, _denoise_kwargs(params), tuple(formats), foreground, planar=planar
-    )
+        out_dir, _denoise_kwargs(params), tuple(formats), foreground, planar=planar, **read
+    )  # fmt: skip
     jobs = jobs or default_jobs()
     where = f"Dask scheduler {scheduler}" if scheduler else f"{jobs} local process(es)"
     logger.info("options: %s; on %s", options.denoise_kwargs, where)
@@ -157,7 +148,12 @@ def batch_command(obj, inputs, out_dir, jobs, scheduler, force, **params):
     try:
         paths = expand_inputs(inputs, exclude=[out_dir], on_error=failed)
         tasks = collect_tasks(
-            paths, foreground=foreground, layer=layer, id_field=id_field, on_error=failed
+            paths,
+            foreground=foreground,
+            layer=layer,
+            id_field=id_field,
+            labels=read["labels"],
+            on_error=failed,
         )
         _check_projection(tasks, planar)
         used = set()
