@@ -67,3 +67,71 @@ def test_split_by_object_keeps_every_object_in_order(parts):
 def test_bad_parts_is_an_input_error(parts):
     with pytest.raises(InputError, match="parts must be an integer"):
         split_by_object(md.sample_boundary(_many_objects()), parts=parts)
+
+
+def _tall_mask():
+    """Objects across the tile rows of contour tracing (rows 511/512, 1023/1024), with holes."""
+    rng = np.random.default_rng(11)
+    mask = np.zeros((1300, 260), dtype=bool)
+    for k, top in enumerate([0, 300, 490, 700, 1000, 1200]):
+        h = int(rng.integers(40, 100))
+        mask[top : top + h, 10 + 40 * k : 45 + 40 * k] = True
+    mask[495:530, 100:110] = False  # a hole across row 511
+    mask[505:520, 180:240] = True  # an object from one tile row into the next
+    mask[1000:1060, 0:3] = rng.random((60, 3)) > 0.4  # ragged, on the left border
+    return mask
+
+
+@pytest.mark.parametrize("parts", [1, 2, 3, 7])
+@pytest.mark.parametrize("connectivity", [1, 2])
+def test_split_with_contours_traced_in_bands_equals_one_process(parts, connectivity):
+    mask = _tall_mask()
+    one = md.denoise(mask, threshold=0.005, connectivity=connectivity)
+    split = denoise_split(mask, jobs=1, parts=parts, threshold=0.005, connectivity=connectivity)
+    assert split == one
+    assert np.array_equal(split.mask, one.mask)
+    for a, b in zip(split.axis.boundary.loops, one.axis.boundary.loops, strict=True):
+        assert all(np.array_equal(x, y) for x, y in zip(a, b, strict=True))
+
+
+def test_split_on_a_pool_kept_for_several_inputs_equals_one_process():
+    import concurrent.futures as cf
+    import multiprocessing
+
+    ctx = multiprocessing.get_context("forkserver")
+    with cf.ProcessPoolExecutor(max_workers=2, mp_context=ctx) as pool:
+        for mask in (_tall_mask(), _many_objects()):
+            split = denoise_split(mask, pool=pool, threshold=0.005)
+            assert split == md.denoise(mask, threshold=0.005)
+
+
+@pytest.mark.parametrize("seed", range(6))
+@pytest.mark.parametrize("bands", [1, 2, 3, 50])
+@pytest.mark.parametrize("tile", [16, 64])
+def test_bands_traced_apart_and_joined_are_the_contours_of_the_whole(seed, bands, tile):
+    from medial_denoise._contours import contour_loops, join_bands, tile_bands, trace_band
+
+    rng = np.random.default_rng(seed)
+    h, w = rng.integers(1, 300, size=2)
+    mask = rng.random((h, w)) < rng.uniform(0.05, 0.9)
+    xy, starts = contour_loops(mask, tile=tile)
+    cut = tile_bands(mask.shape, bands, tile=tile)
+    rows = [r for b in cut for r in b[2]]
+    assert rows[0][0] == 0 and rows[-1][1] == h + 1  # every padded row, in order
+    assert all(a[1] == b[0] for a, b in zip(rows[:-1], rows[1:], strict=True))
+    assert len(cut) == min(bands, -(-(h + 1) // tile))  # never more bands than tile rows
+    traced = [
+        trace_band(mask[lo:hi], b, shape=mask.shape, tile=tile) for b in cut for lo, hi, _ in [b]
+    ]
+    got_xy, got_starts = join_bands(traced)
+    assert np.array_equal(got_xy, xy)
+    assert np.array_equal(got_starts, starts)
+
+
+def test_a_bad_mask_fails_as_in_one_process():
+    from medial_denoise.errors import EmptyInputError
+
+    with pytest.raises(EmptyInputError, match="no object"):
+        denoise_split(np.zeros((30, 30), dtype=bool), jobs=1, threshold=0.01)
+    with pytest.raises(InputError, match="parts must be an integer"):
+        denoise_split(_many_objects(), jobs=1, parts=0, threshold=0.01)

@@ -14,7 +14,7 @@ vertex so that the result does not depend on where the tiles were cut.
 
 import numpy as np
 
-__all__ = ["contour_loops", "mask_contours"]
+__all__ = ["contour_loops", "join_bands", "mask_contours", "tile_bands", "trace_band"]
 
 
 def _canonical(xy, starts):
@@ -64,19 +64,86 @@ def contour_loops(mask, *, connectivity=2, tile=512):
     >>> starts.tolist(), xy[:2].tolist()
     ([0, 8], [[0.0, -0.5], [0.5, 0.0]])
     """
+    (band,) = tile_bands(mask.shape, 1, tile=tile)
+    traced = trace_band(mask, band, shape=mask.shape, connectivity=connectivity, tile=tile)
+    return join_bands([traced])
+
+
+def tile_bands(shape, bands, *, tile=512):
+    """Cut the tile rows of a mask of `shape` into up to `bands` bands of consecutive rows.
+
+    Tracing the bands on their own (:func:`trace_band`, e.g. on several workers) and joining
+    them (:func:`join_bands`) gives exactly :func:`contour_loops`.
+
+    Parameters
+    ----------
+    shape : tuple of int
+        ``(H, W)`` of the mask.
+    bands : int
+        How many bands at most (>= 1).
+    tile : int, optional
+        Side of the tiles, as for :func:`contour_loops`.
+
+    Returns
+    -------
+    list of tuple
+        ``(lo, hi, rows)`` per band: the band reads mask rows ``lo:hi``, and ``rows`` are
+        its ``(r0, r1)`` tile rows (of the zero-padded mask).
+
+    Examples
+    --------
+    >>> [(lo, hi) for lo, hi, _ in tile_bands((1000, 10), 2, tile=256)]
+    [(0, 512), (511, 1000)]
+    """
+    H = shape[0]
+    cuts = _cuts(H + 2, tile)
+    rows = list(zip(cuts[:-1], cuts[1:], strict=True))
+    k = max(1, min(int(bands), len(rows)))
+    edges = [round(i * len(rows) / k) for i in range(k + 1)]
+    out = []
+    for i, j in zip(edges[:-1], edges[1:], strict=True):
+        band = rows[i:j]
+        lo = max(band[0][0], 1) - 1
+        hi = max(lo, min(band[-1][1], H))
+        out.append((lo, hi, band))
+    return out
+
+
+def trace_band(mask, band, *, shape, connectivity=2, tile=512):
+    """Trace the tiles of one band of :func:`tile_bands`.
+
+    Parameters
+    ----------
+    mask : (h, W) ndarray
+        Mask rows ``lo:hi`` of the band (or the whole mask, when ``lo`` is 0).
+    band : tuple
+        ``(lo, hi, rows)``, from :func:`tile_bands`.
+    shape : tuple of int
+        ``(H, W)`` of the whole mask.
+    connectivity, tile
+        As for :func:`contour_loops`.
+
+    Returns
+    -------
+    tuple
+        ``(closed, closed_lengths, pieces)``: the band's closed loops (flat arrays and
+        lengths per tile) and its open pieces, in whole-mask coordinates, for
+        :func:`join_bands`.
+    """
     from skimage.measure import find_contours
 
-    H, W = mask.shape
+    H, W = shape
+    lo, _, rows = band
     fully = "high" if connectivity == 2 else "low"
     closed, closed_lengths, pieces = [], [], []
-    rows, cols = _cuts(H + 2, tile), _cuts(W + 2, tile)
-    for r0, r1 in zip(rows[:-1], rows[1:], strict=True):
+    cols = _cuts(W + 2, tile)
+    for r0, r1 in rows:
         a, b = max(r0, 1), min(r1, H)  # padded rows r0..r1 hold mask rows a-1 .. b-1
         for c0, c1 in zip(cols[:-1], cols[1:], strict=True):
             ca, cb = max(c0, 1), min(c1, W)
             if a > b or ca > cb:
                 continue  # padding only
-            sub = mask[a - 1 : b, ca - 1 : cb]
+            sub = mask[a - 1 - lo : b - lo, ca - 1 : cb]
             border = r0 == 0 or r1 == H + 1 or c0 == 0 or c1 == W + 1
             if not sub.any() or (not border and sub.all()):
                 continue  # one value throughout: no boundary in this tile
@@ -97,7 +164,14 @@ def contour_loops(mask, *, connectivity=2, tile=512):
             closed_lengths.append(lengths[is_closed] - 1)
             open_ = np.flatnonzero(~is_closed).tolist()
             pieces.extend(xy[starts[k] : starts[k + 1]] for k in open_)
-    stitched = _stitch(pieces)
+    return closed, closed_lengths, pieces
+
+
+def join_bands(traced):
+    """The ``(xy, starts)`` of :func:`contour_loops` from the traced bands, in band order."""
+    closed = [c for t in traced for c in t[0]]
+    closed_lengths = [n for t in traced for n in t[1]]
+    stitched = _stitch([p for t in traced for p in t[2]])
     closed.extend(stitched)
     closed_lengths.append(np.fromiter(map(len, stitched), dtype=np.int64, count=len(stitched)))
     xy = np.concatenate(closed) if closed else np.zeros((0, 2))

@@ -254,7 +254,8 @@ def _looks_like_image(obj):
     return hasattr(obj, "__array__") and not isinstance(obj, (list, tuple))
 
 
-def _from_mask(mask, spacing, connectivity):
+def _from_mask(mask, spacing, connectivity, trace=None):
+    """The Boundary of a mask; `trace` (default :func:`contour_loops`) traces its contours."""
     if mask.ndim != 2:
         raise InputError(f"mask must be 2D, got an array of shape {mask.shape}")
     if mask.dtype.kind not in "biuf":
@@ -266,7 +267,7 @@ def _from_mask(mask, spacing, connectivity):
     h = 1.0 if spacing is None else spacing
     # Marching squares over the zero-padded mask, in tiles: outer loops have positive signed
     # area in (x, y) = (col, row), holes negative. All loops are kept in one flat array.
-    xy, starts = contour_loops(mask, connectivity=connectivity)
+    xy, starts = (trace or contour_loops)(mask, connectivity=connectivity)
     areas = _loop_areas(xy, starts)
     outer = np.flatnonzero(areas > 0)
     holes = np.flatnonzero(areas < 0)

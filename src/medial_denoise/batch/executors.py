@@ -8,12 +8,13 @@ traceback chained), so the caller handles failures one item at a time and the ot
 from __future__ import annotations
 
 import concurrent.futures as cf
+import contextlib
 import multiprocessing
 import os
 
 from ..errors import MedialDenoiseError
 
-__all__ = ["SchedulerError", "default_jobs", "execute"]
+__all__ = ["SchedulerError", "default_jobs", "execute", "workers"]
 
 
 class SchedulerError(MedialDenoiseError, RuntimeError):
@@ -127,19 +128,60 @@ def _pool(fn, items, jobs, retries):
             break
 
 
-def _dask(fn, items, scheduler):
+@contextlib.contextmanager
+def workers(*, jobs=1, scheduler=None, pool=None):
+    """Workers for several rounds of work: yields ``run(fn, items)``, a list of ``fn(item)``.
+
+    The workers are started once for all the rounds (a process pool costs its start and
+    its imports). An exception of ``fn`` is raised by ``run``; nothing is retried.
+
+    Parameters
+    ----------
+    jobs : int, optional
+        1 (default): in this process; more: a pool of that many local processes.
+    scheduler : str, optional
+        A Dask scheduler's address instead.
+    pool : concurrent.futures.Executor, optional
+        An executor already started (kept open); `jobs` and `scheduler` are then ignored.
+
+    Examples
+    --------
+    >>> with workers(jobs=1) as run:
+    ...     run(abs, [-2, 1])
+    [2, 1]
+    """
+    if pool is not None:
+        yield lambda fn, items: list(pool.map(fn, items))
+    elif scheduler is not None:
+        with _client(scheduler) as client:
+            yield lambda fn, items: client.gather(client.map(fn, items, pure=False))
+    elif jobs <= 1:
+        yield lambda fn, items: [fn(item) for item in items]
+    else:
+        context = multiprocessing.get_context("forkserver")
+        with cf.ProcessPoolExecutor(max_workers=jobs, mp_context=context) as own:
+            yield lambda fn, items: list(own.map(fn, items))
+
+
+def _client(scheduler):
     try:
         import dask
-        from distributed import Client, as_completed
+        from distributed import Client
     except ImportError:
         raise SchedulerError(
             "--scheduler needs dask: pip install 'medial-denoise[dask]'"
         ) from None
     try:
         timeout = dask.config.get("distributed.comm.timeouts.connect")
-        client = Client(scheduler, timeout=timeout)
+        return Client(scheduler, timeout=timeout)
     except (OSError, TimeoutError) as exc:
         raise SchedulerError(f"cannot reach the Dask scheduler at {scheduler}: {exc}") from exc
+
+
+def _dask(fn, items, scheduler):
+    client = _client(scheduler)
+    from distributed import as_completed
+
     with client:
         futures = client.map(fn, items, pure=False)
         index = {f.key: i for i, f in enumerate(futures)}

@@ -2,21 +2,31 @@
 
 Objects are independent in :func:`medial_denoise.denoise`: each is triangulated and
 traversed on its own, and the arrays of an axis are those of its objects one after another.
-So the boundary is sampled (and cleared of specks) once, in the calling process, cut into
-*parts* of consecutive objects, the axis of each part is built on a worker (the costly
-stage), and the parts' axes are concatenated again (node, sample and object ids shifted by
-the sizes of the parts before). Subtree areas are prefix sums over the whole preorder, so
-their last bits depend on the objects before; they are summed again over the merged axis,
-and the cheap pruning and restoration run on it here. The result equals the one-process
-result (``==``, every array the same), because the object order is the boundary's order in
-both.
+So the work goes to the workers in two rounds:
+
+1. *Contours* (masks only; the costliest part of sampling): the mask's tile rows are cut
+   into bands, each band (bit-packed) is traced on a worker, and the pieces are joined in
+   band order here, which gives exactly the loops of one tracing of the whole mask. The
+   loops are then sampled, and cleared of specks (objects are compared with each other),
+   here.
+2. *Axes*: the boundary is cut into *parts* of consecutive objects, the axis of each part is
+   built on a worker (the costly stage), and the parts' axes are concatenated again (node,
+   sample and object ids shifted by the sizes of the parts before). Subtree areas are
+   prefix sums over the whole preorder, so their last bits depend on the objects before;
+   they are summed again over the merged axis, and the cheap pruning and restoration run on
+   it here.
+
+The result equals the one-process result (``==``, every array the same), because the
+contours are the same and the object order is the boundary's order in both.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import functools
 
 import numpy as np
+import shapely
 
 __all__ = ["denoise_split", "merge_axes", "split_by_object"]
 
@@ -135,7 +145,7 @@ def merge_axes(axes, boundary):
     return axis
 
 
-def denoise_split(shape, *, jobs=2, scheduler=None, parts=None, **options):
+def denoise_split(shape, *, jobs=2, scheduler=None, pool=None, parts=None, **options):
     """:func:`medial_denoise.denoise` of one input, its objects spread over workers.
 
     Parameters
@@ -143,11 +153,15 @@ def denoise_split(shape, *, jobs=2, scheduler=None, parts=None, **options):
     shape : (H, W) array_like or shapely.MultiPolygon
         A mask with several objects, or a multi-polygon; see :func:`medial_denoise.denoise`.
     jobs : int, optional
-        Local worker processes (1: in this process); see :func:`execute`.
+        Local worker processes (1: in this process), started for this call.
     scheduler : str, optional
         A Dask scheduler's address instead.
+    pool : concurrent.futures.Executor, optional
+        Worker processes already started (e.g. a ``ProcessPoolExecutor`` kept for many
+        inputs) instead; `jobs` then only sets the default `parts`.
     parts : int, optional
-        How many parts to cut the objects into; default ``4 * jobs`` (for balance).
+        How many parts to cut the objects (and the mask's rows, for contours) into; default
+        ``4 * jobs`` (for balance).
     **options
         The keyword options of :func:`medial_denoise.denoise`.
 
@@ -165,42 +179,66 @@ def denoise_split(shape, *, jobs=2, scheduler=None, parts=None, **options):
     >>> denoise_split(mask, jobs=1, threshold=0.01) == md.denoise(mask, threshold=0.01)
     True
     """
-    from ..boundary import sample_boundary
+    from ..boundary import _from_mask, _looks_like_image, sample_boundary
     from ..options import DenoiseOptions
-    from ..pruning import prune
+    from ..pruning import _object_thresholds, _prune
     from ..restoration import _restore
     from ..result import DenoiseResult
-    from ..specks import remove_specks
-    from .executors import execute
+    from ..specks import _remove
+    from .executors import workers
 
     opts = DenoiseOptions(**options)
-    boundary = sample_boundary(shape, spacing=opts.spacing, connectivity=opts.connectivity)
-    if opts.remove_specks or opts.fill_holes:  # compares objects with each other: here
-        boundary = remove_specks(
-            boundary,
-            threshold=opts.threshold,
-            threshold_area=opts.threshold_area,
-            specks=opts.remove_specks,
-            holes=opts.fill_holes,
-        )
-    pieces = split_by_object(boundary, parts=parts or 4 * max(1, jobs))
-    done = dict(
-        outcome.result()
-        for _, outcome in execute(
-            _part_axis, list(enumerate(pieces)), jobs=jobs, scheduler=scheduler
-        )  # fmt: skip
-    )
-    axis = merge_axes([done[i] for i in range(len(pieces))], boundary)
-    kept = prune(axis, threshold=opts.threshold, threshold_area=opts.threshold_area)
+    n = 4 * max(1, jobs) if parts is None else parts
+    if isinstance(n, bool) or int(n) != n or n < 1:
+        from ..errors import InputError
+
+        raise InputError(f"parts must be an integer of 1 or more, got {parts!r}")
+    with workers(jobs=jobs, scheduler=scheduler, pool=pool) as run:
+        if not isinstance(shape, shapely.Geometry) and (
+            isinstance(shape, np.ndarray) or _looks_like_image(shape)
+        ):
+            trace = functools.partial(_trace_on_workers, run=run, bands=int(n))
+            boundary = _from_mask(np.asarray(shape), opts.spacing, opts.connectivity, trace)
+        else:
+            boundary = sample_boundary(shape, spacing=opts.spacing, connectivity=opts.connectivity)
+        if opts.remove_specks or opts.fill_holes:  # compares objects with each other: here
+            boundary = _remove(
+                boundary, opts.threshold, opts.threshold_area, opts.remove_specks,
+                opts.fill_holes,
+            )  # fmt: skip
+        pieces = split_by_object(boundary, parts=int(n))
+        axes = run(_part_axis, pieces)
+    axis = merge_axes(axes, boundary)
+    kept = _prune(axis, _object_thresholds(axis, opts.threshold, opts.threshold_area))
     restored = None
     if opts.restore:
         restored = _restore(axis, kept, opts)
     return DenoiseResult.from_stages(axis, kept, restored, opts)
 
 
-def _part_axis(item):
-    """``(index, part)`` -> ``(index, build_axis(part))``: the worker's side."""
+def _trace_on_workers(mask, *, connectivity, run, bands):
+    """:func:`medial_denoise._contours.contour_loops` of `mask`, its bands traced by `run`."""
+    from .._contours import join_bands, tile_bands
+
+    items = [
+        (np.packbits(mask[lo:hi] != 0, axis=1), mask.shape, band, connectivity)
+        for band in tile_bands(mask.shape, bands)
+        for lo, hi, _ in [band]
+    ]
+    return join_bands(run(_trace_band, items))
+
+
+def _trace_band(item):
+    """``(packed rows, shape, band, connectivity)`` -> the traced band: the worker's side."""
+    from .._contours import trace_band
+
+    packed, shape, band, connectivity = item
+    rows = np.unpackbits(packed, axis=1, count=shape[1])
+    return trace_band(rows, band, shape=shape, connectivity=connectivity)
+
+
+def _part_axis(part):
+    """``build_axis(part)``: the worker's side."""
     from ..axis import build_axis
 
-    index, part = item
-    return index, build_axis(part)
+    return build_axis(part)
