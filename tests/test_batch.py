@@ -423,3 +423,49 @@ def test_an_unreachable_scheduler_is_one_line(tmp_path, inputs):
     assert res.exit_code == 1
     assert len(res.stderr.splitlines()) == 1, res.stderr
     assert "cannot reach the Dask scheduler at tcp://127.0.0.1:9" in res.stderr
+
+
+class _Unpicklable(Exception):
+    def __init__(self, message, *, code):
+        super().__init__(message)
+        self.code = code
+
+
+def _sqrt_or_fail(x):
+    if x % 7 == 3:
+        raise ValueError(f"bad item {x}")
+    if x == 50:
+        raise _Unpicklable("no way back", code=1)  # keyword-only: fails to unpickle
+    return int(x**0.5)
+
+
+def test_dask_chunks_small_items_and_keeps_each_outcome_apart(dask_scheduler):
+    from medial_denoise.batch.executors import chunk_size
+
+    items = list(range(200))
+    assert chunk_size(len(items), 2) > 1  # the items really travel in chunks
+    got = {}
+    for item, outcome in execute(_sqrt_or_fail, items, scheduler=dask_scheduler):
+        try:
+            got[item] = outcome.result()
+        except ValueError as exc:
+            got[item] = str(exc)
+        except RuntimeError as exc:
+            got[item] = f"runtime: {exc}"
+    assert sorted(got) == items
+    for x in items:
+        if x % 7 == 3:
+            assert got[x] == f"bad item {x}"
+        elif x == 50:
+            assert got[x] == "runtime: _Unpicklable: no way back"
+        else:
+            assert got[x] == int(x**0.5)
+
+
+@pytest.mark.parametrize(
+    ("n", "threads", "want"), [(0, 2, 1), (31, 2, 1), (64, 2, 2), (1400, 2, 16), (100, 0, 6)]
+)
+def test_chunk_size_keeps_about_16_tasks_per_thread(n, threads, want):
+    from medial_denoise.batch.executors import chunk_size
+
+    assert chunk_size(n, threads) == want

@@ -178,13 +178,71 @@ def _client(scheduler):
         raise SchedulerError(f"cannot reach the Dask scheduler at {scheduler}: {exc}") from exc
 
 
+class _Value:
+    """The outcome of one item of a chunk run on a Dask worker (picklable)."""
+
+    def __init__(self, value, error=None):
+        self._value, self._error = value, error
+
+    def result(self):
+        if self._error is not None:
+            raise self._error
+        return self._value
+
+
+def _picklable(exc):
+    """`exc`, or a RuntimeError with its message when it would not survive pickling."""
+    import pickle
+
+    try:
+        pickle.loads(pickle.dumps(exc))
+    except Exception:
+        return RuntimeError(f"{type(exc).__name__}: {exc}")
+    return exc
+
+
+def _run_chunk(fn, chunk):
+    """``fn`` of each item of `chunk`: a list of :class:`_Value` (the worker's side)."""
+    out = []
+    for item in chunk:
+        try:
+            out.append(_Value(fn(item)))
+        except Exception as exc:
+            out.append(_Value(None, _picklable(exc)))
+    return out
+
+
+def chunk_size(n_items, n_threads):
+    """Items per Dask task: about 16 tasks per worker thread, at most 16 items a task.
+
+    A Dask task costs about 3 ms of scheduling and communication (against 0.14 ms in a
+    local pool), so small tasks are sent in chunks; 16 tasks per thread keep the threads
+    busy to the end.
+
+    Examples
+    --------
+    >>> chunk_size(1400, 2), chunk_size(10, 2), chunk_size(10**6, 64)
+    (16, 1, 16)
+    """
+    return max(1, min(16, n_items // (16 * max(1, n_threads))))
+
+
 def _dask(fn, items, scheduler):
     client = _client(scheduler)
+    import functools
+
     from distributed import as_completed
 
     with client:
-        futures = client.map(fn, items, pure=False)
-        index = {f.key: i for i, f in enumerate(futures)}
-        for future in as_completed(futures):
-            yield items[index[future.key]], future
+        k = chunk_size(len(items), sum(client.nthreads().values()))
+        chunks = [list(range(i, min(i + k, len(items)))) for i in range(0, len(items), k)]
+        run = functools.partial(_run_chunk, fn)
+        futures = client.map(run, [[items[i] for i in c] for c in chunks], pure=False)
+        index = {f.key: c for f, c in zip(futures, chunks, strict=True)}
+        for future, values in as_completed(futures, with_results=True, raise_errors=False):
+            if future.status == "error":  # the whole chunk failed (e.g. its workers died)
+                _, exc, tb = values
+                values = [_Value(None, exc.with_traceback(tb))] * len(index[future.key])
+            for i, value in zip(index[future.key], values, strict=True):
+                yield items[i], value
             future.release()
