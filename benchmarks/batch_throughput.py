@@ -6,10 +6,14 @@ Runs, side by side in one session (so that the load of a shared machine affects 
    ``batch`` command in a subprocess with ``-j 1``, ``-j 2`` and ``--scheduler`` on a Dask
    ``LocalCluster`` of 2 one-thread worker processes started beforehand (as an existing
    cluster would be); each run writes into a fresh folder, and the files of the three runs
-   are checked to be identical;
-2. the cost of the executors themselves: 2000 no-op tasks through the process pool and Dask;
+   are checked to be identical. Besides wall-clock times it gives the CPU seconds of each
+   mode (the batch process and its workers; for Dask also the cluster's processes and the
+   scheduler's threads), which a shared machine's load changes much less;
+2. the cost of the executors themselves: 2000 no-op tasks through the process pool and Dask
+   (which sends them in chunks, as it does the batch's tasks);
 3. one large mask of the perf benchmark's ``many`` family (8 x 8 objects) denoised in one
-   process and with :func:`medial_denoise.batch.denoise_split` on 2 workers, checked equal.
+   process and with :func:`medial_denoise.batch.denoise_split` on 2 workers (a pool kept
+   for many inputs, and a pool started for the one call), medians of 3, checked equal.
 
 Usage::
 
@@ -26,6 +30,7 @@ import csv
 import hashlib
 import os
 import pathlib
+import resource
 import statistics
 import subprocess
 import sys
@@ -51,17 +56,42 @@ def _digest(folder):
     return h.hexdigest()
 
 
-def run_batch(inputs, out, formats, extra):
+def _children_cpu():
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
+def _cluster_cpu(cluster):
+    """CPU seconds of this process (the scheduler's threads) and the cluster's processes."""
+    if cluster is None:
+        return 0.0
+    import psutil
+
+    total = time.process_time()
+    me = psutil.Process()
+    for child in me.children(recursive=True):
+        try:
+            t = child.cpu_times()
+            total += t.user + t.system
+        except psutil.Error:
+            pass
+    return total
+
+
+def run_batch(inputs, out, formats, extra, cluster=None):
     cmd = [sys.executable, "-m", "medial_denoise.cli", "-q", "batch", *map(str, inputs)]
     cmd += ["-o", str(out), "-f", formats, *extra]
+    c0, k0 = _children_cpu(), _cluster_cpu(cluster)
     t0 = time.perf_counter()
     proc = subprocess.run(cmd, capture_output=True, text=True)
     wall = time.perf_counter() - t0
+    cpu = _children_cpu() - c0 + _cluster_cpu(cluster) - k0
     with open(out / "manifest.csv", newline="") as fh:
         rows = list(csv.DictReader(fh))
     secs = [float(r["seconds"]) for r in rows if r["status"] == "ok"]
     return {
         "wall": wall,
+        "cpu": cpu,
         "exit": proc.returncode,
         "tasks": len(rows),
         "ok": len(secs),
@@ -86,30 +116,48 @@ def executor_overhead(scheduler, n=2000):
     return out
 
 
-def split_bench(size, jobs):
+def _median_time(fn, repeat):
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        value = fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times), value
+
+
+def split_bench(size, jobs, repeat=3):
+    """One process against denoise_split on `jobs` workers: started per call, and kept."""
+    import concurrent.futures as cf
+    import multiprocessing
+
     from benchmarks.perf.inputs import blob_mask
 
     import medial_denoise as md
+    from medial_denoise._contours import contour_loops
     from medial_denoise.batch import denoise_split
 
     mask = blob_mask(size, kind="many", rng=1)
-    t0 = time.perf_counter()
-    md.sample_boundary(mask)
-    t_sample = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    one = md.denoise(mask, threshold=0.005)
-    t_one = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    split = denoise_split(mask, jobs=jobs, threshold=0.005)
-    t_split = time.perf_counter() - t0
+    md.denoise(mask[:600, :600], threshold=0.005)  # imports, caches
+    t_trace, _ = _median_time(lambda: contour_loops(mask), repeat)
+    t_sample, _ = _median_time(lambda: md.sample_boundary(mask), repeat)
+    t_one, one = _median_time(lambda: md.denoise(mask, threshold=0.005), repeat)
+    t_cold, cold = _median_time(lambda: denoise_split(mask, jobs=jobs, threshold=0.005), 1)
+    ctx = multiprocessing.get_context("forkserver")
+    with cf.ProcessPoolExecutor(max_workers=jobs, mp_context=ctx) as pool:
+        denoise_split(mask[:600, :600], pool=pool, jobs=jobs, threshold=0.005)  # start them
+        t_warm, warm = _median_time(
+            lambda: denoise_split(mask, pool=pool, jobs=jobs, threshold=0.005), repeat
+        )
     return {
         "size": size,
         "objects": one.n_objects,
         "nodes": len(one.status),
         "one": t_one,
-        "split": t_split,
+        "cold": t_cold,
+        "warm": t_warm,
+        "trace": t_trace,
         "sample": t_sample,
-        "equal": bool(split == one),
+        "equal": bool(cold == one and warm == one),
     }
 
 
@@ -157,12 +205,15 @@ def main(argv=None):
                 continue
             for mode, extra in modes:
                 out = pathlib.Path(tmp) / f"{label}-{mode}".replace(" ", "_")
-                r = run_batch(inputs, out, args.formats, extra)
+                r = run_batch(
+                    inputs, out, args.formats, extra, cluster if "dask" in mode else None
+                )
                 results[(label, mode)] = r
                 print(
                     f"{label:<12} {mode:<8} wall {r['wall']:7.2f} s  tasks {r['ok']}/{r['tasks']}"
                     f"  sum of task s {r['task_sum']:7.2f}"
-                    f"  median task {r['task_median'] * 1e3:6.1f} ms  exit {r['exit']}",
+                    f"  median task {r['task_median'] * 1e3:6.1f} ms  CPU {r['cpu']:7.2f} s"
+                    f"  exit {r['exit']}  load {os.getloadavg()[0]:.1f}",
                     flush=True,
                 )
             base = results[(label, "-j 1")]
@@ -173,19 +224,23 @@ def main(argv=None):
                 d = results[(label, "dask 2w")]
                 print(
                     f"{label:<12} Dask overhead vs -j 2: "
-                    f"{100 * (d['wall'] / j2['wall'] - 1):+.1f} %"
+                    f"{100 * (d['wall'] / j2['wall'] - 1):+.1f} % wall, "
+                    f"{100 * (d['cpu'] / j2['cpu'] - 1):+.1f} % CPU"
                 )
             print(f"{label:<12} files identical across executors: {same}", flush=True)
     over = executor_overhead(scheduler) if "overhead" in args.parts else {}
     for name, sec in over.items():
         print(f"executor overhead per no-op task, {name}: {sec * 1e3:.2f} ms")
     s = split_bench(split_size, 2) if "split" in args.parts else {"equal": True}
-    print(
-        f"split {s['size']}^2 many ({s['objects']} objects, {s['nodes']} nodes): one process "
-        f"{s['one']:.2f} s, denoise_split on 2 workers {s['split']:.2f} s, speed-up "
-        f"{s['one'] / s['split']:.2f}x; serial boundary sampling {s['sample']:.2f} s; "
-        f"equal {s['equal']}"
-    ) if "size" in s else None
+    if "size" in s:
+        print(
+            f"split {s['size']}^2 many ({s['objects']} objects, {s['nodes']} nodes), medians: "
+            f"one process {s['one']:.2f} s (sampling {s['sample']:.2f} s, of which contour "
+            f"tracing {s['trace']:.2f} s); denoise_split on 2 workers: kept pool "
+            f"{s['warm']:.2f} s (speed-up {s['one'] / s['warm']:.2f}x), pool started for "
+            f"the call {s['cold']:.2f} s ({s['one'] / s['cold']:.2f}x); equal {s['equal']}"
+        )
+    print(f"load average at the end: {os.getloadavg()}")
     if cluster is not None:
         cluster.close()
     return 0 if all(r["exit"] == 0 for r in results.values()) and s["equal"] else 1
