@@ -30,7 +30,6 @@ import csv
 import hashlib
 import os
 import pathlib
-import resource
 import statistics
 import subprocess
 import sys
@@ -56,9 +55,21 @@ def _digest(folder):
     return h.hexdigest()
 
 
-def _children_cpu():
-    r = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return r.ru_utime + r.ru_stime
+def _tree_cpu(procs, seen):
+    """Record in `seen` the CPU seconds (user + system) of `procs` and their descendants."""
+    import psutil
+
+    for proc in procs:
+        try:
+            tree = [proc, *proc.children(recursive=True)]
+        except psutil.Error:
+            continue
+        for p in tree:
+            try:
+                t = p.cpu_times()
+                seen[p.pid] = t.user + t.system
+            except psutil.Error:
+                pass
 
 
 def _cluster_cpu(cluster):
@@ -67,25 +78,30 @@ def _cluster_cpu(cluster):
         return 0.0
     import psutil
 
-    total = time.process_time()
-    me = psutil.Process()
-    for child in me.children(recursive=True):
-        try:
-            t = child.cpu_times()
-            total += t.user + t.system
-        except psutil.Error:
-            pass
-    return total
+    seen = {}
+    _tree_cpu(psutil.Process().children(), seen)
+    return time.process_time() + sum(seen.values())
 
 
 def run_batch(inputs, out, formats, extra, cluster=None):
     cmd = [sys.executable, "-m", "medial_denoise.cli", "-q", "batch", *map(str, inputs)]
     cmd += ["-o", str(out), "-f", formats, *extra]
-    c0, k0 = _children_cpu(), _cluster_cpu(cluster)
+    try:
+        import psutil  # comes with dask's distributed
+    except ImportError:
+        psutil = None
+    k0 = _cluster_cpu(cluster)
     t0 = time.perf_counter()
-    proc = subprocess.run(cmd, capture_output=True, text=True)
+    seen = {}  # CPU seconds of the batch process and its workers, polled while they live
+    with tempfile.TemporaryFile("w+") as err:
+        proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=err)
+        watched = psutil.Process(proc.pid) if psutil else None
+        while proc.poll() is None:
+            if watched is not None:
+                _tree_cpu([watched], seen)
+            time.sleep(0.2)
     wall = time.perf_counter() - t0
-    cpu = _children_cpu() - c0 + _cluster_cpu(cluster) - k0
+    cpu = sum(seen.values()) + _cluster_cpu(cluster) - k0 if psutil else float("nan")
     with open(out / "manifest.csv", newline="") as fh:
         rows = list(csv.DictReader(fh))
     secs = [float(r["seconds"]) for r in rows if r["status"] == "ok"]
