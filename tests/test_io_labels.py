@@ -89,9 +89,15 @@ def test_bad_label_inputs(tmp_path, make, error, message):
     assert not out.exists() or not any(out.iterdir())
 
 
-def test_batch_refuses_labels_as_a_usage_error(tmp_path):
+def test_batch_labels_writes_what_denoise_writes(tmp_path):
     path = tmp_path / "seg.npy"
     np.save(path, touching_labels())
-    res = CliRunner().invoke(main, ["batch", str(path), "--labels", "-o", str(tmp_path / "o")])
-    assert res.exit_code == 2 and "--labels is not supported by batch" in res.stderr
-    assert not (tmp_path / "o").exists()
+    runner = CliRunner()
+    args = [str(path), "--labels", "-f", "mask,axis"]
+    ref = runner.invoke(main, ["denoise", *args, "-o", str(tmp_path / "ref")])
+    res = runner.invoke(main, ["batch", *args, "-o", str(tmp_path / "o"), "-j", "1"])
+    assert ref.exit_code == 0 and res.exit_code == 0, res.stderr
+    want = {p.name: p.read_bytes() for p in (tmp_path / "ref").iterdir()}
+    got = {p.name: p.read_bytes() for p in (tmp_path / "o").iterdir() if p.name != "manifest.csv"}
+    assert len(want) >= 4 and all(".label-" in n for n in want)
+    assert got == want

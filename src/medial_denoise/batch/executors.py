@@ -14,7 +14,7 @@ import os
 
 from ..errors import MedialDenoiseError
 
-__all__ = ["SchedulerError", "default_jobs", "execute", "workers"]
+__all__ = ["SchedulerError", "chunk_size", "default_jobs", "execute", "workers"]
 
 
 class SchedulerError(MedialDenoiseError, RuntimeError):
