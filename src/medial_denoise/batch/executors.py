@@ -8,12 +8,13 @@ traceback chained), so the caller handles failures one item at a time and the ot
 from __future__ import annotations
 
 import concurrent.futures as cf
+import contextlib
 import multiprocessing
 import os
 
 from ..errors import MedialDenoiseError
 
-__all__ = ["SchedulerError", "default_jobs", "execute"]
+__all__ = ["SchedulerError", "chunk_size", "default_jobs", "execute", "workers"]
 
 
 class SchedulerError(MedialDenoiseError, RuntimeError):
@@ -127,22 +128,121 @@ def _pool(fn, items, jobs, retries):
             break
 
 
-def _dask(fn, items, scheduler):
+@contextlib.contextmanager
+def workers(*, jobs=1, scheduler=None, pool=None):
+    """Workers for several rounds of work: yields ``run(fn, items)``, a list of ``fn(item)``.
+
+    The workers are started once for all the rounds (a process pool costs its start and
+    its imports). An exception of ``fn`` is raised by ``run``; nothing is retried.
+
+    Parameters
+    ----------
+    jobs : int, optional
+        1 (default): in this process; more: a pool of that many local processes.
+    scheduler : str, optional
+        A Dask scheduler's address instead.
+    pool : concurrent.futures.Executor, optional
+        An executor already started (kept open); `jobs` and `scheduler` are then ignored.
+
+    Examples
+    --------
+    >>> with workers(jobs=1) as run:
+    ...     run(abs, [-2, 1])
+    [2, 1]
+    """
+    if pool is not None:
+        yield lambda fn, items: list(pool.map(fn, items))
+    elif scheduler is not None:
+        with _client(scheduler) as client:
+            yield lambda fn, items: client.gather(client.map(fn, items, pure=False))
+    elif jobs <= 1:
+        yield lambda fn, items: [fn(item) for item in items]
+    else:
+        context = multiprocessing.get_context("forkserver")
+        with cf.ProcessPoolExecutor(max_workers=jobs, mp_context=context) as own:
+            yield lambda fn, items: list(own.map(fn, items))
+
+
+def _client(scheduler):
     try:
         import dask
-        from distributed import Client, as_completed
+        from distributed import Client
     except ImportError:
         raise SchedulerError(
             "--scheduler needs dask: pip install 'medial-denoise[dask]'"
         ) from None
     try:
         timeout = dask.config.get("distributed.comm.timeouts.connect")
-        client = Client(scheduler, timeout=timeout)
+        return Client(scheduler, timeout=timeout)
     except (OSError, TimeoutError) as exc:
         raise SchedulerError(f"cannot reach the Dask scheduler at {scheduler}: {exc}") from exc
+
+
+class _Value:
+    """The outcome of one item of a chunk run on a Dask worker (picklable)."""
+
+    def __init__(self, value, error=None):
+        self._value, self._error = value, error
+
+    def result(self):
+        if self._error is not None:
+            raise self._error
+        return self._value
+
+
+def _picklable(exc):
+    """`exc`, or a RuntimeError with its message when it would not survive pickling."""
+    import pickle
+
+    try:
+        pickle.loads(pickle.dumps(exc))
+    except Exception:
+        return RuntimeError(f"{type(exc).__name__}: {exc}")
+    return exc
+
+
+def _run_chunk(fn, chunk):
+    """``fn`` of each item of `chunk`: a list of :class:`_Value` (the worker's side)."""
+    out = []
+    for item in chunk:
+        try:
+            out.append(_Value(fn(item)))
+        except Exception as exc:
+            out.append(_Value(None, _picklable(exc)))
+    return out
+
+
+def chunk_size(n_items, n_threads):
+    """Items per Dask task: about 16 tasks per worker thread, at most 16 items a task.
+
+    A Dask task costs about 3 ms of scheduling and communication (against 0.14 ms in a
+    local pool), so small tasks are sent in chunks; 16 tasks per thread keep the threads
+    busy to the end.
+
+    Examples
+    --------
+    >>> chunk_size(1400, 2), chunk_size(10, 2), chunk_size(10**6, 64)
+    (16, 1, 16)
+    """
+    return max(1, min(16, n_items // (16 * max(1, n_threads))))
+
+
+def _dask(fn, items, scheduler):
+    client = _client(scheduler)
+    import functools
+
+    from distributed import as_completed
+
     with client:
-        futures = client.map(fn, items, pure=False)
-        index = {f.key: i for i, f in enumerate(futures)}
-        for future in as_completed(futures):
-            yield items[index[future.key]], future
+        k = chunk_size(len(items), sum(client.nthreads().values()))
+        chunks = [list(range(i, min(i + k, len(items)))) for i in range(0, len(items), k)]
+        run = functools.partial(_run_chunk, fn)
+        futures = client.map(run, [[items[i] for i in c] for c in chunks], pure=False)
+        index = {f.key: c for f, c in zip(futures, chunks, strict=True)}
+        for future, values in as_completed(futures, with_results=True, raise_errors=False):
+            if future.status == "error":  # the whole chunk failed (e.g. its workers died)
+                _, exc, tb = values
+                values = [_Value(None, exc.with_traceback(tb))] * len(index[future.key])
+            for i, value in zip(index[future.key], values, strict=True):
+                yield items[i], value
             future.release()
