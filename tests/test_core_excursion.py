@@ -8,7 +8,9 @@ import medial_denoise as md
 from medial_denoise import _excursion
 from medial_denoise.synthetic import make_synthetic
 
-TESTED = {"chains": "all", "min_turn": 15.0, "min_spread": 60.0}
+# The rules these tests were written against: no slope ceiling, end chains as the baseline.
+TESTED = {"chains": "all", "min_turn": 15.0, "min_spread": 60.0, "max_slope": None}
+ENDS = {"chains": "ends", "max_slope": None}
 
 
 def noisy(name, seed):
@@ -34,9 +36,9 @@ def edge_pairs(axis):
 @pytest.mark.parametrize("name", ["animal", "neck", "star"])
 def test_tested_side_chains_keep_their_corners_and_drop_their_noise(name, seed):
     s = noisy(name, seed)
-    every = md.denoise(s.noisy_mask, chains="all")
+    every = md.denoise(s.noisy_mask, chains="all", max_slope=None)
     tested = md.denoise(s.noisy_mask, **TESTED)
-    ends = md.denoise(s.noisy_mask)
+    ends = md.denoise(s.noisy_mask, **ENDS)
     # Every corner the untested side chains reach is reached with the tests too ...
     assert reached(tested, s.corners).sum() >= reached(every, s.corners).sum()
     assert reached(tested, s.corners).sum() >= reached(ends, s.corners).sum()
@@ -46,9 +48,9 @@ def test_tested_side_chains_keep_their_corners_and_drop_their_noise(name, seed):
 
 def test_the_animal_gets_its_side_corners_back_without_the_side_noise():
     s = noisy("animal", 0)
-    every = md.denoise(s.noisy_mask, chains="all")
+    every = md.denoise(s.noisy_mask, chains="all", max_slope=None)
     tested = md.denoise(s.noisy_mask, **TESTED)
-    ends = md.denoise(s.noisy_mask)
+    ends = md.denoise(s.noisy_mask, **ENDS)
     assert reached(tested, s.corners).sum() > reached(ends, s.corners).sum()
     assert noise_left(every, s) > 2 * noise_left(tested, s)
 
@@ -108,10 +110,10 @@ def test_a_spike_on_a_straight_side_does_not_turn_the_boundary():
 @pytest.mark.parametrize("kw", [{"min_turn": 30.0}, {"min_spread": 60.0}, TESTED])
 def test_restored_nodes_are_pruned_and_a_subset_of_the_untested_ones(kw):
     s = noisy("animal", 1)
-    base = {"chains": kw.get("chains", "ends")}
+    base = {"chains": kw.get("chains", "ends"), "max_slope": None}
     loose = md.denoise(s.noisy_mask, **base)
-    strict = md.denoise(s.noisy_mask, **kw)
-    again = md.denoise(s.noisy_mask, **kw)
+    strict = md.denoise(s.noisy_mask, **{**base, **kw})
+    again = md.denoise(s.noisy_mask, **{**base, **kw})
     r_loose = loose.status == md.RESTORED
     r_strict = strict.status == md.RESTORED
     assert not (r_strict & (loose.status == md.KEPT)).any()
@@ -168,7 +170,8 @@ def test_the_command_line_passes_the_angles_and_records_them(tmp_path):
     np.save(tmp_path / "a.npy", s.noisy_mask)
     out = tmp_path / "out"
     res = _cli("denoise", tmp_path / "a.npy", "--chains", "all", "--min-turn", "15",
-               "--min-spread", "60", "-f", "axis,mask", "-o", out, "-q")  # fmt: skip
+               "--min-spread", "60", "--max-slope", "none", "-f", "axis,mask",
+               "-o", out, "-q")  # fmt: skip
     assert res.exit_code == 0, res.output
     opts = json.loads((out / "a.axis.json").read_text())["options"]
     assert (opts["min_turn"], opts["min_spread"]) == (15.0, 60.0)

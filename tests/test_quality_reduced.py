@@ -59,9 +59,12 @@ def test_no_restored_chain_crosses_a_round_head(name):
         pytest.skip("MPEG-7 data not found")
     mask = load_gif(MPEG7 / f"{name}.gif")
     ours = md.denoise(mask)
-    old = md.denoise(mask, restoration="segment", tolerance=0.2)
+    old = md.denoise(mask, restoration="segment", tolerance=0.2, chains="ends", max_slope=None)
     assert growing_chains(ours) == 0
-    assert (ours.status == md.RESTORED).sum() < (old.status == md.RESTORED).sum()
+    # The default also regrows side chains (more restored nodes in all); its end-node chains
+    # alone restore fewer nodes than 0.1.0's.
+    ends = md.denoise(mask, chains="ends")
+    assert (ends.status == md.RESTORED).sum() < (old.status == md.RESTORED).sum()
     longest = {k: _longest_restored_reach(r) for k, r in (("ours", ours), ("old", old))}
     assert longest["ours"] < longest["old"]
 

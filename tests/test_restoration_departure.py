@@ -83,9 +83,9 @@ def test_first_slope_is_sin_of_half_the_corner_angle_and_near_one_on_a_flat_bump
 
 def test_ligature_rejects_the_flat_bump_that_all_restores_but_not_the_corners():
     m = tadpole("flat")
-    plain = md.denoise(m, threshold=0.01, chains="all")
-    lig = md.denoise(m, threshold=0.01, chains="all", ligature=0.9)
-    ends = md.denoise(m, threshold=0.01)
+    plain = md.denoise(m, threshold=0.01, chains="all", max_slope=None)
+    lig = md.denoise(m, threshold=0.01, chains="all", ligature=0.9, max_slope=None)
+    ends = md.denoise(m, threshold=0.01, chains="ends", max_slope=None)
     assert plain.mask[BUMP].sum() == m[BUMP].sum()
     assert lig.mask[BUMP].sum() == ends.mask[BUMP].sum() < m[BUMP].sum()
     assert all(lig.mask[c] for c in BAR_END_CORNERS)
@@ -93,7 +93,7 @@ def test_ligature_rejects_the_flat_bump_that_all_restores_but_not_the_corners():
 
 def test_max_slope_drops_the_flat_bump_and_keeps_the_right_angle_corners():
     m = tadpole("flat")
-    every = md.denoise(m, threshold=0.01, chains="all")
+    every = md.denoise(m, threshold=0.01, chains="all", max_slope=None)
     capped = md.denoise(m, threshold=0.01, chains="all", max_slope=0.9)
     apex = (90, 180)  # the cap's outermost pixel: pruning drops it, 'all' restores it
     assert every.mask[apex] and not capped.mask[apex]
@@ -107,8 +107,8 @@ def test_max_slope_drops_most_spokes_restored_inside_round_coins():
 
     im = data.coins()
     mask = im > filters.threshold_otsu(im)
-    base = md.denoise(mask)
-    capped = md.denoise(mask, max_slope=0.9)
+    base = md.denoise(mask, chains="ends", max_slope=None)
+    capped = md.denoise(mask, chains="ends", max_slope=0.9)
     restored, kept_capped = base.status == md.RESTORED, capped.status == md.RESTORED
     assert not (kept_capped & ~restored).any()
     assert kept_capped.sum() < 0.5 * restored.sum()
@@ -171,7 +171,12 @@ def test_options_record_the_new_values():
     opts = md.DenoiseOptions(chains="departure", ligature=0.9)
     assert opts.as_dict()["chains"] == "departure"
     assert opts.as_dict()["ligature"] == 0.9
-    assert md.DenoiseOptions().ligature is None and md.DenoiseOptions().max_slope is None
+    assert md.DenoiseOptions().ligature is None
+    # The defaults since 2026-12-14 (README, "Method and decisions").
+    assert (md.DenoiseOptions().chains, md.DenoiseOptions().max_slope) == ("departure", 0.9)
+    assert md.DenoiseOptions(max_slope=None).max_slope is None
+    paper = md.DenoiseOptions(restoration="paper")
+    assert (paper.chains, paper.max_slope) == ("ends", None)
     with pytest.raises(InputError, match="chains"):
         md.DenoiseOptions(chains="sides")
 

@@ -56,56 +56,49 @@ NOISE_COUNT = 10
 NOISE_SCALE = (0.025, 0.05)  # protrusion height as a fraction of sqrt(object area)
 REACHED = 2.0  # a corner counts as reached when its tip shortfall is at most this (px)
 
-# name -> keyword arguments of md.denoise (the threshold is added per run)
+# name -> keyword arguments of md.denoise (the threshold is added per run). Variants named
+# after the rules before 2026-12-14 pin them: chains from end nodes only, no slope ceiling.
+_ENDS = {"chains": "ends", "max_slope": None}
 OURS = {
     "unpruned": {"restore": False, "fixed_threshold": 0.0},
     "prune-only": {"restore": False},
     "paper": {"restoration": "paper"},
-    "segment tol=0.1": {"restoration": "segment", "tolerance": 0.1},
-    "segment tol=0.2 (0.1.0 default)": {"restoration": "segment", "tolerance": 0.2},
-    "average tol=0": {"restoration": "average", "tolerance": 0.0},
-    "average tol=0.1": {"restoration": "average", "tolerance": 0.1},
-    "average tol=0.2": {"restoration": "average", "tolerance": 0.2},
-    "average tol=0.1 follow=heavy": {"restoration": "average", "follow": "heavy"},
-    "average tol=0.1 min_gain=1": {"restoration": "average", "min_gain": 1.0},
-    "average tol=0 chains=all": {"restoration": "average", "tolerance": 0.0, "chains": "all"},
-    "average tol=0.1 chains=all": {"restoration": "average", "chains": "all"},
-    # restoration research (qa): side chains tested on how they leave the kept axis
-    "average tol=0.1 chains=departure": {"restoration": "average", "chains": "departure"},
-    "average tol=0 chains=departure": {"tolerance": 0.0, "chains": "departure"},
-    "average tol=0.1 ligature=0.9": {"restoration": "average", "ligature": 0.9},
-    "average tol=0.1 chains=all ligature=0.9": {"chains": "all", "ligature": 0.9},
-    "average tol=0.1 chains=departure ligature=0.9": {"chains": "departure", "ligature": 0.9},
-    "average tol=0.1 chains=departure ligature=0.85": {"chains": "departure", "ligature": 0.85},
-    "average tol=0.1 max_slope=0.9": {"max_slope": 0.9},
-    "average tol=0.1 max_slope=0.95": {"max_slope": 0.95},
-    "average tol=0.1 chains=departure max_slope=0.9": {"chains": "departure", "max_slope": 0.9},
-    "average tol=0.1 chains=departure max_slope=0.95": {"chains": "departure", "max_slope": 0.95},
-    "average tol=0.2 chains=departure max_slope=0.9": {
-        "tolerance": 0.2,
-        "chains": "departure",
-        "max_slope": 0.9,
-    },
-    "average tol=0.1 chains=all max_slope=0.9": {"chains": "all", "max_slope": 0.9},
-    # Boundary-scale chain tests (min_turn, min_spread: "Restoration research: qb")
-    "average tol=0.1 turn=60": {"min_turn": 60.0},
-    "average tol=0.1 chains=all turn=60": {"chains": "all", "min_turn": 60.0},
-    "average tol=0.1 spread=50": {"min_spread": 50.0},
-    "average tol=0.1 spread=60": {"min_spread": 60.0},
+    "segment tol=0.2 (0.1.0 default)": {"restoration": "segment", "tolerance": 0.2, **_ENDS},
+    "average tol=0": {"tolerance": 0.0, **_ENDS},
+    "average tol=0.1 (2026-12-13 default)": {**_ENDS},
+    "average tol=0.2": {"tolerance": 0.2, **_ENDS},
+    "average tol=0.1 min_gain=1": {"min_gain": 1.0, **_ENDS},
+    "average tol=0.1 chains=all": {"chains": "all", "max_slope": None},
+    # restoration research (qa): side chains tested on how they leave the kept axis, and a
+    # ceiling on the slope of any chain (the scale axis's test)
+    "average tol=0.1 chains=departure": {"chains": "departure", "max_slope": None},
+    "average tol=0.1 max_slope=0.9": {"chains": "ends", "max_slope": 0.9},
+    "departure max_slope=0.9 (default)": {},
+    "departure max_slope=0.95": {"max_slope": 0.95},
+    "departure max_slope=0.9 tol=0.2": {"tolerance": 0.2},
+    "departure max_slope=0.9 min_gain=1": {"min_gain": 1.0},
+    "departure max_slope=0.9 ligature=0.9": {"ligature": 0.9},
+    # boundary-scale chain tests (min_turn, min_spread: "Restoration research: qb")
+    "average tol=0.1 turn=60": {"min_turn": 60.0, **_ENDS},
+    "average tol=0.1 spread=50": {"min_spread": 50.0, **_ENDS},
     "average tol=0.1 chains=all spread=60 turn=15": {
         "chains": "all",
+        "max_slope": None,
         "min_spread": 60.0,
         "min_turn": 15.0,
     },
+    "departure max_slope=0.9 spread=50": {"min_spread": 50.0},
     "segment stretch-gradient tol=0.2": {
         "restoration": "segment",
         "gradient": "stretch",
         "tolerance": 0.2,
+        **_ENDS,
     },
 }
 PEERS = ("skan skeletonize", "skan medial_axis")
-DEFAULT = "average tol=0.1"  # what md.denoise does by default (checked in main())
-SWEPT = ("prune-only", DEFAULT, "paper", "segment tol=0.2 (0.1.0 default)", *PEERS)
+DEFAULT = "departure max_slope=0.9 (default)"  # what md.denoise does (checked in main())
+PREVIOUS = "average tol=0.1 (2026-12-13 default)"
+SWEPT = ("prune-only", DEFAULT, PREVIOUS, "paper", "segment tol=0.2 (0.1.0 default)", *PEERS)
 
 
 # ----------------------------------------------------------------------------- inputs
@@ -466,7 +459,7 @@ def verdict(summary, ours=DEFAULT):
 
 def headline(summary, label):
     parts = []
-    for m in (DEFAULT, "paper", "segment tol=0.2 (0.1.0 default)", "prune-only", *PEERS):
+    for m in (DEFAULT, PREVIOUS, "paper", "segment tol=0.2 (0.1.0 default)", "prune-only", *PEERS):
         s = summary[m]
         parts.append(
             f"{m}: median tip shortfall {fmt(s['shortfall_median'], '.2f')} px, "

@@ -44,6 +44,10 @@ from ._tree import chain_tops
 
 __all__ = ["best_child", "restore_chains"]
 
+# Sample spacings a chain not from an end node (chains='departure') must reach beyond its
+# anchor's circle.
+_SIDE_MIN_GAIN = 1.0
+
 
 def best_child(parents, candidates, key):
     """For each node, its child among `candidates` of smallest `key` (lowest id on ties), else -1.
@@ -169,7 +173,7 @@ def restore_chains(
         fail = (g < 0) & (np.abs(g) > limit)
     if starts == "departure" or ligature is not None:
         heads = np.flatnonzero(first & anchor_ok[safe_par])
-        out = rejected_heads(
+        out, side = rejected_heads(
             axis,
             kept,
             heads,
@@ -181,15 +185,20 @@ def restore_chains(
         )
         fail = fail.copy()
         fail[heads[out]] = True
+        # Chains from nodes with kept children (side chains, and chains from the root or
+        # from near an end, which the departure test leaves alone) must add to the shape.
+        side_head = np.zeros(n, dtype=bool)
+        side_head[heads[(axis.children_counts(kept)[par[heads]] > 0) | side]] = True
     bad = np.where(on, fail.astype(np.float64), 0.0)
     _, worst = chain_tops(link, bad)
     restored = on & (worst == 0)
     if (min_turn > 0 or min_spread > 0) and restored.any():
         ok = _turn_ok(axis, first, par, min_turn, min_spread, turn_scale)
         restored &= ok[_heads(link, first)]
-    if min_gain > 0 and restored.any():
+    if (min_gain > 0 or starts == "departure") and restored.any():
         # A chain whose circles all stay within its anchor's circle (up to min_gain spacings)
-        # adds nothing to the shape: a spoke of a disc, not a feature. Drop it whole.
+        # adds nothing to the shape: a spoke of a disc, not a feature. Drop it whole. With
+        # chains='departure', chains not from an end node must gain more than one spacing.
         link_head = link.copy()
         link_head[first] = np.flatnonzero(first)
         head, _ = chain_tops(link_head, np.zeros(n))
@@ -197,5 +206,8 @@ def restore_chains(
         best = np.full(n, -np.inf)
         ids = np.flatnonzero(restored)
         np.maximum.at(best, head[ids], gain[ids])
-        restored &= best[head] > min_gain
+        if min_gain > 0:
+            restored &= best[head] > min_gain
+        if starts == "departure":
+            restored &= ~side_head[head] | (best[head] > _SIDE_MIN_GAIN)
     return restored

@@ -19,6 +19,11 @@ circles slide along a boundary that is flat at the anchor's scale (object angle 
   (a bump on a flat side) gets ``scale = 0``. The second corner at an end of the kept axis
   is not a side chain (the kept axis stops within ``2 h`` of its anchor) and is not tested;
   measured against stopping within ``r_e``, that keeps less noise for the same corners.
+  With ``chains='departure'``, a chain from a node that has kept children (a side chain, or
+  one from the root or from near an end) none of whose circles reaches more than one sample
+  spacing beyond its anchor's circle adds nothing to the shape and is dropped too (see
+  :mod:`._chains`): the zero-length chains of circles that share the root's centre, the
+  one-pixel stubs off a ring, which would only add spurious ends to the axis.
 - *Ligature test* (every chain, when asked): the first slope must be at most ``ligature``.
 
 A rejected chain is not restored at all.
@@ -117,15 +122,18 @@ def rejected_heads(axis, kept, heads, step, gmax, *, departure, tolerance, ligat
 
     Returns
     -------
-    (H,) ndarray of bool
+    rejected : (H,) ndarray of bool
+    side : (H,) ndarray of bool
+        Which chains are side chains (all False unless `departure`).
     """
     anchors = axis.parents[heads]
     last, slope = first_stretch(axis, heads, anchors, step)
     out = np.zeros(len(heads), dtype=bool)
+    side = np.zeros(len(heads), dtype=bool)
     if ligature is not None:
         out |= slope > ligature
     if departure:
         side = _axis_goes_on(axis, kept, anchors) & (axis.parents[anchors] >= 0)
         scale = departure_scales(axis, anchors[side], last[side])
         out[side] |= slope[side] > scale * gmax[anchors[side]] + tolerance
-    return out
+    return out, side

@@ -74,11 +74,12 @@ def denoise(
         How a regrown chain is tested: on the gradient averaged from its end node, stopping
         where circles grow again (default), or segment by segment as in the paper;
         ``'paper'`` is the paper's rule exactly (segment test, ``direction='segment'``,
-        ``tolerance=0``).
+        ``tolerance=0``, ``chains='ends'``, ``max_slope=None``).
     chains : {'ends', 'all', 'departure'}, optional
-        Regrow chains from end nodes only (default, as in the paper) or from every kept node
-        with a pruned child; ``'departure'`` rejects a side chain whose first stretch fails
-        ``gmax`` scaled by the angle at which it leaves the kept axis.
+        Regrow chains from end nodes only (as in the paper) or from every kept node with a
+        pruned child; ``'departure'`` (default) does the latter but rejects a side chain
+        whose first stretch fails ``gmax`` scaled by the angle at which it leaves the kept
+        axis, as the paper scales ``gmax`` at branch nodes.
     follow : {'smooth', 'heavy'}, optional
         Chains follow the smoothest child (default, as in the paper) or the heaviest.
     min_gain : float, optional
@@ -93,7 +94,7 @@ def denoise(
         Ceiling of ``gmax + tolerance`` when testing a regrown chain: a circle that shrinks
         faster than this from the chain's start lies, scaled by ``1 / max_slope``, inside the
         scaled start circle, and is not restored whatever ``gmax`` (the scale axis's test).
-        None (default): no ceiling.
+        Default 0.9 (corners up to about 128 degrees pass); None: no ceiling.
     min_turn : float, optional
         Degrees. Restore a chain only when the boundary stretch its pruned subtree stands
         for turns the boundary by at least this much, from the tangent before the stretch to

@@ -73,14 +73,15 @@ class DenoiseOptions:
         How a chain is tested: the gradient averaged from its anchor, with growing radii
         rejected (default), or each segment on its own as in the paper. ``'paper'`` is the
         paper's rule exactly: it stands for ``restoration='segment'``,
-        ``direction='segment'``, ``tolerance=0`` (whatever they were given as), and is
-        recorded as those.
+        ``direction='segment'``, ``tolerance=0``, ``chains='ends'``, ``max_slope=None``
+        (whatever they were given as), and is recorded as those.
     chains : {'ends', 'all', 'departure'}
-        Regrow chains from the end nodes of the pruned axis only (default, the paper), or
-        from every kept node with a pruned child (side branches and second corners too);
-        ``'departure'`` is ``'all'`` with each side chain (from a node that has kept
-        children) rejected unless the slope of its first stretch passes ``gmax`` scaled by
-        the angle at which it leaves the kept axis, as the paper scales it at branch nodes.
+        Regrow chains from the end nodes of the pruned axis only (the paper), or from every
+        kept node with a pruned child (side branches and second corners too);
+        ``'departure'`` (default) is ``'all'`` with each side chain (from a node that has
+        kept children) rejected unless the slope of its first stretch passes ``gmax`` scaled
+        by the angle at which it leaves the kept axis, as the paper scales it at branch
+        nodes.
     ligature : float or None
         Reject every chain whose circles, over its first stretch (about one radius of its
         anchor), shrink at a slope ``|dr/ds|`` above this: 1 is circles sliding along a
@@ -90,8 +91,8 @@ class DenoiseOptions:
         Ceiling of a regrown chain's limit ``gmax + tolerance``: a node whose circles
         shrink, on average from where the chain starts, faster than this fails whatever
         ``gmax`` (its circle, scaled by ``1 / max_slope`` about its centre, lies inside the
-        scaled start circle: the scale axis's test). 0.71 is a right-angle corner. None
-        (default): no ceiling.
+        scaled start circle: the scale axis's test). 0.71 is a right-angle corner; the
+        default 0.9 passes corners up to about 128 degrees. None: no ceiling.
     follow : {'smooth', 'heavy'}
         The child a chain follows: the smoothest (default, the paper) or the heaviest.
     min_gain : float
@@ -134,11 +135,11 @@ class DenoiseOptions:
     gradient: str = "segment"
     tolerance: float = 0.1
     restoration: str = "average"
-    chains: str = "ends"
+    chains: str = "departure"
     follow: str = "smooth"
     min_gain: float = 0.0
     ligature: float | None = None
-    max_slope: float | None = None
+    max_slope: float | None = 0.9
     min_turn: float = 0.0
     min_spread: float = 0.0
     circle_tolerance: float | None = None
@@ -159,9 +160,11 @@ class DenoiseOptions:
         check_choice("chains", self.chains, CHAINS)
         check_choice("follow", self.follow, FOLLOWS)
         tolerance = check_nonnegative("tolerance", self.tolerance)
-        if self.restoration == "paper":  # overrides direction and tolerance
+        if self.restoration == "paper":  # overrides direction, tolerance, chains, max_slope
             object.__setattr__(self, "restoration", "segment")
             object.__setattr__(self, "direction", "segment")
+            object.__setattr__(self, "chains", "ends")
+            object.__setattr__(self, "max_slope", None)
             tolerance = 0.0
         checked = {
             "threshold": threshold,

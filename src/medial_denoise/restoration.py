@@ -183,9 +183,9 @@ def restore_features(
         The chain test (module docstring); ``'paper'`` is the paper's rule with its own
         direction and tolerance (see :class:`~medial_denoise.DenoiseOptions`).
     chains : {'ends', 'all', 'departure'}, optional
-        Regrow from end nodes only (default) or from every kept node with a pruned child;
-        ``'departure'`` also tests each side chain's first stretch against ``gmax`` scaled
-        by its departure angle (:class:`~medial_denoise.DenoiseOptions`).
+        Regrow from end nodes only (the paper) or from every kept node with a pruned child;
+        ``'departure'`` (default) also tests each side chain's first stretch against
+        ``gmax`` scaled by its departure angle (:class:`~medial_denoise.DenoiseOptions`).
     follow : {'smooth', 'heavy'}, optional
         Follow the smoothest child (default) or the heaviest.
     min_gain : float, optional
@@ -196,7 +196,7 @@ def restore_features(
         sliding along a flat boundary); None (default) rejects none.
     max_slope : float, optional
         Ceiling of ``gmax + tolerance`` in the chain test (the scale axis's test at scale
-        ``1 / max_slope``, :mod:`._chains`); None (default): no ceiling.
+        ``1 / max_slope``, :mod:`._chains`); default 0.9; None: no ceiling.
     min_turn : float, optional
         Degrees: restore a chain only when the boundary turns by at least this much across
         the stretch its pruned subtree stands for (:mod:`._excursion`); 0 (default) tests

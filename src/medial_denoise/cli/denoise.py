@@ -30,6 +30,7 @@ from ._process import (
 )
 from .options import (
     LevelType,
+    OptionalPositiveFloatType,
     PositiveFloatType,
     PositiveIntType,
     formats_option,
@@ -124,12 +125,13 @@ logger = logging.getLogger("medial_denoise.cli")
 )
 @click.option(
     "--max-slope",
-    type=PositiveFloatType(),
-    default=None,
+    type=OptionalPositiveFloatType(),
+    default=DenoiseOptions.max_slope,
+    show_default=True,
     help=(
         "Ceiling of gmax + tolerance when testing a restored chain: circles that shrink "
         "faster than this from the chain's start are not restored (0.71: a right-angle "
-        "corner). Default: no ceiling."
+        "corner); 'none': no ceiling."
     ),
 )
 @click.option(

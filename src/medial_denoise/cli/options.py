@@ -29,6 +29,7 @@ __all__ = [
     "DEFAULT_THRESHOLD",
     "FormatsType",
     "LevelType",
+    "OptionalPositiveFloatType",
     "PositiveFloatType",
     "PositiveIntType",
     "Threshold",
@@ -126,6 +127,18 @@ class PositiveFloatType(click.ParamType):
             bound = "of 0 or more" if self.allow_zero else "greater than 0"
             self.fail(f"{value!r} is not a number {bound}", param, ctx)
         return number
+
+
+class OptionalPositiveFloatType(PositiveFloatType):
+    """A finite number greater than zero, or ``none`` (the option switched off: None)."""
+
+    name = "number|none"
+
+    def convert(self, value, param, ctx):
+        """Convert ``'none'`` to None and anything else as :class:`PositiveFloatType` does."""
+        if value is None or (isinstance(value, str) and value.strip().lower() == "none"):
+            return None
+        return super().convert(value, param, ctx)
 
 
 class LevelType(click.ParamType):
