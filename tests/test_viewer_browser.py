@@ -171,12 +171,13 @@ def test_input_switching_and_hover(page):
     assert f"radius {float(f'{expected.radii[root]:.4g}'):g}" in tip.text_content()
 
 
-def test_cli_command_reproduces_the_view(page):
+def test_cli_command_shows_only_what_differs_from_the_defaults(page):
+    assert page.input_value("#cli") == "medial-denoise denoise box.png"
     _set_threshold(page, "1.5%")
+    before = _drawn(page)[3]
     page.select_option("#restoration", "paper")
-    assert page.input_value("#cli") == (
-        "medial-denoise denoise box.png -t 1.5% --tolerance 0.1 --restoration paper"
-    )
+    _wait_redraw(page, before)
+    assert page.input_value("#cli") == "medial-denoise denoise box.png -t 1.5% --restoration paper"
 
 
 def test_every_restoration_control_reaches_the_library_and_the_command(page):

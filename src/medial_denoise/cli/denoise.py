@@ -115,12 +115,13 @@ logger = logging.getLogger("medial_denoise.cli")
 )
 @click.option(
     "--ligature",
-    type=PositiveFloatType(),
-    default=None,
+    type=OptionalPositiveFloatType(),
+    default=DenoiseOptions.ligature,
+    show_default=True,
     help=(
         "Reject restored chains whose circles shrink, over about one radius from where they "
         "start, at a slope above this (1: sliding along a flat boundary; 0.71: a right-angle "
-        "corner). Default: none rejected."
+        "corner); 'none': no chain rejected this way."
     ),
 )
 @click.option(

@@ -7,6 +7,7 @@ click usage errors (exit status 2) whose message repeats the bad value:
   area in input units squared, ``auto`` a threshold chosen per object;
 - :class:`FormatsType`: a comma list of output format names;
 - :class:`PositiveFloatType`: a finite number greater than zero;
+- :class:`OptionalPositiveFloatType`: the same, or ``none`` (no value: the option is off);
 - :class:`LevelType`: an image's grey-level threshold, a number or ``otsu``;
 - :class:`PositiveIntType`: a whole number greater than zero (``2e6`` and ``2_000_000`` too).
 

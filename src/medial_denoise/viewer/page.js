@@ -7,6 +7,15 @@ const canvas = $("view");
 const ctx = canvas.getContext("2d");
 const STATUS = ["pruned", "kept", "restored"];
 const MIN_LOG = -2, MAX_LOG = 1;  // slider: 10^-2 % .. 10^1 %
+// The controls of a view's options; their initial values come from api/options (the
+// library's defaults), never from this file.
+const TEXTS = ["threshold", "tolerance", "min_gain", "max_slope", "ligature", "min_turn",
+  "min_spread"];
+const CHOICES = ["restoration", "chains", "follow"];
+const LABELS = {
+  ends: "end nodes", all: "every kept node", departure: "every kept node, departure test",
+  smooth: "smoothest child", heavy: "heaviest child",
+};
 
 const state = {
   inputs: [], input: 0, doc: null, axisId: null, status: null, geom: null,
@@ -20,18 +29,34 @@ function percentToSlider(p) {
 function fmtPercent(p) { return `${Number(p.toPrecision(3))}%`; }
 
 function query(compact) {
-  const q = new URLSearchParams({
-    input: String(state.input),
-    threshold: $("threshold").value.trim(),
-    restore: $("restore").checked ? "1" : "0",
-    tolerance: $("tolerance").value.trim(),
-    restoration: $("restoration").value,
-    chains: $("chains").value,
-    follow: $("follow").value,
-    min_gain: $("min_gain").value.trim(),
-  });
+  const q = new URLSearchParams({ input: String(state.input) });
+  for (const id of TEXTS) q.set(id, $(id).value.trim());
+  q.set("restore", $("restore").checked ? "1" : "0");
+  for (const id of CHOICES) q.set(id, $(id).value);
   if (compact) q.set("compact", "1");
   return q.toString();
+}
+
+function setControls(options) {
+  for (const id of CHOICES) {
+    const sel = $(id);
+    for (const value of options.choices[id]) {
+      const opt = document.createElement("option");
+      opt.value = value; opt.textContent = LABELS[value] || value;
+      sel.appendChild(opt);
+    }
+  }
+  const d = options.defaults;
+  for (const id of [...TEXTS, ...CHOICES]) $(id).value = d[id];
+  $("restore").checked = d.restore;
+  syncSlider();
+}
+
+function syncSlider() {
+  const t = $("threshold").value.trim();
+  if (t.endsWith("%") && Number(t.slice(0, -1)) > 0) {
+    $("slider").value = String(percentToSlider(Number(t.slice(0, -1))));
+  }
 }
 
 async function getJSON(url) {
@@ -135,20 +160,6 @@ function draw() {
   canvas.dataset.drawn = String(++state.shown);
 }
 
-function cliCommand() {
-  const src = state.inputs[state.input]?.source || "INPUT";
-  const quote = (t) => (/^[\w./%:=+-]+$/.test(t) ? t : `'${t.replace(/'/g, "'\\''")}'`);
-  const parts = ["medial-denoise", "denoise", quote(src), "-t", quote($("threshold").value.trim())];
-  if (!$("restore").checked) parts.push("--no-restore");
-  parts.push("--tolerance", quote($("tolerance").value.trim()));
-  parts.push("--restoration", $("restoration").value);
-  if ($("chains").value !== "ends") parts.push("--chains", $("chains").value);
-  if ($("follow").value !== "smooth") parts.push("--follow", $("follow").value);
-  if (Number($("min_gain").value) > 0) parts.push("--min-gain", quote($("min_gain").value.trim()));
-  $("cli").value = parts.join(" ");
-  downloadLink();
-}
-
 function downloadLink() {
   // The same writers as the command line, on the server: api/download returns the file.
   const q = new URLSearchParams(query(false));
@@ -158,7 +169,7 @@ function downloadLink() {
 
 async function update() {
   const seq = ++state.seq;
-  cliCommand();
+  downloadLink();
   const t0 = performance.now();
   try {
     let doc = await getJSON(`api/result?${query(true)}`);
@@ -174,6 +185,8 @@ async function update() {
       state.status = decodeStatus(doc.status);
     }
     showCounts(doc.counts);
+    // Made by the server from the checked options: only those that differ from the defaults.
+    $("cli").value = doc.command;
     $("error").textContent = "";
     requestAnimationFrame(() => {
       draw();
@@ -185,7 +198,10 @@ async function update() {
       });
     });
   } catch (err) {
-    if (seq === state.seq) $("error").textContent = String(err.message || err);
+    if (seq === state.seq) {
+      $("error").textContent = String(err.message || err);
+      $("cli").value = "";  // no command for a view that could not be computed
+    }
   }
 }
 
@@ -241,14 +257,8 @@ $("slider").addEventListener("input", () => {
   $("threshold").value = fmtPercent(sliderToPercent(Number($("slider").value)));
   update();
 });
-$("threshold").addEventListener("change", () => {
-  const t = $("threshold").value.trim();
-  if (t.endsWith("%") && Number(t.slice(0, -1)) > 0) {
-    $("slider").value = String(percentToSlider(Number(t.slice(0, -1))));
-  }
-  update();
-});
-for (const id of ["restore", "tolerance", "restoration", "chains", "follow", "min_gain"]) {
+$("threshold").addEventListener("change", () => { syncSlider(); update(); });
+for (const id of ["restore", ...TEXTS.slice(1), ...CHOICES]) {
   $(id).addEventListener("change", update);
 }
 $("input").addEventListener("change", () => {
@@ -262,9 +272,11 @@ $("copy").addEventListener("click", () => {
 });
 
 (async function start() {
+  let options;
   try {
-    state.inputs = await getJSON("api/inputs");
+    [state.inputs, options] = await Promise.all([getJSON("api/inputs"), getJSON("api/options")]);
   } catch (err) { $("error").textContent = String(err.message || err); return; }
+  setControls(options);
   for (const item of state.inputs) {
     const opt = document.createElement("option");
     opt.value = String(item.index); opt.textContent = item.name;
@@ -272,6 +284,5 @@ $("copy").addEventListener("click", () => {
   }
   $("input").parentElement.querySelector("label[for=input]").hidden = state.inputs.length < 2;
   $("input").hidden = state.inputs.length < 2;
-  $("slider").value = String(percentToSlider(0.5));
   update();
 })();

@@ -1,13 +1,20 @@
 """Checking the query of the viewer's ``/api/result`` endpoint.
 
-Query members (each at most once; anything else is an error):
+Query members (each at most once; anything else is an error). Every member but ``input``
+may be left out, and then takes :class:`~medial_denoise.DenoiseOptions`'s default
+(:func:`defaults_document` lists them, as the page's controls show them):
 
 - ``input``: the index of an input named on the command line (required);
 - ``threshold``: as on the command line, ``0.5%`` (of each object's area), an area such as
-  ``12`` (input units squared) or ``auto``; default the library's 0.5 %;
-- ``restore``: ``1`` or ``0`` (default 1);
-- ``tolerance``: restoration tolerance, a number in ``[0, 10]`` (default the library's);
+  ``12`` (input units squared) or ``auto``;
+- ``restore``: ``1`` or ``0``;
+- ``tolerance``: restoration tolerance, a number in ``[0, 10]``;
 - ``restoration``: ``average``, ``segment`` or ``paper``;
+- ``chains``: one of :data:`medial_denoise.options.CHAINS`;
+- ``follow``: one of :data:`medial_denoise.options.FOLLOWS`;
+- ``min_gain``: a number in ``[0, 100]`` (sample spacings);
+- ``ligature``, ``max_slope``: a number in ``(0, 10]``, or ``none`` (the test is off);
+- ``min_turn``, ``min_spread``: degrees in ``[0, 360]`` (0 is off);
 - ``compact``: ``1`` to answer only the statuses (:func:`.session.compact_document`).
 
 A bad query raises :class:`ViewerRequestError`, whose message is shown to the client.
@@ -19,10 +26,20 @@ import math
 from urllib.parse import parse_qs, parse_qsl, urlencode
 
 from ..errors import MedialDenoiseError
-from ..options import CHAINS, DEFAULT_THRESHOLD, FOLLOWS, RESTORATIONS, DenoiseOptions
+from ..options import CHAINS, FOLLOWS, RESTORATIONS, DenoiseOptions
 from .session import ViewOptions
 
-__all__ = ["MAX_QUERY", "ViewerRequestError", "parse_download_query", "parse_result_query"]
+__all__ = [
+    "MAX_DEGREES",
+    "MAX_MIN_GAIN",
+    "MAX_QUERY",
+    "MAX_SLOPE",
+    "MAX_TOLERANCE",
+    "ViewerRequestError",
+    "defaults_document",
+    "parse_download_query",
+    "parse_result_query",
+]
 
 #: Longest query string accepted, in characters.
 MAX_QUERY = 512
@@ -30,6 +47,21 @@ MAX_QUERY = 512
 MAX_MIN_GAIN = 100.0
 #: Largest tolerance accepted.
 MAX_TOLERANCE = 10.0
+#: Largest ``ligature`` and ``max_slope`` accepted (circles never shrink faster than 1).
+MAX_SLOPE = 10.0
+#: Largest ``min_turn`` and ``min_spread`` accepted, in degrees.
+MAX_DEGREES = 360.0
+#: The numbers of a view, with their bounds: ``(name, largest, may be none)``.
+_NUMBERS = (
+    ("tolerance", MAX_TOLERANCE, False),
+    ("min_gain", MAX_MIN_GAIN, False),
+    ("ligature", MAX_SLOPE, True),
+    ("max_slope", MAX_SLOPE, True),
+    ("min_turn", MAX_DEGREES, False),
+    ("min_spread", MAX_DEGREES, False),
+)
+#: The choices of a view, with their valid values.
+_CHOICES = (("restoration", RESTORATIONS), ("chains", CHAINS), ("follow", FOLLOWS))
 _KEYS = (
     "input",
     "threshold",
@@ -39,6 +71,10 @@ _KEYS = (
     "chains",
     "follow",
     "min_gain",
+    "ligature",
+    "max_slope",
+    "min_turn",
+    "min_spread",
     "compact",
 )
 
@@ -69,17 +105,53 @@ def _threshold(text):
         raise ViewerRequestError(f"threshold: {exc.message}") from None
 
 
-def _number(name, text, default, limit):
-    """`text` as a number in [0, limit], `default` when absent."""
-    if text is None:
-        return default
+def _number(name, text, limit, optional):
+    """`text` as a number in [0, limit] (in (0, limit] or ``none`` when `optional`)."""
+    if optional and text.lower() == "none":
+        return None
     try:
         value = float(text)
     except ValueError:
         value = math.nan
+    if optional and not 0 < value <= limit:
+        raise ViewerRequestError(
+            f"{name}={text[:40]!r} is neither a number in (0, {limit:g}] nor none"
+        )
     if not 0 <= value <= limit:
         raise ViewerRequestError(f"{name}={text[:40]!r} is not a number in [0, {limit:g}]")
     return value
+
+
+def defaults_document():
+    """The defaults of a view's options, as the texts of the page's controls, and their choices.
+
+    Every default is :class:`~medial_denoise.DenoiseOptions`'s; a query member set to its
+    text here means the same as the member left out.
+
+    Returns
+    -------
+    dict
+        ``{"defaults": {name: text or bool}, "choices": {name: [values]}}``.
+
+    Examples
+    --------
+    >>> doc = defaults_document()
+    >>> doc["defaults"]["threshold"], doc["defaults"]["restore"]
+    ('0.5%', True)
+    >>> doc["choices"]["chains"] == list(CHAINS)
+    True
+    """
+    from .command import option_text, percent_text
+
+    options = DenoiseOptions()
+    defaults = {"threshold": percent_text(options.threshold), "restore": options.restore}
+    if options.threshold_area is not None:  # pragma: no cover - the library's is relative
+        defaults["threshold"] = option_text(options.threshold_area)
+    for name, _ in _CHOICES:
+        defaults[name] = getattr(DenoiseOptions, name)
+    for name, _, _ in _NUMBERS:
+        defaults[name] = option_text(getattr(DenoiseOptions, name))
+    return {"defaults": defaults, "choices": {name: list(valid) for name, valid in _CHOICES}}
 
 
 def parse_result_query(query, n_inputs):
@@ -126,39 +198,29 @@ def parse_result_query(query, n_inputs):
         raise ViewerRequestError(
             f"input={text[:40]!r} is not an input index (0 to {n_inputs - 1})", 404
         )
-    threshold = _threshold(get.get("threshold", f"{DEFAULT_THRESHOLD * 100:g}%"))
-    tolerance = DenoiseOptions.tolerance
-    if "tolerance" in get:
-        try:
-            tolerance = float(get["tolerance"])
-        except ValueError:
-            tolerance = math.nan
-        if not 0 <= tolerance <= MAX_TOLERANCE:
+    if "threshold" in get:
+        kwargs = _threshold(get["threshold"]).as_kwargs()
+    else:
+        options = DenoiseOptions()
+        kwargs = {"threshold": options.threshold, "threshold_area": options.threshold_area}
+    values = {}
+    for name, valid in _CHOICES:
+        values[name] = get.get(name, getattr(DenoiseOptions, name))
+        if values[name] not in valid:
             raise ViewerRequestError(
-                f"tolerance={get['tolerance'][:40]!r} is not a number in [0, {MAX_TOLERANCE:g}]"
+                f"{name}={values[name][:40]!r} is not one of {', '.join(valid)}"
             )
-    restoration = get.get("restoration", DenoiseOptions.restoration)
-    if restoration not in RESTORATIONS:
-        raise ViewerRequestError(
-            f"restoration={restoration[:40]!r} is not one of {', '.join(RESTORATIONS)}"
-        )
-    choices = {}
-    for name, valid in (("chains", CHAINS), ("follow", FOLLOWS)):
-        choices[name] = get.get(name, getattr(DenoiseOptions, name))
-        if choices[name] not in valid:
-            raise ViewerRequestError(
-                f"{name}={choices[name][:40]!r} is not one of {', '.join(valid)}"
-            )
-    min_gain = _number("min_gain", get.get("min_gain"), DenoiseOptions.min_gain, MAX_MIN_GAIN)
-    kwargs = threshold.as_kwargs()
+    for name, limit, optional in _NUMBERS:
+        if name in get:
+            values[name] = _number(name, get[name], limit, optional)
+    restore = DenoiseOptions.restore
+    if "restore" in get:
+        restore = _flag("restore", get["restore"])
     view = ViewOptions(
         threshold=kwargs.get("threshold"),
         threshold_area=kwargs.get("threshold_area"),
-        restore=_flag("restore", get.get("restore", "1")),
-        tolerance=tolerance,
-        restoration=restoration,
-        min_gain=min_gain,
-        **choices,
+        restore=restore,
+        **values,
     )
     return int(text), view, _flag("compact", get.get("compact", "0"))
 

@@ -4,10 +4,13 @@ Routes (``GET`` and ``HEAD`` only):
 
 - ``/`` (or ``/index.html``): the page; ``/page.js``: its script (package data);
 - ``/api/inputs``: the inputs served, ``[{index, name, kind, source}]``;
+- ``/api/options``: the defaults of a view's options (the library's) and their choices,
+  :func:`.params.defaults_document`; the page sets its controls from it;
 - ``/api/result?input=I&...``: the axis JSON document of a view (schema
   ``medial-denoise/axis/2``, :func:`medial_denoise.io.axis_to_json`) plus ``axis_id``,
-  ``counts`` and ``y_down`` (true for an SVG input: the page draws it y down); with
-  ``compact=1`` only the statuses (:func:`.session.compact_document`).
+  ``counts``, ``y_down`` (true for an SVG input: the page draws it y down) and ``command``
+  (the command line computing the same result, :func:`.command.command_line`); with
+  ``compact=1`` only the statuses (:func:`.session.compact_document`) plus ``command``.
   The query is described in :mod:`.params`;
 - ``/api/download?input=I&format=F&...``: one output file of the view, made by the same
   writers as the command line (``F`` one of :data:`medial_denoise.io.FORMATS`), sent as an
@@ -28,7 +31,13 @@ from importlib import resources
 from urllib.parse import urlsplit
 
 from ..errors import MedialDenoiseError
-from .params import ViewerRequestError, parse_download_query, parse_result_query
+from .command import command_line
+from .params import (
+    ViewerRequestError,
+    defaults_document,
+    parse_download_query,
+    parse_result_query,
+)
 from .session import Session, compact_document, counts
 
 __all__ = ["make_server"]
@@ -124,6 +133,8 @@ class _Handler(BaseHTTPRequestHandler):
             self._send(200, _asset(name), content_type)
         elif path == "/api/inputs":
             self._json(200, self.server.session.describe())
+        elif path == "/api/options":
+            self._json(200, defaults_document())
         elif path == "/api/result":
             self._result(parts.query)
         elif path == "/api/download":
@@ -137,16 +148,18 @@ class _Handler(BaseHTTPRequestHandler):
         session = self.server.session
         index, view, compact = parse_result_query(query, len(session.shapes))
         result, axis_id = session.result(index, view)
-        if compact:
-            self._json(200, compact_document(result, axis_id))
-            return
         shape = session.shapes[index]
+        command = command_line(view, shape.source)
+        if compact:
+            self._json(200, {**compact_document(result, axis_id), "command": command})
+            return
         doc = axis_to_json(
             result, properties=shape.properties, source=shape.source or None, crs=shape.crs
         )
         doc["axis_id"] = axis_id
         doc["counts"] = counts(result)
         doc["y_down"] = shape.reader == "svg"  # SVG user coordinates point down, as drawn
+        doc["command"] = command
         self._json(200, doc)
 
     def _download(self, query):

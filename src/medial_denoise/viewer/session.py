@@ -20,12 +20,31 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Session", "ViewOptions", "compact_document", "counts"]
+from ..options import DenoiseOptions
+
+__all__ = ["RESTORATION_OPTIONS", "Session", "ViewOptions", "compact_document", "counts"]
+
+
+#: The restoration options a view sets (keywords of ``restore_features``).
+RESTORATION_OPTIONS = (
+    "tolerance",
+    "restoration",
+    "chains",
+    "follow",
+    "min_gain",
+    "ligature",
+    "max_slope",
+    "min_turn",
+    "min_spread",
+)
 
 
 @dataclass(frozen=True)
 class ViewOptions:
     """The options of one view (all checked by :mod:`.params`).
+
+    Every default is :class:`~medial_denoise.DenoiseOptions`'s; the attributes mean what
+    the options of :func:`medial_denoise.denoise` of the same names mean.
 
     Attributes
     ----------
@@ -39,32 +58,38 @@ class ViewOptions:
         Restoration tolerance.
     restoration : {'average', 'segment', 'paper'}
         Restoration rule.
-    chains : {'ends', 'all'}
-        Which kept nodes chains are regrown from.
+    chains : {'ends', 'all', 'departure'}
+        Which kept nodes chains are regrown from (and how side chains are tested).
     follow : {'smooth', 'heavy'}
         Which child a chain follows.
     min_gain : float
         Chains reaching no further than this many spacings beyond their anchor are dropped.
+    ligature : float or None
+        Largest slope at which a chain's circles may shrink over its first stretch.
+    max_slope : float or None
+        Ceiling of ``gmax + tolerance``.
+    min_turn : float
+        Degrees the boundary must turn along a restored chain's stretch (0: off).
+    min_spread : float
+        Degrees the anchor circle's spokes must spread (0: off).
     """
 
-    threshold: float | str | None = None
-    threshold_area: float | None = None
-    restore: bool = True
-    tolerance: float = 0.1
-    restoration: str = "average"
-    chains: str = "ends"
-    follow: str = "smooth"
-    min_gain: float = 0.0
+    threshold: float | str | None = DenoiseOptions().threshold
+    threshold_area: float | None = DenoiseOptions.threshold_area
+    restore: bool = DenoiseOptions.restore
+    tolerance: float = DenoiseOptions.tolerance
+    restoration: str = DenoiseOptions.restoration
+    chains: str = DenoiseOptions.chains
+    follow: str = DenoiseOptions.follow
+    min_gain: float = DenoiseOptions.min_gain
+    ligature: float | None = DenoiseOptions.ligature
+    max_slope: float | None = DenoiseOptions.max_slope
+    min_turn: float = DenoiseOptions.min_turn
+    min_spread: float = DenoiseOptions.min_spread
 
     def restoration_kwargs(self):
         """The restoration options of this view (keywords of ``restore_features``)."""
-        return {
-            "tolerance": self.tolerance,
-            "restoration": self.restoration,
-            "chains": self.chains,
-            "follow": self.follow,
-            "min_gain": self.min_gain,
-        }
+        return {name: getattr(self, name) for name in RESTORATION_OPTIONS}
 
     def denoise_kwargs(self):
         """Return the keyword options of :func:`medial_denoise.denoise` for this view."""

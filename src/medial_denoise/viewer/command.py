@@ -1,0 +1,90 @@
+"""The command line that gives a view's result: ``medial-denoise denoise SOURCE [OPTIONS]``.
+
+Only the options whose values differ from :class:`~medial_denoise.DenoiseOptions`'s
+defaults (which are the command line's) appear, each number in the shortest text that the
+command line reads back as exactly the view's value, so that running the command computes
+the same result as the view.
+"""
+
+from __future__ import annotations
+
+import shlex
+
+from ..options import DenoiseOptions
+from .session import RESTORATION_OPTIONS
+
+__all__ = ["command_line", "number_text", "option_text", "percent_text"]
+
+
+def number_text(value):
+    """Return the shortest text that ``float()`` reads back as exactly `value`.
+
+    Examples
+    --------
+    >>> number_text(0.1), number_text(30.0), number_text(1 / 3)
+    ('0.1', '30', '0.3333333333333333')
+    """
+    text = repr(float(value))
+    return text[:-2] if text.endswith(".0") else text
+
+
+def percent_text(fraction):
+    """Return the shortest ``P%`` that the command line reads back as exactly `fraction`.
+
+    Examples
+    --------
+    >>> percent_text(0.015), percent_text(0.005), percent_text(0.3)
+    ('1.5%', '0.5%', '30%')
+    """
+    for digits in range(1, 18):
+        text = number_text(float(f"{fraction * 100:.{digits}g}"))
+        if float(text) / 100 == fraction:
+            return f"{text}%"
+    return f"{number_text(fraction * 100)}%"  # pragma: no cover - 17 digits always read back
+
+
+def option_text(value):
+    """The command-line text of an option's value: a choice, a number or ``none``."""
+    if value is None:
+        return "none"
+    if isinstance(value, str):
+        return value
+    return number_text(value)
+
+
+def command_line(view, source):
+    """Return the ``medial-denoise denoise`` command that computes `view` (a shell line).
+
+    Parameters
+    ----------
+    view : ViewOptions
+    source : str or None
+        The input's file as named on the command line; ``INPUT`` when None or empty.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> from medial_denoise.viewer.session import ViewOptions
+    >>> command_line(ViewOptions(), "a b.png")
+    "medial-denoise denoise 'a b.png'"
+    >>> command_line(ViewOptions(threshold=0.01, chains="departure", max_slope=0.9), None)
+    'medial-denoise denoise INPUT -t 1% --chains departure --max-slope 0.9'
+    """
+    defaults = DenoiseOptions()
+    args = ["medial-denoise", "denoise", source or "INPUT"]
+    if view.threshold_area is not None:
+        args += ["-t", number_text(view.threshold_area)]
+    elif view.threshold == "auto":
+        args += ["-t", "auto"]
+    elif view.threshold != defaults.threshold or defaults.threshold_area is not None:
+        args += ["-t", percent_text(view.threshold)]
+    if not view.restore:
+        args.append("--no-restore")
+    for name in RESTORATION_OPTIONS:
+        value = getattr(view, name)
+        if value != getattr(DenoiseOptions, name):  # the raw default ('paper' not expanded)
+            args += ["--" + name.replace("_", "-"), option_text(value)]
+    return shlex.join(args)
