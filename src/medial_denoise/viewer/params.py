@@ -211,6 +211,7 @@ def parse_result_query(query, n_inputs):
                 f"{name}={values[name][:40]!r} is not one of {', '.join(valid)}"
             )
     for name, limit, optional in _NUMBERS:
+        values[name] = getattr(DenoiseOptions, name)
         if name in get:
             values[name] = _number(name, get[name], limit, optional)
     restore = DenoiseOptions.restore

@@ -1,0 +1,49 @@
+"""``--max-slope`` and ``--ligature`` take a number greater than 0, or ``none`` (test off)."""
+
+import json
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from medial_denoise.cli.main import main
+
+
+@pytest.fixture
+def args(tmp_path):
+    mask = np.zeros((40, 70), dtype=bool)
+    mask[8:32, 8:60] = True
+    mask[18:22, 60:66] = True
+    np.save(tmp_path / "m.npy", mask)
+    return ["denoise", str(tmp_path / "m.npy"), "-o", str(tmp_path), "-f", "axis", "-q"]
+
+
+def _options(args, tmp_path, extra):
+    res = CliRunner().invoke(main, [*args, *extra])
+    assert res.exit_code == 0, res.output
+    return json.loads((tmp_path / "m.axis.json").read_text())["options"]
+
+
+@pytest.mark.parametrize("flag", ["--max-slope", "--ligature"])
+@pytest.mark.parametrize(
+    ("text", "value"), [("none", None), ("None", None), (" NONE ", None), ("0.9", 0.9), ("2", 2.0)]
+)
+def test_a_number_or_none_is_recorded(args, tmp_path, flag, text, value):
+    opts = _options(args, tmp_path, [flag, text])
+    assert opts[flag[2:].replace("-", "_")] == value
+
+
+@pytest.mark.parametrize("flag", ["--max-slope", "--ligature"])
+@pytest.mark.parametrize("text", ["0", "-1", "inf", "nan", "abc", "", "nothing"])
+def test_anything_else_is_a_usage_error_naming_the_option(args, flag, text):
+    res = CliRunner().invoke(main, [*args, flag, text])
+    assert res.exit_code == 2
+    assert flag in res.output and "greater than 0 or 'none'" in res.output
+    assert "Traceback" not in res.output
+
+
+@pytest.mark.parametrize("name", ["max_slope", "ligature"])
+def test_the_default_is_the_librarys(args, tmp_path, name):
+    import medial_denoise as md
+
+    assert _options(args, tmp_path, [])[name] == getattr(md.DenoiseOptions(), name)
