@@ -12,6 +12,7 @@ import pytest
 
 import medial_denoise as md
 from medial_denoise.io import InputShape
+from test_viewer_options import tadpole
 
 CHROMIUM = "/usr/bin/chromium"
 sync_api = pytest.importorskip("playwright.sync_api")
@@ -27,7 +28,11 @@ def _shapes():
     ell = np.zeros((60, 60), dtype=bool)
     ell[5:55, 5:22] = True
     ell[38:55, 5:55] = True
-    return [InputShape("box", box, "mask", source="box.png"), InputShape("ell", ell, "mask")]
+    return [
+        InputShape("box", box, "mask", source="box.png"),
+        InputShape("ell", ell, "mask"),
+        InputShape("tadpole", tadpole(), "mask", source="tadpole.png"),
+    ]
 
 
 def _edge_classes(result):
@@ -228,3 +233,63 @@ def test_screenshot(page, tmp_path):
     path = os.environ.get("VIEWER_SCREENSHOT") or str(tmp_path / "viewer.png")
     page.screenshot(path=path)
     assert os.path.getsize(path) > 1000
+
+
+def test_controls_start_at_the_library_defaults(page):
+    opts = md.DenoiseOptions()
+    assert page.input_value("#threshold") == f"{opts.threshold * 100:g}%"
+    assert page.is_checked("#restore") is opts.restore
+    for name in ("restoration", "chains", "follow"):
+        assert page.input_value(f"#{name}") == getattr(md.DenoiseOptions, name)
+    for name in ("tolerance", "min_gain", "max_slope", "ligature", "min_turn", "min_spread"):
+        text = page.input_value(f"#{name}")
+        assert (None if text == "none" else float(text)) == getattr(opts, name), name
+    assert page.input_value("#cli") == "medial-denoise denoise box.png"
+
+
+def _change(page, selector, value):
+    before = _drawn(page)[3]
+    if page.evaluate(f"document.querySelector('{selector}').tagName") == "SELECT":
+        page.select_option(selector, value)
+    else:
+        page.fill(selector, value)
+        page.dispatch_event(selector, "change")
+    _wait_redraw(page, before)
+
+
+def _restored(kwargs):
+    res = md.denoise(tadpole(), threshold=0.01, **kwargs)
+    return int((res.status == md.RESTORED).sum())
+
+
+def test_max_slope_and_chains_change_the_counts_and_the_command(page):
+    _change(page, "#input", "2")
+    _set_threshold(page, "1%")
+    _change(page, "#chains", "all")
+    _change(page, "#max_slope", "none")
+    _change(page, "#ligature", "none")
+    _change(page, "#min_turn", "0")
+    _change(page, "#min_spread", "0")
+    off = {"chains": "all", "max_slope": None, "ligature": None, "min_turn": 0, "min_spread": 0}
+    assert _counts(page)["restored"] == _restored(off)
+    _change(page, "#max_slope", "0.9")
+    assert _counts(page)["restored"] == _restored({**off, "max_slope": 0.9}) != _restored(off)
+    assert " --max-slope 0.9" in page.input_value("#cli")
+    _change(page, "#chains", "departure")
+    both = {**off, "max_slope": 0.9, "chains": "departure"}
+    assert _counts(page)["restored"] == _restored(both) != _restored({**off, "max_slope": 0.9})
+    assert " --chains departure" in page.input_value("#cli")
+    assert tuple(_drawn(page)[:3]) == _edge_classes(md.denoise(tadpole(), threshold=0.01, **both))
+    _change(page, "#max_slope", "none")
+    # the command names max_slope only when none is not the library's default
+    has_flag = "--max-slope none" in page.input_value("#cli")
+    assert has_flag is (md.DenoiseOptions.max_slope is not None)
+    assert "--max-slope 0.9" not in page.input_value("#cli")
+
+
+def test_bad_max_slope_shows_the_error_and_clears_the_command(page):
+    page.fill("#max_slope", "0")
+    page.dispatch_event("#max_slope", "change")
+    page.wait_for_function("document.getElementById('error').textContent.length > 0")
+    assert "max_slope" in page.text_content("#error")
+    assert page.input_value("#cli") == ""
