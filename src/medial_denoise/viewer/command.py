@@ -13,7 +13,7 @@ import shlex
 from ..options import DenoiseOptions
 from .session import RESTORATION_OPTIONS
 
-__all__ = ["command_line", "number_text", "option_text", "percent_text"]
+__all__ = ["command_line", "number_text", "option_text", "percent_text", "threshold_text"]
 
 
 def number_text(value):
@@ -41,6 +41,19 @@ def percent_text(fraction):
         if float(text) / 100 == fraction:
             return f"{text}%"
     return f"{number_text(fraction * 100)}%"  # pragma: no cover - 17 digits always read back
+
+
+def threshold_text(threshold, threshold_area):
+    """The command-line text of a threshold: ``P%``, ``auto`` or an area.
+
+    Examples
+    --------
+    >>> threshold_text(0.02, None), threshold_text("auto", None), threshold_text(None, 12.0)
+    ('2%', 'auto', '12')
+    """
+    if threshold_area is not None:
+        return number_text(threshold_area)
+    return "auto" if threshold == "auto" else percent_text(threshold)
 
 
 def option_text(value):
@@ -75,12 +88,8 @@ def command_line(view, source):
     """
     defaults = DenoiseOptions()
     args = ["medial-denoise", "denoise", source or "INPUT"]
-    if view.threshold_area is not None:
-        args += ["-t", number_text(view.threshold_area)]
-    elif view.threshold == "auto":
-        args += ["-t", "auto"]
-    elif view.threshold != defaults.threshold or defaults.threshold_area is not None:
-        args += ["-t", percent_text(view.threshold)]
+    if (view.threshold, view.threshold_area) != (defaults.threshold, defaults.threshold_area):
+        args += ["-t", threshold_text(view.threshold, view.threshold_area)]
     if not view.restore:
         args.append("--no-restore")
     for name in RESTORATION_OPTIONS:

@@ -141,12 +141,13 @@ def defaults_document():
     >>> doc["choices"]["chains"] == list(CHAINS)
     True
     """
-    from .command import option_text, percent_text
+    from .command import option_text, threshold_text
 
     options = DenoiseOptions()
-    defaults = {"threshold": percent_text(options.threshold), "restore": options.restore}
-    if options.threshold_area is not None:  # pragma: no cover - the library's is relative
-        defaults["threshold"] = option_text(options.threshold_area)
+    defaults = {
+        "threshold": threshold_text(options.threshold, options.threshold_area),
+        "restore": options.restore,
+    }
     for name, _ in _CHOICES:
         defaults[name] = getattr(DenoiseOptions, name)
     for name, _, _ in _NUMBERS:
