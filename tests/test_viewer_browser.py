@@ -274,11 +274,12 @@ def test_max_slope_and_chains_change_the_counts_and_the_command(page):
     assert _counts(page)["restored"] == _restored(off)
     _change(page, "#max_slope", "0.9")
     assert _counts(page)["restored"] == _restored({**off, "max_slope": 0.9}) != _restored(off)
-    assert " --max-slope 0.9" in page.input_value("#cli")
+    assert (" --max-slope 0.9" in page.input_value("#cli")) is (md.DenoiseOptions.max_slope != 0.9)
     _change(page, "#chains", "departure")
     both = {**off, "max_slope": 0.9, "chains": "departure"}
     assert _counts(page)["restored"] == _restored(both) != _restored({**off, "max_slope": 0.9})
-    assert " --chains departure" in page.input_value("#cli")
+    departure_named = " --chains departure" in page.input_value("#cli")
+    assert departure_named is (md.DenoiseOptions.chains != "departure")
     assert tuple(_drawn(page)[:3]) == _edge_classes(md.denoise(tadpole(), threshold=0.01, **both))
     _change(page, "#max_slope", "none")
     # the command names max_slope only when none is not the library's default

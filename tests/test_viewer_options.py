@@ -21,8 +21,10 @@ import medial_denoise as md
 from medial_denoise.io import InputShape
 
 YY, XX = np.mgrid[:140, :300]
-#: Every new option changes the statuses of this shape at 1 % with chains='all' (measured).
-BASE = {"threshold": 0.01, "chains": "all"}
+#: Every new option changes the statuses of this shape at 1 % with chains='all' and the
+#: other new options off (measured); pinned so that the library's defaults do not matter.
+BASE = {"threshold": 0.01, "chains": "all", "max_slope": None, "ligature": None,
+        "min_turn": 0.0, "min_spread": 0.0}  # fmt: skip
 
 
 def _query(kwargs):
@@ -96,8 +98,9 @@ def test_each_new_option_reaches_the_library_and_changes_the_view(server, query,
     expected = md.denoise(tadpole(), **{**BASE, **kwargs})
     np.testing.assert_array_equal(got, expected.status)
     assert doc["counts"]["restored"] == int((expected.status == md.RESTORED).sum())
-    for name, text in parse_qsl(query):  # and the command line names it
-        assert f" --{name.replace('_', '-')} {text}" in doc["command"]
+    for name, text in parse_qsl(query):  # the command names it unless it is the default
+        named = f" --{name.replace('_', '-')} {text}" in doc["command"]
+        assert named is (kwargs[name] != getattr(md.DenoiseOptions, name))
     base, _ = _status(server, _query({}))  # the option changes something on this shape
     assert (got != base).any()
 
@@ -105,8 +108,8 @@ def test_each_new_option_reaches_the_library_and_changes_the_view(server, query,
 @pytest.mark.parametrize("name", ["max_slope", "ligature"])
 @pytest.mark.parametrize("text", ["none", "None", "NONE"])
 def test_none_turns_the_slope_tests_off(server, name, text):
-    got, _ = _status(server, _query({}) + f"&{name}={text}")
-    expected = md.denoise(tadpole(), **BASE, **{name: None})
+    got, _ = _status(server, _query({}).replace(f"{name}=none", f"{name}={text}"))
+    expected = md.denoise(tadpole(), **{**BASE, name: None})
     np.testing.assert_array_equal(got, expected.status)
 
 
