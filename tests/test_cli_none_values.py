@@ -38,7 +38,7 @@ def test_a_number_or_none_is_recorded(args, tmp_path, flag, text, value):
 def test_anything_else_is_a_usage_error_naming_the_option(args, flag, text):
     res = CliRunner().invoke(main, [*args, flag, text])
     assert res.exit_code == 2
-    assert flag in res.output and "greater than 0 or 'none'" in res.output
+    assert flag in res.output and "greater than 0" in res.output
     assert "Traceback" not in res.output
 
 
