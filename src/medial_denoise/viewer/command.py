@@ -83,8 +83,8 @@ def command_line(view, source):
     >>> from medial_denoise.viewer.session import ViewOptions
     >>> command_line(ViewOptions(), "a b.png")
     "medial-denoise denoise 'a b.png'"
-    >>> command_line(ViewOptions(threshold=0.01, chains="departure", max_slope=0.9), None)
-    'medial-denoise denoise INPUT -t 1% --chains departure --max-slope 0.9'
+    >>> command_line(ViewOptions(threshold=0.01, chains="all", max_slope=0.8), None)
+    'medial-denoise denoise INPUT -t 1% --chains all --max-slope 0.8'
     """
     defaults = DenoiseOptions()
     args = ["medial-denoise", "denoise", source or "INPUT"]
