@@ -602,26 +602,35 @@ Why, as far as we can tell:
   radius, and then the corner branches go too (the trade-off panel: no threshold gives a peer
   both). Where a peer beats ours on tip reach or missing corners at 0.5 %, it is because it
   keeps nearly everything, noise included.
-- **The restoration rules lie on one trade-off curve.** Every variant measured here (the
-  paper's per-segment test with tolerance 0 to 0.2, the chain-averaged gradient with 0 to
-  0.2, the heaviest instead of the smoothest child, chains from every kept node) trades
-  MPEG-7 corners reached against noise left along roughly the same curve: about 40 % of
-  corners at 9-10 % noise, 53-55 % at 15-17 %, 65 % at 27 %. The issue's goal (80 % of
-  corners with no more noise than prune-only, 6.9 %) is not met, by about 27 points of
-  corners at that noise. The injected protrusions (triangles, spikes and bumps of 2.5-5 % of
-  sqrt(area)) are sharp features of the same size as the claws, toes and feather tips that
-  make up most unreached MPEG-7 corners; the gradient test sees the same thing in both.
-- **Where the unreached MPEG-7 corners are.** Of the corners the default misses, about three
-  in four hang from a pruned side branch off a kept branch, not from an end node (83 of the
-  106 unreached corners of the first silhouette of each class:
-  `python benchmarks/quality/unreached.py`): the paper's rule only regrows from end nodes.
-  `chains='all'` regrows them too and reaches 65 % of the corners, but side branches are
-  where most protrusions grow, so it leaves 27 % of the noise.
-- **What the default changes.** The chain-averaged test with tolerance 0.1 replaces 0.1.0's
-  per-segment test with tolerance 0.2: the same synthetic corners, 1.5 points less MPEG-7
-  noise and 1.3 points fewer protrusions, the same IoU and Hausdorff distance, 2 points fewer
-  corners, and no restored chain that grows again past a narrowing (9 with the per-segment
-  test, which lets every `g >= 0` segment through: the long chains across octopus heads).
+- **The end-node rules lie on one trade-off curve.** Every end-node variant measured here
+  (the paper's per-segment test with tolerance 0 to 0.2, the chain-averaged gradient with 0
+  to 0.2, the heaviest instead of the smoothest child) trades MPEG-7 corners reached against
+  noise left along roughly one curve: about 40 % of corners at 9-10 % noise, 53-55 % at
+  15-17 %; `chains='all'` extends it to 65 % at 27 %. The injected protrusions (triangles,
+  spikes and bumps of 2.5-5 % of sqrt(area)) are sharp features of the same size as the
+  claws, toes and feather tips that make up most unreached MPEG-7 corners; the gradient
+  test sees the same thing in both.
+- **Where the unreached MPEG-7 corners are.** Of the corners the end-node rule misses, about
+  three in four hang from a pruned side branch off a kept branch, not from an end node (83
+  of the 106 unreached corners of the first silhouette of each class:
+  `python benchmarks/quality/unreached.py`).
+- **What the default changes (2026-12-14).** `chains='departure'` regrows side chains but
+  tests each on the slope of its first stretch against `gmax` scaled by the angle at which
+  it leaves the kept axis (the paper's branch-node scaling, applied at the departure: a
+  bump on a flat side leaves at about 90 degrees and must be nearly flat), and
+  `max_slope=0.9` caps every chain's limit (the scale axis's test: circles shrinking faster
+  than 0.9 slide along a flat side into noise; a right angle shrinks at 0.71). Together they
+  are the first rule off the curve in the right direction on MPEG-7: 57.0 % of corners at
+  13.3 % noise, against 53.4 % at 15.3 % for the previous default, with fewer protrusions,
+  spurious ends and a smaller Hausdorff distance; on the synthetic set all corners at
+  prune-only's noise. Cost: 0.0005 of MPEG-7 median IoU, from blunt corners (interior angle
+  above about 128 degrees) the ceiling no longer fills. `chains='departure'` alone reaches
+  58.6 % at 18.1 % noise; the ceiling alone 52.4 % at 12.1 %.
+- **The goal is still far.** The issue asks for 80 % of MPEG-7 corners with no more noise
+  than prune-only (6.9 %) and at most 2 % of protrusions: the default is 23 points of
+  corners, 6.4 points of noise and 4.1 points of protrusions away. The boundary-turn and
+  spoke-spread tests (`min_turn`, `min_spread`) and the ligature test did not close the gap
+  (BENCHMARKS.md, "Restoration research").
 - **Shapes without corners keep restored noise** (heart, brick, bell in `per_class.md`):
   a protrusion on the continuation of a rounded or blunt end has the end's own taper, so it
   passes the gradient test. The paper's rule (tolerance 0) re-adds less there, and stops short
