@@ -8,6 +8,7 @@ from medial_bench import (
     axis_ends,
     growing_chains,
     length_for_threshold,
+    longest_reach,
     score,
     skeleton_baseline,
 )
@@ -65,19 +66,8 @@ def test_no_restored_chain_crosses_a_round_head(name):
     # alone restore fewer nodes than 0.1.0's.
     ends = md.denoise(mask, chains="ends")
     assert (ends.status == md.RESTORED).sum() < (old.status == md.RESTORED).sum()
-    longest = {k: _longest_restored_reach(r) for k, r in (("ours", ours), ("old", old))}
+    longest = {k: longest_reach(r) for k, r in (("ours", ours), ("old", old))}
     assert longest["ours"] < longest["old"]
-
-
-def _longest_restored_reach(res):
-    """Largest distance from a restored node to the kept node its chain hangs from."""
-    kept = res.status == md.KEPT
-    restored = np.flatnonzero(res.status == md.RESTORED)
-    anchor = res.parents[restored].copy()
-    while (~kept[anchor]).any():
-        up = ~kept[anchor]
-        anchor[up] = res.parents[anchor[up]]
-    return float(np.hypot(*(res.centers[restored] - res.centers[anchor]).T).max(initial=0.0))
 
 
 @pytest.mark.parametrize("name", SHAPES)

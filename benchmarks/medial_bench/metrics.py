@@ -25,6 +25,7 @@ __all__ = [
     "growing_chains",
     "hausdorff",
     "iou",
+    "longest_reach",
     "noise_remaining",
     "protrusions_remaining",
     "score",
@@ -448,3 +449,28 @@ def score(reconstruction, truth, *, ends=None, tolerance=1.5, seconds=None):
         missing_corners=None if errors is None else errors.missing,
         seconds=seconds,
     )
+
+
+def longest_reach(result):
+    """Largest distance from a restored node to the kept node its chain hangs from.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import medial_denoise as md
+    >>> mask = np.zeros((40, 80), dtype=bool)
+    >>> mask[10:30, 10:70] = True
+    >>> 0 < longest_reach(md.denoise(mask, threshold=0.05)) < 20
+    True
+    """
+    from medial_denoise import KEPT, RESTORED
+
+    status, parents = np.asarray(result.status), np.asarray(result.parents)
+    kept = status == KEPT
+    restored = np.flatnonzero(status == RESTORED)
+    anchor = parents[restored].copy()
+    while (~kept[anchor]).any():
+        up = ~kept[anchor]
+        anchor[up] = parents[anchor[up]]
+    centers = np.asarray(result.centers)
+    return float(np.hypot(*(centers[restored] - centers[anchor]).T).max(initial=0.0))

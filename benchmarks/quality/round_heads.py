@@ -15,13 +15,11 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-import numpy as np
-
 if __package__ in (None, ""):  # run as a script: make ``medial_bench`` importable
     sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 import medial_denoise as md  # noqa: E402
-from medial_bench import growing_chains  # noqa: E402
+from medial_bench import growing_chains, longest_reach  # noqa: E402
 from medial_bench.data import MPEG7, load_gif  # noqa: E402
 
 VARIANTS = {
@@ -32,17 +30,6 @@ VARIANTS = {
     "chains=all turn=60": {"chains": "all", "min_turn": 60.0},
     "chains=all spread=60 turn=15": {"chains": "all", "min_spread": 60.0, "min_turn": 15.0},
 }
-
-
-def longest_reach(res):
-    """Largest distance from a restored node to the kept node its chain hangs from."""
-    kept = res.status == md.KEPT
-    restored = np.flatnonzero(res.status == md.RESTORED)
-    anchor = res.parents[restored].copy()
-    while (~kept[anchor]).any():
-        up = ~kept[anchor]
-        anchor[up] = res.parents[anchor[up]]
-    return float(np.hypot(*(res.centers[restored] - res.centers[anchor]).T).max(initial=0.0))
 
 
 def inputs():

@@ -338,21 +338,12 @@ def collect_tasks(
 
 def _read_label_array(path):
     """The label image at `path` (ndarray of int64) and its detected format."""
-    from ..io._sniff import decide_kind
+    from ..io._sniff import decide_kind, read_head
     from ..io.read_labels import read_label_array
 
     # read_inputs(path, labels=True) reports a missing or empty file the same way
     path = pathlib.Path(path)
-    try:
-        with path.open("rb") as fh:
-            head = fh.read(512)
-    except FileNotFoundError:
-        raise ReadError(f"{path}: no such file") from None
-    except OSError as exc:
-        raise ReadError(f"{path}: cannot read the file ({exc.strerror or exc})") from exc
-    if not head:
-        raise ReadError(f"{path}: the file is empty")
-    kind = decide_kind(path, head)
+    kind = decide_kind(path, read_head(path))
     return read_label_array(path, kind), kind
 
 

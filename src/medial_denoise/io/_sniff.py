@@ -14,7 +14,14 @@ import re
 
 from ..errors import ReadError
 
-__all__ = ["IMAGE_KINDS", "OGR_KINDS", "EXTENSIONS", "sniff_content", "decide_kind"]
+__all__ = [
+    "IMAGE_KINDS",
+    "OGR_KINDS",
+    "EXTENSIONS",
+    "sniff_content",
+    "decide_kind",
+    "read_head",
+]
 
 #: Kinds read by the image reader.
 IMAGE_KINDS = frozenset({"png", "gif", "tiff", "bmp", "jpeg"})
@@ -137,3 +144,27 @@ def decide_kind(path, head):
             f"says {'/'.join(a.upper() for a in allowed)}; rename the file"
         )
     return content
+
+
+def read_head(path, size=512):
+    """The first `size` bytes of the file at `path`, for :func:`decide_kind`.
+
+    Raises
+    ------
+    ReadError
+        When the file is missing, a directory, unreadable or empty (one line naming it).
+    """
+    from ..errors import ReadError
+
+    try:
+        with path.open("rb") as fh:
+            head = fh.read(size)
+    except FileNotFoundError:
+        raise ReadError(f"{path}: no such file") from None
+    except IsADirectoryError:
+        raise ReadError(f"{path}: is a directory, not a file") from None
+    except OSError as exc:
+        raise ReadError(f"{path}: cannot read the file ({exc.strerror or exc})") from exc
+    if not head:
+        raise ReadError(f"{path}: the file is empty")
+    return head

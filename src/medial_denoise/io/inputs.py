@@ -13,8 +13,8 @@ import os
 import pathlib
 from dataclasses import dataclass, field
 
-from ..errors import InputError, ReadError
-from ._sniff import IMAGE_KINDS, OGR_KINDS, decide_kind
+from ..errors import InputError
+from ._sniff import IMAGE_KINDS, OGR_KINDS, decide_kind, read_head
 from .naming import name_by_field
 from .read_geotiff import is_geotiff
 from .read_image import read_image_mask, read_npy_mask
@@ -146,18 +146,7 @@ def read_inputs(
     if errors not in ERRORS:
         raise InputError(f"errors must be one of {', '.join(map(repr, ERRORS))}, got {errors!r}")
     path = pathlib.Path(os.fspath(path))
-    try:
-        with path.open("rb") as fh:
-            head = fh.read(512)
-    except FileNotFoundError:
-        raise ReadError(f"{path}: no such file") from None
-    except IsADirectoryError:
-        raise ReadError(f"{path}: is a directory, not a file") from None
-    except OSError as exc:
-        raise ReadError(f"{path}: cannot read the file ({exc.strerror or exc})") from exc
-    if not head:
-        raise ReadError(f"{path}: the file is empty")
-    kind = decide_kind(path, head)
+    kind = decide_kind(path, read_head(path))
     stem, source = path.stem, str(path)
     if labels:
         from .read_labels import read_label_array, split_labels

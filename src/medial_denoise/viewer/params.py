@@ -27,7 +27,7 @@ from urllib.parse import parse_qs, parse_qsl, urlencode
 
 from ..errors import MedialDenoiseError
 from ..options import CHAINS, FOLLOWS, RESTORATIONS, DenoiseOptions
-from .session import ViewOptions
+from .session import RESTORATION_OPTIONS, ViewOptions
 
 __all__ = [
     "MAX_DEGREES",
@@ -62,21 +62,7 @@ _NUMBERS = (
 )
 #: The choices of a view, with their valid values.
 _CHOICES = (("restoration", RESTORATIONS), ("chains", CHAINS), ("follow", FOLLOWS))
-_KEYS = (
-    "input",
-    "threshold",
-    "restore",
-    "tolerance",
-    "restoration",
-    "chains",
-    "follow",
-    "min_gain",
-    "ligature",
-    "max_slope",
-    "min_turn",
-    "min_spread",
-    "compact",
-)
+_KEYS = ("input", "threshold", "restore", *RESTORATION_OPTIONS, "compact")
 
 
 class ViewerRequestError(MedialDenoiseError, ValueError):
