@@ -41,7 +41,7 @@ OUT = ROOT / "docs" / "gallery"
 PAGE = ROOT / "docs" / "gallery.md"
 
 #: The two runs of every example: label -> extra keyword arguments of ``md.denoise``.
-RULES = {"new defaults": {}, "paper's rule": {"restoration": "paper"}}
+RULES = {"defaults": {}, "paper's rule": {"restoration": "paper"}}
 
 
 # ----------------------------------------------------------------------------- inputs
@@ -322,7 +322,7 @@ def make_figure(mask, *, threshold, path, title=None):
     from medial_denoise.plotting import STATUS_COLORS, plot_axis, plot_shape
 
     results = {label: md.denoise(mask, threshold=threshold, **kw) for label, kw in RULES.items()}
-    base = results["new defaults"]
+    base = results["defaults"]
     rows, cols, size = _layout(mask)
     fig = Figure(figsize=size, layout="constrained")
     FigureCanvasAgg(fig)
@@ -393,10 +393,12 @@ INTRO = """\
 
 The shapes of Tam and Heidrich's experiments (ECCV 2002), or the closest we have, each
 denoised at the threshold of the paper's Table 1 (leaf 0.3 %, goat 0.4 %, lizard 2.0 %,
-brain 0.1 %, rectangle 2.0 %), twice: with the package's **new defaults** and with the
-**paper's rule** (`md.denoise(mask, threshold=t, restoration="paper")`: the per-segment
-gradient test, `direction="segment"`, `tolerance=0`; speck and pinhole removal stay on in both
-runs, so only the restoration rule differs).
+brain 0.1 %, rectangle 2.0 %), twice: with the package's **defaults** (those of
+2026-12-14: `restoration="average"`, `tolerance=0.1`, `chains="departure"`, `max_slope=0.9`)
+and with the **paper's rule** (`md.denoise(mask, threshold=t, restoration="paper")`: the
+per-segment gradient test, `direction="segment"`, `tolerance=0`, chains from end nodes only,
+no slope ceiling; speck and pinhole removal stay on in both runs, so only the restoration rule
+differs). The tables also list prune-only (`restore=False`).
 
 Each figure: (1) the unpruned axis over the input (grey), (2) the axis pruned at the
 threshold (the same for both runs), then for each run (3) the pruned axis with the restored
@@ -440,76 +442,89 @@ def write_page(entries, path=PAGE, captions=None):
 #: What each figure shows (written looking at the figures; rerun and reread after changes).
 CAPTIONS = {
     "pencil-2": """
-Both rules keep the one long axis and regrow the two short chains into the back corners;
-the new defaults regrow 30 nodes against 13 and reach a little further into both back
-corners. The tip of this MPEG-7 pencil ends in a small round point, so there is little to
+Both rules keep the one long axis and regrow a short chain into the tip. At the back the
+defaults regrow a chain into each of the two back corners (31 nodes), the paper's rule only
+into the lower one (13), so its final shape misses a few pixels of the upper back corner
+(15 px). The tip of this MPEG-7 pencil ends in a small round point, so there is little to
 restore there, and the final shapes are nearly the same.
 """,
     "pencil-sample": """
-The new defaults reach all 3 true corners within 2 px (the tip and both back corners), the
-paper's rule 1 and prune-only none. The price is visible in the table: restoration brings
-noise back (44.6 % of the noise pixels left against 32.3 % for prune-only), for both rules,
-since the bumps' own branches hang near the regrown chains. At 0.5 % of this small (256 px)
-shape the larger bumps survive pruning anyway (the bumps along the top edge in panel 4).
+The defaults reach all 3 true corners within 2 px (the tip and both back corners); the
+paper's rule reaches the tip only, stopping 2.5 and 2.9 px short of the back corners, and
+prune-only none. The price is visible in the table: restoration brings noise back (44.6 % of
+the noise pixels left against 32.3 % for prune-only), the same for both rules, through the
+red chain both regrow into the bump below the middle of the pencil. At 0.5 % of this small
+(256 px) shape the larger bumps survive pruning anyway (the bumps along the top edge in
+panel 4).
 """,
     "lizzard-9": """
-At 2 % the toes are pruned and neither rule brings them back: only one chain is regrown
-from each end node, so each foot regains one short red chain at most and ends as a rounded
-stub (panel 4). The new defaults regrow longer chains into the head and the tail tip, and
-into the upper front foot, which the paper's rule leaves unrestored (169 restored nodes
-against 125).
+At 2 % the toes are pruned. The paper's rule regrows one short chain from each end node (125
+restored nodes): into the tail tip, the head and three of the four feet, none into the upper
+left foot. The defaults (219 nodes) regrow the head to its tip and, with side chains
+(`chains='departure'`), a second chain on every foot, so each foot gets two toes back
+(panel 4); the other toes are lost with both rules and those feet end as rounded lobes.
 """,
     "lizzard-19": """
-Here the paper's rule does better: it regrows the front leg at the top left and the hind leg
-on the right further (215 restored nodes against 167), while the new defaults stop short on
-both, so their final shape loses more of those legs. Toes are lost at 2 % with both rules.
+Mixed. On the lower right hind foot the defaults regrow chains into both toes, neither to
+its end (the long lower toe through a side chain); the paper's rule regrows only the short
+upper toe, but to its tip.
+On the front leg at the top left the paper's rule regrows a chain to the end of the middle
+toe and the defaults none, so their final shape ends that leg as a round stub: there the
+defaults do worse. The defaults restore 233 nodes, the paper's rule 215; the other toes are
+lost at 2 % with both rules.
 """,
     "leaf": """
-At the paper's 0.3 % of this small leaf (about 36 px) most bumps are larger than the
-threshold and survive pruning (60.5 % of the noise pixels left even by prune-only); both
-rules then regrow more of them (75.6 % left). The new defaults reach both lens tips and the
-stem end (3 of 3 corners), the paper's rule 2 of 3. The thin stem survives pruning at this
-threshold.
+At the paper's 0.3 % of this small leaf (a 12 px threshold on 4014 px) most bumps are larger
+than the threshold and survive pruning (60.5 % of the noise pixels left even by prune-only).
+The paper's rule regrows more of them (75.6 % left), including a chain into the bump on the
+upper edge that the defaults' slope ceiling (`max_slope=0.9`) refuses (70.3 % left). The
+defaults reach all 3 true corners (the far lens tip and both corners of the stem's end);
+the paper's rule stops 2.0 px short of the lens tip (2 of 3), as does prune-only. The thin
+stem survives pruning at this threshold.
 """,
     "cattle-4": """
-Both rules restore the horns to their tips and the tail. The new defaults regrow 315 nodes
-against 249: their final shape keeps the top corner of the rump and a front hoof that the
-paper's rule rounds off. Where the bull touches the image border (hooves, snout) the
-outline follows the frame.
+Both rules restore the horns to their tips and the end of the tail. The defaults regrow 321
+nodes against 249: their final shape keeps the top corner of the rump and a front hoof
+that the paper's rule rounds off. Where the bull touches the image border (hooves, snout)
+the outline follows the frame.
 """,
     "animal": """
-The two rules give the same result on this shape (the same 141 restored nodes): the ears,
-the tail and the snout are restored, 7 of the 12 true corners reached, against none for
-prune-only. The square feet are not: each leg's end node regrows one chain, so only one
-of a foot's two corners can come back. Bumps on the legs above the threshold stay.
+Both rules restore the ears and the snout, and regrow one chain from each leg's end node,
+so with the paper's rule each square foot gets one of its two corners back (7 of the 12 true
+corners reached). The defaults also regrow the other corner of each foot as a side chain
+(`chains='departure'`): 11 of 12 corners, IoU 0.9892 against 0.9868. The tail's chain stops
+3.2 px short of its tip in every run; prune-only reaches no corner. The bumps on the legs
+are above the threshold and stay in every run (32.8 % of the noise left).
 """,
     "noisy-rectangle": """
 The paper's Fig. 15 point: noise on one side only must not stop the far corners from being
-restored. With the new defaults all 4 corners are reached (IoU 0.9945). The paper's rule, as
-implemented here with single-segment gradients on pixel data, reaches only 1: on the right
-it stops well short of both corners and the final shape has rounded ends there; the
-per-segment gradient jitter stops the chains early.
+restored. With the defaults all 4 corners are reached (IoU 0.9945). The paper's rule, as
+implemented here with single-segment gradients on pixel data, reaches only the bottom left:
+its top left chain stops 3.8 px short, on the right one chain stops halfway and the other
+is not regrown, so the final shape has rounded right corners (9 and 11 px short).
 """,
     "neck": """
 The paper's Fig. 16 warns that a narrow neck inflates `gmax` on its far side and lets
 branches over-extend there; this does not show here with either rule (noise left is the same
-8.4 % as prune-only). Instead the paper's rule stops short on the far (right) box and rounds
-3 of its corners off (4 of 8 corners reached); the new defaults reach all 8. The bumps on the
+8.4 % as prune-only). Instead the paper's rule stops short on all four corners of the far
+(right) box, rounding two of them off by about 10 px and missing the other two by 2.5 px
+(4 of 8 corners reached, those of the left box); the defaults reach all 8. The bumps on the
 neck survive pruning at 2 % in every run.
 """,
     "phantom": """
 At the brain's 0.1 % the bumps on the head and on the ventricles are pruned (1.1 % of the
 noise pixels left) and the two holes are kept as protected cycles. No chain is restored, by
-either rule: the outline is smooth, so there is no corner to bring back, and the three runs
-are the same.
+either rule, from an end node or from the side: the outline is smooth, so there is no
+corner to bring back, and the three runs are the same.
 """,
     "coins": """
 Speck and pinhole removal cleans most of this mask: 72 specks dropped and 509 pinholes
-filled; the 24 holes at or above 0.5 % of their coin keep their cycles. Restoration does
-worse here with the new defaults: 621 restored nodes grow radial red chains into the round
-coins, which have no corner (the "stars" of issue 8); the paper's rule regrows 173. The
-final shapes differ little, since the chains run inside round regions the kept circles
-already cover.
+filled; the 24 holes at or above 0.5 % of their coin keep their cycles. The defaults restore
+283 nodes, the paper's rule 173: in both, most red chains are short stubs at the ends of the
+pruned axes, with a few longer chains into the top band and some coins (the slope ceiling
+stops the radial spokes of issue 8 inside the round coins). The final shapes differ little
+(41 px only in the defaults', 28 px only in the paper's rule's), since the chains run inside
+round regions the kept circles already cover.
 """,
 }
 
