@@ -35,7 +35,7 @@ def test_figure_is_a_small_palette_png(figure):
 def test_figure_compares_defaults_with_the_paper_rule(figure):
     _, mask, results = figure
     assert list(results) == list(make_gallery.RULES)
-    assert results["new defaults"] == md.denoise(mask, threshold=0.02)
+    assert results["defaults"] == md.denoise(mask, threshold=0.02)
     paper = results["paper's rule"].options
     assert (paper.restoration, paper.direction, paper.tolerance) == ("segment", "segment", 0.0)
     # same axis and pruning; only restoration differs
@@ -65,10 +65,10 @@ def test_page_lists_counts(tmp_path, figure):
     path.parent.mkdir()
     path.write_bytes(figure[0].read_bytes())
     ex = next(ex for ex in make_gallery.EXAMPLES if ex.name == "noisy-rectangle")
-    rows = {"new defaults": dict.fromkeys(("nodes", "kept", "restored", "pruned"), 7)}
-    rows["new defaults"].update(specks=1, holes_filled=2, holes_left=3)
+    rows = {"defaults": dict.fromkeys(("nodes", "kept", "restored", "pruned"), 7)}
+    rows["defaults"].update(specks=1, holes_filled=2, holes_left=3)
     page = tmp_path / "gallery.md"
     make_gallery.write_page([(ex, {"path": path, "rows": rows})], path=page)
     text = page.read_text(encoding="utf-8")
-    assert "| new defaults | 7 | 7 | 7 | 7 | 1 | 2 | 3 |" in text
+    assert "| defaults | 7 | 7 | 7 | 7 | 1 | 2 | 3 |" in text
     assert "python docs/make_gallery.py" in text
