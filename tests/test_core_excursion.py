@@ -1,5 +1,7 @@
 """The boundary-turn and spoke-spread tests of restored chains (``min_turn``, ``min_spread``)."""
 
+import functools
+
 import numpy as np
 import pytest
 import shapely
@@ -7,6 +9,10 @@ import shapely
 import medial_denoise as md
 from medial_denoise import _excursion
 from medial_denoise.synthetic import make_synthetic
+
+# These tests were written against the rules of their own options: tolerance 0.1 and no
+# spread test, the defaults until 2026-12-14 (a call may still set either).
+_denoise = functools.partial(md.denoise, tolerance=0.1, min_spread=0.0)
 
 # The rules these tests were written against: no slope ceiling, end chains as the baseline.
 TESTED = {"chains": "all", "min_turn": 15.0, "min_spread": 60.0, "max_slope": None}
@@ -36,9 +42,9 @@ def edge_pairs(axis):
 @pytest.mark.parametrize("name", ["animal", "neck", "star"])
 def test_tested_side_chains_keep_their_corners_and_drop_their_noise(name, seed):
     s = noisy(name, seed)
-    every = md.denoise(s.noisy_mask, chains="all", max_slope=None)
-    tested = md.denoise(s.noisy_mask, **TESTED)
-    ends = md.denoise(s.noisy_mask, **ENDS)
+    every = _denoise(s.noisy_mask, chains="all", max_slope=None)
+    tested = _denoise(s.noisy_mask, **TESTED)
+    ends = _denoise(s.noisy_mask, **ENDS)
     # Every corner the untested side chains reach is reached with the tests too ...
     assert reached(tested, s.corners).sum() >= reached(every, s.corners).sum()
     assert reached(tested, s.corners).sum() >= reached(ends, s.corners).sum()
@@ -48,9 +54,9 @@ def test_tested_side_chains_keep_their_corners_and_drop_their_noise(name, seed):
 
 def test_the_animal_gets_its_side_corners_back_without_the_side_noise():
     s = noisy("animal", 0)
-    every = md.denoise(s.noisy_mask, chains="all", max_slope=None)
-    tested = md.denoise(s.noisy_mask, **TESTED)
-    ends = md.denoise(s.noisy_mask, **ENDS)
+    every = _denoise(s.noisy_mask, chains="all", max_slope=None)
+    tested = _denoise(s.noisy_mask, **TESTED)
+    ends = _denoise(s.noisy_mask, **ENDS)
     assert reached(tested, s.corners).sum() > reached(ends, s.corners).sum()
     assert noise_left(every, s) > 2 * noise_left(tested, s)
 
@@ -94,7 +100,7 @@ def test_a_spike_on_a_straight_side_does_not_turn_the_boundary():
     mask[20:80, 20:200] = True
     for i in range(14):  # a thin spike down from the bottom side
         mask[80 + i, 107 + i // 3 : 114 - i // 3] = True
-    res = md.denoise(mask, threshold=0.01, restore=False)
+    res = _denoise(mask, threshold=0.01, restore=False)
     axis, kept = res.axis, res.status == md.KEPT
     e, f = edge_pairs(axis)
     hang = kept[e] & ~kept[f]
@@ -111,9 +117,9 @@ def test_a_spike_on_a_straight_side_does_not_turn_the_boundary():
 def test_restored_nodes_are_pruned_and_a_subset_of_the_untested_ones(kw):
     s = noisy("animal", 1)
     base = {"chains": kw.get("chains", "ends"), "max_slope": None}
-    loose = md.denoise(s.noisy_mask, **base)
-    strict = md.denoise(s.noisy_mask, **{**base, **kw})
-    again = md.denoise(s.noisy_mask, **{**base, **kw})
+    loose = _denoise(s.noisy_mask, **base)
+    strict = _denoise(s.noisy_mask, **{**base, **kw})
+    again = _denoise(s.noisy_mask, **{**base, **kw})
     r_loose = loose.status == md.RESTORED
     r_strict = strict.status == md.RESTORED
     assert not (r_strict & (loose.status == md.KEPT)).any()
@@ -128,8 +134,8 @@ def test_restored_nodes_are_pruned_and_a_subset_of_the_untested_ones(kw):
 @pytest.mark.parametrize("chains", ["ends", "all"])
 def test_zero_angles_test_nothing(chains):
     s = noisy("leaf", 0)
-    a = md.denoise(s.noisy_mask, chains=chains)
-    b = md.denoise(s.noisy_mask, chains=chains, min_turn=0.0, min_spread=0.0)
+    a = _denoise(s.noisy_mask, chains=chains)
+    b = _denoise(s.noisy_mask, chains=chains, min_turn=0.0, min_spread=0.0)
     assert np.array_equal(a.mask, b.mask) and np.array_equal(a.status, b.status)
 
 
@@ -178,7 +184,7 @@ def test_the_command_line_passes_the_angles_and_records_them(tmp_path):
     from PIL import Image
 
     written = np.asarray(Image.open(out / "a.mask.png")) > 0
-    assert np.array_equal(written, md.denoise(s.noisy_mask, **TESTED).mask)
+    assert np.array_equal(written, _denoise(s.noisy_mask, **TESTED).mask)
 
 
 @pytest.mark.parametrize("flag", ["--min-turn", "--min-spread"])

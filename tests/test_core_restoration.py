@@ -115,7 +115,7 @@ def test_restoration_only_regrows_single_chains_from_end_nodes(restoration):
     axis = md.build_axis(s.noisy_mask)
     kept = md.prune(axis, threshold=0.01)
     restored = md.restore_features(
-        axis, kept, restoration=restoration, chains="ends", max_slope=None
+        axis, kept, restoration=restoration, chains="ends", max_slope=None, min_spread=0.0
     )
     sel = kept | restored
     # Every restored node hangs from a kept or restored parent, and no restored node has
@@ -131,8 +131,9 @@ def test_min_gain_drops_the_spokes_restored_inside_round_coins():
 
     im = data.coins()
     mask = im > filters.threshold_otsu(im)
-    base = md.denoise(mask, chains="ends", max_slope=None)
-    lean = md.denoise(mask, chains="ends", max_slope=None, min_gain=1.0)
+    old = {"chains": "ends", "max_slope": None, "tolerance": 0.1, "min_spread": 0.0}
+    base = md.denoise(mask, **old)
+    lean = md.denoise(mask, **old, min_gain=1.0)
     restored = base.status == md.RESTORED
     kept_lean = lean.status == md.RESTORED
     assert not (kept_lean & ~restored).any()  # a subset of the chains

@@ -60,11 +60,13 @@ def test_no_restored_chain_crosses_a_round_head(name):
         pytest.skip("MPEG-7 data not found")
     mask = load_gif(MPEG7 / f"{name}.gif")
     ours = md.denoise(mask)
-    old = md.denoise(mask, restoration="segment", tolerance=0.2, chains="ends", max_slope=None)
+    old = md.denoise(
+        mask, restoration="segment", tolerance=0.2, chains="ends", max_slope=None, min_spread=0.0
+    )
     assert growing_chains(ours) == 0
-    # The default also regrows side chains (more restored nodes in all); its end-node chains
-    # alone restore fewer nodes than 0.1.0's.
-    ends = md.denoise(mask, chains="ends")
+    # The default also regrows side chains (more restored nodes in all); end-node chains alone
+    # under the averaged test restore fewer nodes than 0.1.0's per-segment test.
+    ends = md.denoise(mask, chains="ends", tolerance=0.1, min_spread=0.0)
     assert (ends.status == md.RESTORED).sum() < (old.status == md.RESTORED).sum()
     longest = {k: longest_reach(r) for k, r in (("ours", ours), ("old", old))}
     assert longest["ours"] < longest["old"]

@@ -7,6 +7,7 @@ unscaled test lets the bump's side chain through; the bump's chain leaves the ba
 a right angle (departure scale ~0), the corners' at 45 degrees from the end.
 """
 
+import functools
 import json
 
 import numpy as np
@@ -22,6 +23,10 @@ from medial_denoise.cli.main import main
 from medial_denoise.errors import InputError
 from medial_denoise.restoration import _axial_gradients
 from medial_denoise.synthetic import make_synthetic
+
+# These tests were written against the rules of their own options: tolerance 0.1 and no
+# spread test, the defaults until 2026-12-14 (a call may still set either).
+_denoise = functools.partial(md.denoise, tolerance=0.1, min_spread=0.0)
 
 YY, XX = np.mgrid[:140, :300]
 BAR_END_CORNERS = ((55, 259), (84, 259))  # (row, col) of the bar's two far corners
@@ -52,7 +57,7 @@ def first_stretches(mask, threshold):
 
 def test_departure_drops_the_side_bump_that_all_restores_and_keeps_both_corners():
     m = tadpole("spike")
-    runs = {c: md.denoise(m, threshold=0.01, chains=c) for c in ("ends", "all", "departure")}
+    runs = {c: _denoise(m, threshold=0.01, chains=c) for c in ("ends", "all", "departure")}
     bump_px = {c: int(r.mask[BUMP].sum()) for c, r in runs.items()}
     assert bump_px["all"] == m[BUMP].sum()  # 'all' regrows the whole bump
     assert bump_px["departure"] == bump_px["ends"] < m[BUMP].sum() // 2
@@ -83,9 +88,9 @@ def test_first_slope_is_sin_of_half_the_corner_angle_and_near_one_on_a_flat_bump
 
 def test_ligature_rejects_the_flat_bump_that_all_restores_but_not_the_corners():
     m = tadpole("flat")
-    plain = md.denoise(m, threshold=0.01, chains="all", max_slope=None)
-    lig = md.denoise(m, threshold=0.01, chains="all", ligature=0.9, max_slope=None)
-    ends = md.denoise(m, threshold=0.01, chains="ends", max_slope=None)
+    plain = _denoise(m, threshold=0.01, chains="all", max_slope=None)
+    lig = _denoise(m, threshold=0.01, chains="all", ligature=0.9, max_slope=None)
+    ends = _denoise(m, threshold=0.01, chains="ends", max_slope=None)
     assert plain.mask[BUMP].sum() == m[BUMP].sum()
     assert lig.mask[BUMP].sum() == ends.mask[BUMP].sum() < m[BUMP].sum()
     assert all(lig.mask[c] for c in BAR_END_CORNERS)
@@ -93,8 +98,8 @@ def test_ligature_rejects_the_flat_bump_that_all_restores_but_not_the_corners():
 
 def test_max_slope_drops_the_flat_bump_and_keeps_the_right_angle_corners():
     m = tadpole("flat")
-    every = md.denoise(m, threshold=0.01, chains="all", max_slope=None)
-    capped = md.denoise(m, threshold=0.01, chains="all", max_slope=0.9)
+    every = _denoise(m, threshold=0.01, chains="all", max_slope=None)
+    capped = _denoise(m, threshold=0.01, chains="all", max_slope=0.9)
     apex = (90, 180)  # the cap's outermost pixel: pruning drops it, 'all' restores it
     assert every.mask[apex] and not capped.mask[apex]
     assert capped.mask[BUMP].sum() < every.mask[BUMP].sum()
@@ -107,8 +112,8 @@ def test_max_slope_drops_most_spokes_restored_inside_round_coins():
 
     im = data.coins()
     mask = im > filters.threshold_otsu(im)
-    base = md.denoise(mask, chains="ends", max_slope=None)
-    capped = md.denoise(mask, chains="ends", max_slope=0.9)
+    base = _denoise(mask, chains="ends", max_slope=None)
+    capped = _denoise(mask, chains="ends", max_slope=0.9)
     restored, kept_capped = base.status == md.RESTORED, capped.status == md.RESTORED
     assert not (kept_capped & ~restored).any()
     assert kept_capped.sum() < 0.5 * restored.sum()
@@ -123,8 +128,8 @@ def test_no_restored_chain_grows_into_a_round_head(name, options):
     if not MPEG7.is_dir():
         pytest.skip("MPEG-7 data not found")
     mask = load_gif(MPEG7 / f"{name}.gif")
-    res = md.denoise(mask, **options)
-    every = md.denoise(mask, chains="all")
+    res = _denoise(mask, **options)
+    every = _denoise(mask, chains="all")
     assert growing_chains(res) == 0
     assert (res.status == md.RESTORED).sum() < (every.status == md.RESTORED).sum()
 

@@ -56,47 +56,52 @@ NOISE_COUNT = 10
 NOISE_SCALE = (0.025, 0.05)  # protrusion height as a fraction of sqrt(object area)
 REACHED = 2.0  # a corner counts as reached when its tip shortfall is at most this (px)
 
-# name -> keyword arguments of md.denoise (the threshold is added per run). Variants named
-# after the rules before 2026-12-14 pin them: chains from end nodes only, no slope ceiling.
-_ENDS = {"chains": "ends", "max_slope": None}
+# name -> keyword arguments of md.denoise (the threshold is added per run). Each variant
+# pins the rules its name stands for: _ENDS are the defaults of 2026-12-13 (chains from end
+# nodes only, tolerance 0.1, no slope ceiling, no spread test).
+_ENDS = {"chains": "ends", "max_slope": None, "tolerance": 0.1, "min_spread": 0.0}
+_DEP = {"chains": "departure", "max_slope": 0.9, "tolerance": 0.1, "min_spread": 0.0}
 OURS = {
     "unpruned": {"restore": False, "fixed_threshold": 0.0},
     "prune-only": {"restore": False},
     "paper": {"restoration": "paper"},
-    "segment tol=0.2 (0.1.0 default)": {"restoration": "segment", "tolerance": 0.2, **_ENDS},
-    "average tol=0": {"tolerance": 0.0, **_ENDS},
+    "segment tol=0.2 (0.1.0 default)": {**_ENDS, "restoration": "segment", "tolerance": 0.2},
+    "average tol=0": {**_ENDS, "tolerance": 0.0},
     "average tol=0.1 (2026-12-13 default)": {**_ENDS},
-    "average tol=0.2": {"tolerance": 0.2, **_ENDS},
-    "average tol=0.1 min_gain=1": {"min_gain": 1.0, **_ENDS},
-    "average tol=0.1 chains=all": {"chains": "all", "max_slope": None},
+    "average tol=0.2": {**_ENDS, "tolerance": 0.2},
+    "average tol=0.1 min_gain=1": {**_ENDS, "min_gain": 1.0},
+    "average tol=0.1 chains=all": {**_ENDS, "chains": "all"},
     # restoration research (qa): side chains tested on how they leave the kept axis, and a
     # ceiling on the slope of any chain (the scale axis's test)
-    "average tol=0.1 chains=departure": {"chains": "departure", "max_slope": None},
-    "average tol=0.1 max_slope=0.9": {"chains": "ends", "max_slope": 0.9},
-    "departure max_slope=0.9 (default)": {},
-    "departure max_slope=0.95": {"max_slope": 0.95},
-    "departure max_slope=0.9 tol=0.2": {"tolerance": 0.2},
-    "departure max_slope=0.9 min_gain=1": {"min_gain": 1.0},
-    "departure max_slope=0.9 ligature=0.9": {"ligature": 0.9},
+    "average tol=0.1 chains=departure": {**_DEP, "max_slope": None},
+    "average tol=0.1 max_slope=0.9": {**_ENDS, "max_slope": 0.9},
+    "departure max_slope=0.9 tol=0.1": {**_DEP},
+    "departure max_slope=0.95 tol=0.1": {**_DEP, "max_slope": 0.95},
+    "departure max_slope=0.85 tol=0.15": {**_DEP, "max_slope": 0.85, "tolerance": 0.15},
+    "departure max_slope=0.9 tol=0.1 min_gain=1": {**_DEP, "min_gain": 1.0},
+    "departure max_slope=0.9 tol=0.1 ligature=0.9": {**_DEP, "ligature": 0.9},
     # boundary-scale chain tests (min_turn, min_spread: "Restoration research: qb")
-    "average tol=0.1 turn=60": {"min_turn": 60.0, **_ENDS},
-    "average tol=0.1 spread=50": {"min_spread": 50.0, **_ENDS},
+    "average tol=0.1 turn=60": {**_ENDS, "min_turn": 60.0},
+    "average tol=0.1 spread=50": {**_ENDS, "min_spread": 50.0},
     "average tol=0.1 chains=all spread=60 turn=15": {
+        **_ENDS,
         "chains": "all",
-        "max_slope": None,
         "min_spread": 60.0,
         "min_turn": 15.0,
     },
-    "departure max_slope=0.9 spread=50": {"min_spread": 50.0},
+    "departure max_slope=0.9 tol=0.1 spread=50": {**_DEP, "min_spread": 50.0},
+    "departure max_slope=0.9 tol=0.15 spread=50 (default)": {},
+    "departure max_slope=0.9 tol=0.2 spread=50": {"tolerance": 0.2},
     "segment stretch-gradient tol=0.2": {
+        **_ENDS,
         "restoration": "segment",
         "gradient": "stretch",
         "tolerance": 0.2,
-        **_ENDS,
     },
 }
 PEERS = ("skan skeletonize", "skan medial_axis")
-DEFAULT = "departure max_slope=0.9 (default)"  # what md.denoise does (checked in main())
+# what md.denoise does (checked in main())
+DEFAULT = "departure max_slope=0.9 tol=0.15 spread=50 (default)"
 PREVIOUS = "average tol=0.1 (2026-12-13 default)"
 SWEPT = ("prune-only", DEFAULT, PREVIOUS, "paper", "segment tol=0.2 (0.1.0 default)", *PEERS)
 

@@ -68,7 +68,7 @@ def denoise(
         Restoration gradients of single segments (default, as in the paper) or measured over
         about two sample spacings of axis.
     tolerance : float, optional
-        Slack added to the largest gradient during restoration (default 0.1, which reaches
+        Slack added to the largest gradient during restoration (default 0.15, which reaches
         corners that single-segment gradient jitter stops short of); 0 is the paper's rule.
     restoration : {'average', 'segment', 'paper'}, optional
         How a regrown chain is tested: on the gradient averaged from its end node, stopping
@@ -105,7 +105,7 @@ def denoise(
         from to the two boundary samples its pruned subtree hangs from spread by at least
         this much (a circle inscribed in a corner of angle ``alpha`` spreads by about
         ``180 - alpha``; one over a bump on a side, by about the bump's width over the
-        radius). 0 (default) tests nothing.
+        radius). Default 50; 0 tests nothing.
     circle_tolerance : float, optional
         Largest distance between a circle and its polygon in ``result.geometry``; default a
         tenth of the spacing.

@@ -68,13 +68,14 @@ class DenoiseOptions:
     gradient : {'segment', 'stretch'}
         How restoration gradients are measured: single segments or over a stretch.
     tolerance : float
-        Slack added to the largest gradient during restoration (0 is the paper's rule).
+        Slack added to the largest gradient during restoration (default 0.15; 0 is the
+        paper's rule).
     restoration : {'average', 'segment', 'paper'}
         How a chain is tested: the gradient averaged from its anchor, with growing radii
         rejected (default), or each segment on its own as in the paper. ``'paper'`` is the
         paper's rule exactly: it stands for ``restoration='segment'``,
-        ``direction='segment'``, ``tolerance=0``, ``chains='ends'``, ``max_slope=None``
-        (whatever they were given as), and is recorded as those.
+        ``direction='segment'``, ``tolerance=0``, ``chains='ends'``, ``max_slope=None``,
+        ``min_spread=0`` (whatever they were given as), and is recorded as those.
     chains : {'ends', 'all', 'departure'}
         Regrow chains from the end nodes of the pruned axis only (the paper), or from every
         kept node with a pruned child (side branches and second corners too);
@@ -107,7 +108,7 @@ class DenoiseOptions:
         Degrees: a chain is restored only when the spokes from its anchor's centre to the
         ends of the chord its pruned subtree hangs from spread by at least `min_spread`
         (the anchor circle's turn between its touch points: large in a corner or a tip,
-        small under a bump on a side); 0 (default) tests nothing.
+        small under a bump on a side); default 50, 0 tests nothing.
     circle_tolerance : float or None
         Largest distance between a circle and its polygon in the output geometry; None means
         ``spacing / 10``.
@@ -133,7 +134,7 @@ class DenoiseOptions:
     connectivity: int = 2
     direction: str = "stretch"
     gradient: str = "segment"
-    tolerance: float = 0.1
+    tolerance: float = 0.15
     restoration: str = "average"
     chains: str = "departure"
     follow: str = "smooth"
@@ -141,7 +142,7 @@ class DenoiseOptions:
     ligature: float | None = None
     max_slope: float | None = 0.9
     min_turn: float = 0.0
-    min_spread: float = 0.0
+    min_spread: float = 50.0
     circle_tolerance: float | None = None
     remove_specks: bool = True
     fill_holes: bool = True
@@ -165,6 +166,7 @@ class DenoiseOptions:
             object.__setattr__(self, "direction", "segment")
             object.__setattr__(self, "chains", "ends")
             object.__setattr__(self, "max_slope", None)
+            object.__setattr__(self, "min_spread", 0.0)
             tolerance = 0.0
         checked = {
             "threshold": threshold,

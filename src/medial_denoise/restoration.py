@@ -176,7 +176,7 @@ def restore_features(
         Gradients of single segments, as in the paper, or measured over about two sample
         spacings of axis (see :func:`axial_gradients`).
     tolerance : float, optional
-        Slack added to ``gmax`` when testing a chain (default 0.1); 0 is the paper's
+        Slack added to ``gmax`` when testing a chain (default 0.15); 0 is the paper's
         rule. Single-segment gradients on pixel data jitter, so the exact rule often stops a
         few segments short of a sharp corner.
     restoration : {'average', 'segment', 'paper'}, optional
@@ -204,7 +204,7 @@ def restore_features(
     min_spread : float, optional
         Degrees: restore a chain only when the spokes from its anchor's centre to the ends
         of the chord its subtree hangs from spread by at least this much
-        (:func:`._excursion.chord_spreads`); 0 (default) tests nothing.
+        (:func:`._excursion.chord_spreads`); default 50, 0 tests nothing.
 
     Returns
     -------
