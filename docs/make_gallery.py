@@ -394,11 +394,12 @@ INTRO = """\
 The shapes of Tam and Heidrich's experiments (ECCV 2002), or the closest we have, each
 denoised at the threshold of the paper's Table 1 (leaf 0.3 %, goat 0.4 %, lizard 2.0 %,
 brain 0.1 %, rectangle 2.0 %), twice: with the package's **defaults** (those of
-2026-12-14: `restoration="average"`, `tolerance=0.1`, `chains="departure"`, `max_slope=0.9`)
-and with the **paper's rule** (`md.denoise(mask, threshold=t, restoration="paper")`: the
-per-segment gradient test, `direction="segment"`, `tolerance=0`, chains from end nodes only,
-no slope ceiling; speck and pinhole removal stay on in both runs, so only the restoration rule
-differs). The tables also list prune-only (`restore=False`).
+2026-12-14: `restoration="average"`, `tolerance=0.15`, `chains="departure"`, `max_slope=0.9`,
+`min_spread=50`) and with the **paper's rule** (`md.denoise(mask, threshold=t,
+restoration="paper")`: the per-segment gradient test, `direction="segment"`, `tolerance=0`,
+chains from end nodes only, no slope ceiling, no spread test; speck and pinhole removal stay
+on in both runs, so only the restoration rule differs). The tables also list prune-only
+(`restore=False`).
 
 Each figure: (1) the unpruned axis over the input (grey), (2) the axis pruned at the
 threshold (the same for both runs), then for each run (3) the pruned axis with the restored
@@ -460,24 +461,30 @@ panel 4).
     "lizzard-9": """
 At 2 % the toes are pruned. The paper's rule regrows one short chain from each end node (125
 restored nodes): into the tail tip, the head and three of the four feet, none into the upper
-left foot. The defaults (219 nodes) regrow the head to its tip and, with side chains
-(`chains='departure'`), a second chain on every foot, so each foot gets two toes back
-(panel 4); the other toes are lost with both rules and those feet end as rounded lobes.
+left foot. The defaults (199 nodes) regrow the head to its tip and, with side chains
+(`chains='departure'`), a second chain on the top, right and bottom feet, so each of these
+gets two toes back (panel 4); on the upper left foot they regrow one chain, into its lower
+toe (the spread test, `min_spread=50`, drops the chain into its upper toe: 235 px fewer than
+with `min_spread=0`). The other toes are lost with both rules and those feet end as rounded
+lobes.
 """,
     "lizzard-19": """
 Mixed. On the lower right hind foot the defaults regrow chains into both toes, neither to
 its end (the long lower toe through a side chain); the paper's rule regrows only the short
 upper toe, but to its tip.
+On the left hind foot (middle left) the defaults regrow a long chain into the outer toe
+(`tolerance=0.15`; 850 px more than at 0.1), stopping about 13 px short of its tip; the
+paper's rule regrows none there and ends that foot as a round stub.
 On the front leg at the top left the paper's rule regrows a chain to the end of the middle
 toe and the defaults none, so their final shape ends that leg as a round stub: there the
-defaults do worse. The defaults restore 233 nodes, the paper's rule 215; the other toes are
+defaults do worse. The defaults restore 288 nodes, the paper's rule 215; the other toes are
 lost at 2 % with both rules.
 """,
     "leaf": """
 At the paper's 0.3 % of this small leaf (a 12 px threshold on 4014 px) most bumps are larger
 than the threshold and survive pruning (60.5 % of the noise pixels left even by prune-only).
 The paper's rule regrows more of them (75.6 % left), including a chain into the bump on the
-upper edge that the defaults' slope ceiling (`max_slope=0.9`) refuses (70.3 % left). The
+upper edge that the defaults' slope ceiling (`max_slope=0.9`) refuses (72.7 % left). The
 defaults reach all 3 true corners (the far lens tip and both corners of the stem's end);
 the paper's rule stops 2.0 px short of the lens tip (2 of 3), as does prune-only. The thin
 stem survives pruning at this threshold.
@@ -520,11 +527,12 @@ corner to bring back, and the three runs are the same.
     "coins": """
 Speck and pinhole removal cleans most of this mask: 72 specks dropped and 509 pinholes
 filled; the 24 holes at or above 0.5 % of their coin keep their cycles. The defaults restore
-283 nodes, the paper's rule 173: in both, most red chains are short stubs at the ends of the
-pruned axes, with a few longer chains into the top band and some coins (the slope ceiling
-stops the radial spokes of issue 8 inside the round coins). The final shapes differ little
-(41 px only in the defaults', 28 px only in the paper's rule's), since the chains run inside
-round regions the kept circles already cover.
+176 nodes, the paper's rule 173, but not in the same places: the defaults' red chains are
+mostly short stubs at the ends of the pruned axes, in the top band and on a few coins (the
+slope ceiling and the spread test stop the radial spokes of issue 8 inside the round coins:
+294 nodes at `min_spread=0`); the paper's rule regrows longer spokes into about ten coins.
+The final shapes differ little (37 px only in the defaults', 43 px only in the paper's
+rule's), since the chains run inside round regions the kept circles already cover.
 """,
 }
 
