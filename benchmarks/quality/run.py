@@ -498,23 +498,47 @@ def main(argv=None):
     ap.add_argument("--max-side", type=int, default=400, help="MPEG-7 images downscaled to")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--records", help="also write every run's figures to this JSON file")
+    ap.add_argument(
+        "--holdout",
+        action="store_true",
+        help="the next silhouettes of each class and the next noise seeds (shapes the "
+        "defaults were not chosen on), no sweep, no peers; print, write nothing",
+    )
+    ap.add_argument("--methods", help="comma-separated names of OURS to run (default: all)")
     args = ap.parse_args(argv)
-    if md.DenoiseOptions(**OURS[DEFAULT]) != md.DenoiseOptions():
+    global PEERS  # noqa: PLW0603 - a hold-out or filtered run skips the peers
+    if args.methods:
+        names = [m.strip() for m in args.methods.split(",")]
+        unknown = [m for m in names if m not in OURS]
+        if unknown:
+            raise SystemExit(f"unknown methods {unknown}; known: {list(OURS)}")
+        for name in list(OURS):
+            if name not in names:
+                del OURS[name]
+        PEERS = ()
+    if DEFAULT in OURS and md.DenoiseOptions(**OURS[DEFAULT]) != md.DenoiseOptions():
         raise SystemExit(f"DEFAULT={DEFAULT!r} no longer matches md.denoise's defaults")
     if args.quick:
         args.seeds, args.per_class = 1, 0
 
+    first_seed = args.seeds if args.holdout else 0
     tasks = [
-        ("synthetic", (n, s, args.resolution), True)
+        ("synthetic", (n, s, args.resolution), not args.holdout)
         for n in SHAPE_NAMES
-        for s in range(args.seeds)
+        for s in range(first_seed, first_seed + args.seeds)
     ]
     files = mpeg7_files(args.data, args.per_class) if Path(args.data).is_dir() else []
+    if args.holdout:
+        PEERS = ()
+        seen = set(map(str, files))
+        more = mpeg7_files(args.data, 2 * args.per_class) if files else []
+        files = [p for p in more if str(p) not in seen]
     if args.per_class and not files:
         print(f"warning: no MPEG-7 data at {args.data}; synthetic set only", file=sys.stderr)
     for i, p in enumerate(files):
-        sweep = (i % args.per_class) < args.sweep_per_class
-        tasks.append(("mpeg7", (str(p), 1000 + i, args.max_side), sweep))
+        sweep = (i % args.per_class) < args.sweep_per_class and not args.holdout
+        seed = (5000 if args.holdout else 1000) + i
+        tasks.append(("mpeg7", (str(p), seed, args.max_side), sweep))
 
     t0 = time.perf_counter()
     rows = []
@@ -537,7 +561,13 @@ def main(argv=None):
     tables, summaries = {}, {}
     for kind in sets:
         summaries[kind] = summarise(rows, kind, MAIN_THRESHOLD)
-        n = sum(r["set"] == kind and r["method"] == "unpruned" for r in rows)
+        first = next(iter(OURS))  # one row per shape at the main threshold
+        n = sum(
+            r["set"] == kind
+            and r["method"] == first
+            and (r["threshold"] == MAIN_THRESHOLD or first == "unpruned")
+            for r in rows
+        )
         tables[kind] = (
             f"**{kind}** ({n} shapes, threshold {100 * MAIN_THRESHOLD:g} % of each object's "
             f"area; peers prune end branches shorter than sqrt(t A))\n\n"
@@ -545,7 +575,7 @@ def main(argv=None):
         )
         print(tables[kind])
     print(f"wall time {wall:.0f} s with {args.jobs} processes, {len(rows)} runs")
-    if args.quick:
+    if args.quick or args.holdout or args.methods:
         return
 
     FIGURES.mkdir(exist_ok=True)
@@ -622,20 +652,25 @@ Why, as far as we can tell:
 - **What the default changes (2026-12-14).** `chains='departure'` regrows side chains but
   tests each on the slope of its first stretch against `gmax` scaled by the angle at which
   it leaves the kept axis (the paper's branch-node scaling, applied at the departure: a
-  bump on a flat side leaves at about 90 degrees and must be nearly flat), and
-  `max_slope=0.9` caps every chain's limit (the scale axis's test: circles shrinking faster
-  than 0.9 slide along a flat side into noise; a right angle shrinks at 0.71). Together they
-  are the first rule off the curve in the right direction on MPEG-7: 57.0 % of corners at
-  13.3 % noise, against 53.4 % at 15.3 % for the previous default, with fewer protrusions,
-  spurious ends and a smaller Hausdorff distance; on the synthetic set all corners at
-  prune-only's noise. Cost: 0.0005 of MPEG-7 median IoU, from blunt corners (interior angle
-  above about 128 degrees) the ceiling no longer fills. `chains='departure'` alone reaches
-  58.6 % at 18.1 % noise; the ceiling alone 52.4 % at 12.1 %.
+  bump on a flat side leaves at about 90 degrees and must be nearly flat); `max_slope=0.9`
+  caps every chain's limit (the scale axis's test: circles shrinking faster than 0.9 slide
+  along a flat side into noise; a right angle shrinks at 0.71); `min_spread=50` keeps a
+  chain only where the spokes from its anchor's centre to the two samples its subtree
+  hangs from spread by 50 degrees or more (a rounded cap, not a bump on a side); the
+  tolerance is 0.15. They are the first rule off the curve in the right direction on
+  MPEG-7: 58.1 % of corners at 12.9 % noise, against 53.4 % at 15.3 % for the previous
+  default, with fewer protrusions and spurious ends and a smaller Hausdorff distance; on
+  the synthetic set all corners at prune-only's noise. Cost: 0.0005 of MPEG-7 median IoU,
+  from blunt corners (interior angle above about 128 degrees) the ceiling no longer fills.
+  The settings were chosen on this set; on held-out shapes (`--holdout`: the next 3
+  silhouettes of each class, the next 3 noise seeds) the default reaches 60.8 % of MPEG-7
+  corners at 15.7 % noise against 54.4 % at 17.4 % for the previous default (IoU 0.9890
+  against 0.9888), and all synthetic corners at 15.0 % noise against 94.9 % at 16.0 %.
 - **The goal is still far.** The issue asks for 80 % of MPEG-7 corners with no more noise
-  than prune-only (6.9 %) and at most 2 % of protrusions: the default is 23 points of
-  corners, 6.4 points of noise and 4.1 points of protrusions away. The boundary-turn and
-  spoke-spread tests (`min_turn`, `min_spread`) and the ligature test did not close the gap
-  (BENCHMARKS.md, "Restoration research").
+  than prune-only (6.9 %) and at most 2 % of protrusions: the default is 22 points of
+  corners, 6.0 points of noise and 3.9 points of protrusions away. The boundary-turn test
+  (`min_turn`) and the ligature test did not close the gap (BENCHMARKS.md, "Restoration
+  research").
 - **Shapes without corners keep restored noise** (heart, brick, bell in `per_class.md`):
   a protrusion on the continuation of a rounded or blunt end has the end's own taper, so it
   passes the gradient test. The paper's rule (tolerance 0) re-adds less there, and stops short
