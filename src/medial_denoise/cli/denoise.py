@@ -82,7 +82,8 @@ logger = logging.getLogger("medial_denoise.cli")
     help=(
         "How a regrown chain is tested: on the gradient averaged from its end node, stopping "
         "where circles grow (average), segment by segment (segment), or the paper's rule "
-        "exactly (paper: segment test, tolerance 0)."
+        "exactly (paper: segment test, tolerance 0, chains from end nodes only, no slope "
+        "ceiling, no spread test)."
     ),
 )
 @click.option(
