@@ -104,6 +104,10 @@ def _mask(axis, sel, shape):
     return marker
 
 
+# Pixels of cap boxes tested at once by _draw_caps (about 40 bytes of temporaries each).
+_CAP_PIXELS = 1 << 21
+
+
 def _draw_caps(out, centers, radii, a, b, c):
     """Set the pixels of each circle that lie in the bounding box of its cap beyond ``ab``."""
     H, W = out.shape
@@ -122,6 +126,19 @@ def _draw_caps(out, centers, radii, a, b, c):
     nw = np.maximum(c1 - c0, 0)
     nh = np.maximum(r1 - r0, 0)
     count = nw * nh
+    # The pixels of all boxes at once cost about 40 bytes each: draw the caps in groups of
+    # about _CAP_PIXELS pixels, so the temporaries stay bounded whatever the caps' sizes.
+    ends = np.cumsum(count)
+    cuts = np.searchsorted(ends, np.arange(_CAP_PIXELS, ends[-1] if len(ends) else 0, _CAP_PIXELS))
+    for lo_i, hi_i in zip(np.r_[0, cuts], np.r_[cuts, len(count)], strict=True):
+        sl = slice(int(lo_i), int(hi_i))
+        _draw_cap_pixels(out, centers[sl], radii[sl], r0[sl], c0[sl], nw[sl], count[sl])
+
+
+def _draw_cap_pixels(out, centers, radii, r0, c0, nw, count):
+    """Set the pixels of the boxes ``(r0, c0, nw, count / nw)`` that lie in their circles."""
+    if not count.sum():
+        return
     k = np.repeat(np.arange(len(radii)), count)
     local = np.arange(count.sum()) - np.repeat(np.cumsum(count) - count, count)
     rows = r0[k] + local // nw[k]
