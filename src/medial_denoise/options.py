@@ -25,6 +25,16 @@ __all__ = [
 
 #: Default pruning threshold: a fraction of each object's area (0.5 %).
 DEFAULT_THRESHOLD = 0.005
+
+# What ``restoration='paper'`` stands for: the paper's exact rule.
+_PAPER_RULE = {
+    "restoration": "segment",
+    "direction": "segment",
+    "tolerance": 0.0,
+    "chains": "ends",
+    "max_slope": None,
+    "min_spread": 0.0,
+}
 #: Mask connectivities: 1 joins edge neighbours only, 2 diagonal neighbours too.
 CONNECTIVITIES = (1, 2)
 #: How branch angles are measured during restoration.
@@ -161,13 +171,10 @@ class DenoiseOptions:
         check_choice("chains", self.chains, CHAINS)
         check_choice("follow", self.follow, FOLLOWS)
         tolerance = check_nonnegative("tolerance", self.tolerance)
-        if self.restoration == "paper":  # overrides direction, tolerance, chains, max_slope
-            object.__setattr__(self, "restoration", "segment")
-            object.__setattr__(self, "direction", "segment")
-            object.__setattr__(self, "chains", "ends")
-            object.__setattr__(self, "max_slope", None)
-            object.__setattr__(self, "min_spread", 0.0)
-            tolerance = 0.0
+        if self.restoration == "paper":  # the paper's rule, whatever the options say
+            for name, value in _PAPER_RULE.items():
+                object.__setattr__(self, name, value)
+            tolerance = _PAPER_RULE["tolerance"]
         checked = {
             "threshold": threshold,
             "threshold_area": threshold_area,
