@@ -239,7 +239,7 @@ def test_controls_start_at_the_library_defaults(page):
     opts = md.DenoiseOptions()
     assert page.input_value("#threshold") == f"{opts.threshold * 100:g}%"
     assert page.is_checked("#restore") is opts.restore
-    for name in ("restoration", "chains", "follow"):
+    for name in ("restoration", "chains", "follow", "spread_at"):
         assert page.input_value(f"#{name}") == getattr(md.DenoiseOptions, name)
     for name in ("tolerance", "min_gain", "max_slope", "ligature", "min_turn", "min_spread"):
         text = page.input_value(f"#{name}")

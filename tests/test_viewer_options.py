@@ -89,6 +89,7 @@ def _status(server, query):
         ("ligature=0.9", {"ligature": 0.9}),
         ("min_turn=30", {"min_turn": 30.0}),
         ("min_spread=60", {"min_spread": 60.0}),
+        ("min_spread=60&spread_at=head", {"min_spread": 60.0, "spread_at": "head"}),
         ("max_slope=0.9&chains=departure&min_turn=10", {"max_slope": 0.9, "chains": "departure",
                                                         "min_turn": 10.0}),
     ],
@@ -150,7 +151,7 @@ def _from_text(text):
 
 
 def test_the_defaults_served_are_denoise_options_defaults(server):
-    from medial_denoise.options import CHAINS, FOLLOWS, RESTORATIONS
+    from medial_denoise.options import CHAINS, FOLLOWS, RESTORATIONS, SPREAD_AT
 
     code, _, body = _get(server, "/api/options")
     assert code == 200
@@ -158,7 +159,7 @@ def test_the_defaults_served_are_denoise_options_defaults(server):
     opts = md.DenoiseOptions()
     d = doc["defaults"]
     assert d["threshold"] == f"{opts.threshold * 100:g}%" and d["restore"] is opts.restore
-    for name in ("restoration", "chains", "follow"):
+    for name in ("restoration", "chains", "follow", "spread_at"):
         assert d[name] == getattr(md.DenoiseOptions, name)
     for name in ("tolerance", "min_gain", "ligature", "max_slope", "min_turn", "min_spread"):
         assert _from_text(d[name]) == getattr(opts, name), name
@@ -166,6 +167,7 @@ def test_the_defaults_served_are_denoise_options_defaults(server):
         "restoration": list(RESTORATIONS),
         "chains": list(CHAINS),
         "follow": list(FOLLOWS),
+        "spread_at": list(SPREAD_AT),
     }
     # the defaults given explicitly are the same view as none given, and as denoise()'s
     explicit = "&".join(f"{k}={'1' if v is True else v}" for k, v in d.items())

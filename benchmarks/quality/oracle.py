@@ -55,6 +55,8 @@ FEATURES = (
     "chord_s",  # chord length / sqrt(object area)
     "aspect",  # gain / chord
     "area_frac",  # pruned subtree area / object area
+    "tip_r_h",  # smallest radius over the chain, in sample spacings
+    "tip_r_e",  # smallest radius over the chain / r_e
 )
 
 
@@ -100,6 +102,8 @@ def chains_of_case(case, threshold=MAIN_THRESHOLD):
     gain = np.hypot(*(c[nodes] - c[e]).T) + r[nodes] - r[e]
     best = np.full(len(heads), -np.inf)
     np.maximum.at(best, inv, gain)
+    rmin = np.full(len(heads), np.inf)
+    np.minimum.at(rmin, inv, r[nodes])
     tip = np.zeros(len(heads), dtype=np.int64)
     is_best = gain >= best[inv]
     tip[inv[is_best]] = nodes[is_best]
@@ -153,6 +157,8 @@ def chains_of_case(case, threshold=MAIN_THRESHOLD):
         "chord_s": chord / s,
         "aspect": best / np.maximum(chord, 1e-12),
         "area_frac": axis.subtree_areas[heads] / areas[obj],
+        "tip_r_h": rmin / axis.boundary.spacings[obj],
+        "tip_r_e": rmin / np.maximum(r[anchors], 1e-12),
         "corners": corners.astype(float),
         "noise": noise.astype(float),
         "default": default_on.astype(float),

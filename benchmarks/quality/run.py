@@ -58,9 +58,11 @@ REACHED = 2.0  # a corner counts as reached when its tip shortfall is at most th
 
 # name -> keyword arguments of md.denoise (the threshold is added per run). Each variant
 # pins the rules its name stands for: _ENDS are the defaults of 2026-12-13 (chains from end
-# nodes only, tolerance 0.1, no slope ceiling, no spread test).
-_ENDS = {"chains": "ends", "max_slope": None, "tolerance": 0.1, "min_spread": 0.0}
-_DEP = {"chains": "departure", "max_slope": 0.9, "tolerance": 0.1, "min_spread": 0.0}
+# nodes only, tolerance 0.1, no slope ceiling, no spread test); the spread tests of the
+# research rows are at the chain's head (the rule they were measured with, 2026-12-14).
+_HEAD = {"spread_at": "head"}
+_ENDS = {"chains": "ends", "max_slope": None, "tolerance": 0.1, "min_spread": 0.0, **_HEAD}
+_DEP = {"chains": "departure", "max_slope": 0.9, "tolerance": 0.1, "min_spread": 0.0, **_HEAD}
 OURS = {
     "unpruned": {"restore": False, "fixed_threshold": 0.0},
     "prune-only": {"restore": False},
@@ -90,8 +92,14 @@ OURS = {
         "min_turn": 15.0,
     },
     "departure max_slope=0.9 tol=0.1 spread=50": {**_DEP, "min_spread": 50.0},
-    "departure max_slope=0.9 tol=0.15 spread=50 (default)": {},
-    "departure max_slope=0.9 tol=0.2 spread=50": {"tolerance": 0.2},
+    "departure max_slope=0.9 tol=0.15 spread=50 (2026-12-14 default)": {**_HEAD},
+    "departure max_slope=0.9 tol=0.2 spread=50": {**_HEAD, "tolerance": 0.2},
+    # the spread test at every link of a chain (session 4): spread_at='links'
+    "links spread=40": {"min_spread": 40.0},
+    "links spread=50 (default)": {},
+    "links spread=60": {"min_spread": 60.0},
+    "links spread=50 tol=0.25": {"tolerance": 0.25},
+    "links spread=50 max_slope=none": {"max_slope": None},
     "segment stretch-gradient tol=0.2": {
         **_ENDS,
         "restoration": "segment",
@@ -101,8 +109,8 @@ OURS = {
 }
 PEERS = ("skan skeletonize", "skan medial_axis")
 # what md.denoise does (checked in main())
-DEFAULT = "departure max_slope=0.9 tol=0.15 spread=50 (default)"
-PREVIOUS = "average tol=0.1 (2026-12-13 default)"
+DEFAULT = "links spread=50 (default)"
+PREVIOUS = "departure max_slope=0.9 tol=0.15 spread=50 (2026-12-14 default)"
 SWEPT = ("prune-only", DEFAULT, PREVIOUS, "paper", "segment tol=0.2 (0.1.0 default)", *PEERS)
 
 

@@ -26,7 +26,12 @@ Terms, on the tree of an axis and a selection of kept nodes:
   subtree turns the boundary by at least ``min_turn`` degrees, and with ``min_spread > 0``
   only when the spokes from its anchor's centre to the chord's ends spread by at least
   ``min_spread`` degrees (:mod:`._excursion`): a corner or a limb's tip turns the boundary,
-  a noise excursion from a side that is smooth at the excursion's scale does not.
+  a noise excursion from a side that is smooth at the excursion's scale does not. With
+  ``spread_at='links'`` the spread test applies at every link of the chain: a node whose
+  chord (the edge its triangle shares with its parent's) spreads by less than ``min_spread``
+  seen from its parent's centre fails, so the chain is restored up to it. A rounded end
+  passes (its chords span the end, seen from circles inside it) and a bump on that end
+  does not (its base is a short chord seen from a large circle).
 
 ``starts='ends'`` regrows chains only from the end nodes of the pruned axis (the paper);
 ``'all'`` from every kept node, so pruned side branches (claws, toes, the second corner
@@ -103,6 +108,7 @@ def restore_chains(
     max_slope=None,
     min_turn=0.0,
     min_spread=0.0,
+    spread_at="head",
     turn_scale=1.0,
 ):
     """Select the pruned nodes restored by the chain rule (module docstring); vectorised.
@@ -120,6 +126,8 @@ def restore_chains(
         Reject chains whose first stretch has a larger slope (:func:`._side.rejected_heads`).
     max_slope : float or None
         Ceiling of the test's limit (module docstring); None: no ceiling.
+    spread_at : {'head', 'links'}
+        Test `min_spread` at a chain's first link only, or at every link (module docstring).
     chain, test, starts, tolerance, min_gain, min_turn, min_spread
         The rules of the module docstring.
     turn_scale : float, optional
@@ -171,6 +179,14 @@ def restore_chains(
         fail = (r > spacing - neg_min) | (slope > limit)
     else:
         fail = (g < 0) & (np.abs(g) > limit)
+    if spread_at == "links" and min_spread > 0:
+        # every link after the first (which _turn_ok tests): a node fails when the chord it
+        # hangs from spreads by less than min_spread seen from its parent's centre
+        inner = np.flatnonzero(deep)
+        with np.errstate(invalid="ignore"):  # an undefined chord (NaN) is not tested
+            narrow = np.degrees(chord_spreads(axis, par[inner], inner)) < min_spread
+        fail = fail.copy()
+        fail[inner[narrow]] = True
     if starts == "departure" or ligature is not None:
         heads = np.flatnonzero(first & anchor_ok[safe_par])
         out, side = rejected_heads(

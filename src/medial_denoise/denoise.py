@@ -32,6 +32,7 @@ def denoise(
     max_slope=_D.max_slope,
     min_turn=_D.min_turn,
     min_spread=_D.min_spread,
+    spread_at=_D.spread_at,
     circle_tolerance=_D.circle_tolerance,
     remove_specks=_D.remove_specks,
     fill_holes=_D.fill_holes,
@@ -106,6 +107,10 @@ def denoise(
         this much (a circle inscribed in a corner of angle ``alpha`` spreads by about
         ``180 - alpha``; one over a bump on a side, by about the bump's width over the
         radius). Default 50; 0 tests nothing.
+    spread_at : {'links', 'head'}, optional
+        Where along a chain the `min_spread` test applies: at every link (default), so a
+        chain stops before a node whose chord spreads too little seen from the circle before
+        it (a rounded end is regrown, a bump on it is not), or at its first link only.
     circle_tolerance : float, optional
         Largest distance between a circle and its polygon in ``result.geometry``; default a
         tenth of the spacing.
@@ -164,6 +169,7 @@ def denoise(
         max_slope=max_slope,
         min_turn=min_turn,
         min_spread=min_spread,
+        spread_at=spread_at,
         circle_tolerance=circle_tolerance,
         remove_specks=remove_specks,
         fill_holes=fill_holes,

@@ -20,6 +20,7 @@ __all__ = [
     "FOLLOWS",
     "GRADIENTS",
     "RESTORATIONS",
+    "SPREAD_AT",
     "DenoiseOptions",
 ]
 
@@ -47,6 +48,8 @@ RESTORATIONS = ("average", "segment", "paper")
 CHAINS = ("ends", "all", "departure")
 #: Which child a chain follows.
 FOLLOWS = ("smooth", "heavy")
+#: Where along a chain the spoke-spread test applies.
+SPREAD_AT = ("links", "head")
 
 
 @dataclass(frozen=True)
@@ -119,6 +122,12 @@ class DenoiseOptions:
         ends of the chord its pruned subtree hangs from spread by at least `min_spread`
         (the anchor circle's turn between its touch points: large in a corner or a tip,
         small under a bump on a side); default 50, 0 tests nothing.
+    spread_at : {'links', 'head'}
+        Where the `min_spread` test applies: at every link of a chain (default: the chain
+        stops before the first node whose chord, seen from its parent's centre, spreads by
+        less than `min_spread`, so a rounded end is regrown but not a bump on it), or at the
+        chain's first link only (``'head'``, the rule of 2026-12-14: the whole chain is
+        kept or dropped).
     circle_tolerance : float or None
         Largest distance between a circle and its polygon in the output geometry; None means
         ``spacing / 10``.
@@ -153,6 +162,7 @@ class DenoiseOptions:
     max_slope: float | None = 0.9
     min_turn: float = 0.0
     min_spread: float = 50.0
+    spread_at: str = "links"
     circle_tolerance: float | None = None
     remove_specks: bool = True
     fill_holes: bool = True
@@ -170,6 +180,7 @@ class DenoiseOptions:
         check_choice("restoration", self.restoration, RESTORATIONS)
         check_choice("chains", self.chains, CHAINS)
         check_choice("follow", self.follow, FOLLOWS)
+        check_choice("spread_at", self.spread_at, SPREAD_AT)
         tolerance = check_nonnegative("tolerance", self.tolerance)
         if self.restoration == "paper":  # the paper's rule, whatever the options say
             for name, value in _PAPER_RULE.items():

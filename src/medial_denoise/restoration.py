@@ -160,6 +160,7 @@ def restore_features(
     max_slope=DenoiseOptions.max_slope,
     min_turn=DenoiseOptions.min_turn,
     min_spread=DenoiseOptions.min_spread,
+    spread_at=DenoiseOptions.spread_at,
 ):
     """Select the pruned nodes that feature restoration brings back.
 
@@ -205,6 +206,10 @@ def restore_features(
         Degrees: restore a chain only when the spokes from its anchor's centre to the ends
         of the chord its subtree hangs from spread by at least this much
         (:func:`._excursion.chord_spreads`); default 50, 0 tests nothing.
+    spread_at : {'links', 'head'}, optional
+        Apply the `min_spread` test at every link of a chain (default: the chain stops
+        before the first node whose chord spreads too little seen from its parent), or at
+        its first link only (:class:`~medial_denoise.DenoiseOptions`).
 
     Returns
     -------
@@ -242,6 +247,7 @@ def restore_features(
         max_slope=max_slope,
         min_turn=min_turn,
         min_spread=min_spread,
+        spread_at=spread_at,
     )
     return _restore(axis, kept, opts)
 
@@ -264,4 +270,5 @@ def _restore(axis, kept, options):
         max_slope=options.max_slope,
         min_turn=options.min_turn,
         min_spread=options.min_spread,
+        spread_at=options.spread_at,
     )

@@ -17,7 +17,7 @@ import click
 
 from ..boundary import DEFAULT_MAX_SAMPLES
 from ..io.read_image import FOREGROUNDS
-from ..options import CHAINS, CONNECTIVITIES, FOLLOWS, RESTORATIONS, DenoiseOptions
+from ..options import CHAINS, CONNECTIVITIES, FOLLOWS, RESTORATIONS, SPREAD_AT, DenoiseOptions
 from ._process import (
     Failures,
     Interrupted,
@@ -158,6 +158,16 @@ logger = logging.getLogger("medial_denoise.cli")
     ),
 )
 @click.option(
+    "--spread-at",
+    type=click.Choice(SPREAD_AT),
+    default=DenoiseOptions.spread_at,
+    show_default=True,
+    help=(
+        "Where the --min-spread test applies: at every link of a chain (a chain stops "
+        "before a bump on a rounded end) or at its first link only."
+    ),
+)
+@click.option(
     "--keep-specks",
     "remove_specks",
     flag_value=False,
@@ -259,6 +269,7 @@ def denoise_command(
     max_slope,
     min_turn,
     min_spread,
+    spread_at,
     remove_specks,
     fill_holes,
     connectivity,
@@ -308,6 +319,7 @@ def denoise_command(
         max_slope=max_slope,
         min_turn=min_turn,
         min_spread=min_spread,
+        spread_at=spread_at,
         remove_specks=remove_specks,
         fill_holes=fill_holes,
         connectivity=int(connectivity),

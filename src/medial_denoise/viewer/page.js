@@ -11,10 +11,11 @@ const MIN_LOG = -2, MAX_LOG = 1;  // slider: 10^-2 % .. 10^1 %
 // library's defaults), never from this file.
 const TEXTS = ["threshold", "tolerance", "min_gain", "max_slope", "ligature", "min_turn",
   "min_spread"];
-const CHOICES = ["restoration", "chains", "follow"];
+const CHOICES = ["restoration", "chains", "follow", "spread_at"];
 const LABELS = {
   ends: "end nodes", all: "every kept node", departure: "every kept node, departure test",
   smooth: "smoothest child", heavy: "heaviest child",
+  links: "every link", head: "first link only",
 };
 
 const state = {

@@ -12,6 +12,7 @@ may be left out, and then takes :class:`~medial_denoise.DenoiseOptions`'s defaul
 - ``restoration``: ``average``, ``segment`` or ``paper``;
 - ``chains``: one of :data:`medial_denoise.options.CHAINS`;
 - ``follow``: one of :data:`medial_denoise.options.FOLLOWS`;
+- ``spread_at``: one of :data:`medial_denoise.options.SPREAD_AT`;
 - ``min_gain``: a number in ``[0, 100]`` (sample spacings);
 - ``ligature``, ``max_slope``: a number in ``(0, 10]``, or ``none`` (the test is off);
 - ``min_turn``, ``min_spread``: degrees in ``[0, 360]`` (0 is off);
@@ -26,7 +27,7 @@ import math
 from urllib.parse import parse_qs, parse_qsl, urlencode
 
 from ..errors import MedialDenoiseError
-from ..options import CHAINS, FOLLOWS, RESTORATIONS, DenoiseOptions
+from ..options import CHAINS, FOLLOWS, RESTORATIONS, SPREAD_AT, DenoiseOptions
 from .session import RESTORATION_OPTIONS, ViewOptions
 
 __all__ = [
@@ -61,7 +62,12 @@ _NUMBERS = (
     ("min_spread", MAX_DEGREES, False),
 )
 #: The choices of a view, with their valid values.
-_CHOICES = (("restoration", RESTORATIONS), ("chains", CHAINS), ("follow", FOLLOWS))
+_CHOICES = (
+    ("restoration", RESTORATIONS),
+    ("chains", CHAINS),
+    ("follow", FOLLOWS),
+    ("spread_at", SPREAD_AT),
+)
 _KEYS = ("input", "threshold", "restore", *RESTORATION_OPTIONS, "compact")
 
 

@@ -36,6 +36,7 @@ RESTORATION_OPTIONS = (
     "max_slope",
     "min_turn",
     "min_spread",
+    "spread_at",
 )
 
 
@@ -72,6 +73,8 @@ class ViewOptions:
         Degrees the boundary must turn along a restored chain's stretch (0: off).
     min_spread : float
         Degrees the anchor circle's spokes must spread (0: off).
+    spread_at : {'links', 'head'}
+        Where along a chain the spread test applies.
     """
 
     threshold: float | str | None = DenoiseOptions().threshold
@@ -86,6 +89,7 @@ class ViewOptions:
     max_slope: float | None = DenoiseOptions.max_slope
     min_turn: float = DenoiseOptions.min_turn
     min_spread: float = DenoiseOptions.min_spread
+    spread_at: str = DenoiseOptions.spread_at
 
     def restoration_kwargs(self):
         """The restoration options of this view (keywords of ``restore_features``)."""
