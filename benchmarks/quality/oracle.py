@@ -89,8 +89,15 @@ def chains_of_case(case, threshold=MAIN_THRESHOLD):
     base = tip_reach(case.clean_mask, case.corners)
     base_short = tip_reach(base_rec, case.corners) - base
     todo = base_short > REACHED
+    # what the default rule itself adds (its chains may stop partway)
+    own = {
+        "corners": int(np.count_nonzero(tip_reach(res.mask, case.corners) - base <= REACHED))
+        - int(np.count_nonzero(~todo)),
+        "noise": int(np.count_nonzero(res.mask & case.noise_mask & ~base_rec)),
+        "name": case.name,
+    }
     if len(nodes) == 0:
-        return empty, int(todo.sum()), len(case.corners)
+        return empty, int(todo.sum()), len(case.corners), own
     heads_of = _chain_heads(axis.parents, kept, nodes)
     heads, inv = np.unique(heads_of, return_inverse=True)
     anchors = axis.parents[heads]
@@ -163,7 +170,7 @@ def chains_of_case(case, threshold=MAIN_THRESHOLD):
         "noise": noise.astype(float),
         "default": default_on.astype(float),
     }
-    return out, int(todo.sum()), len(case.corners)
+    return out, int(todo.sum()), len(case.corners), own
 
 
 def _one(args):
@@ -171,9 +178,9 @@ def _one(args):
     case = mpeg7_case(str(path), seed, max_side)
     if case is None:
         return None
-    table, todo, total = chains_of_case(case)
+    table, todo, total, own = chains_of_case(case)
     table["case"] = np.full(len(table["end"]), i, dtype=float)
-    return table, todo, total, int(np.count_nonzero(case.noise_mask))
+    return table, todo, total, int(np.count_nonzero(case.noise_mask)), own
 
 
 def auc(pos, neg):
@@ -236,8 +243,32 @@ def main(argv=None):
 
     account(corner & ~noisy, "oracle (corner chains adding no noise)")
     account(corner, "every corner chain")
-    account(table["default"] > 0, "default rule")
+    account(table["default"] > 0, "chains the default rule starts, whole")
+    own = {k: sum(p[4][k] for p in parts) for k in ("corners", "noise")}
+    print(
+        f"default rule, as it restores: corners newly reached {100 * own['corners'] / total:.1f} "
+        f"% of all corners, noise pixels added {100 * own['noise'] / noise_px:.1f} % of all noise"
+    )
     account(np.ones(len(corner), dtype=bool), "every candidate")
+    missed_by_class = {}
+    for p in parts:
+        cls = p[4]["name"].rsplit("-", 1)[0]
+        missed = p[1] - p[4]["corners"]
+        missed_by_class[cls] = missed_by_class.get(cls, 0) + missed
+    n_missed = sum(missed_by_class.values())
+    worst = sorted(missed_by_class.items(), key=lambda kv: -kv[1])[:8]
+    print(
+        f"corners the default misses: {n_missed}; most in "
+        + ", ".join(f"{k} {v}" for k, v in worst)
+    )
+    lost = corner & (table["default"] == 0)
+    for cap in (0.025, 0.05):
+        share = np.mean(table["gain_s"][lost] <= cap) if lost.any() else float("nan")
+        print(
+            f"  corner chains the default does not start whose tip stands out at most {cap:g} "
+            f"sqrt(A) beyond the anchor circle (the injected heights: 0.025-0.05): "
+            f"{100 * share:.0f} %"
+        )
     print("\nfeature AUC, corner chains (no noise) vs noise chains (no corner):")
     pos, neg = corner & ~noisy, noisy & ~corner
     for f in FEATURES:
