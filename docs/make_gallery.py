@@ -391,15 +391,15 @@ def _table(rows):
 INTRO = """\
 # Gallery: the paper's experiments
 
-The shapes of Tam and Heidrich's experiments (ECCV 2002), or the closest we have, each
-denoised at the threshold of the paper's Table 1 (leaf 0.3 %, goat 0.4 %, lizard 2.0 %,
-brain 0.1 %, rectangle 2.0 %), twice: with the package's **defaults** (those of
-2026-12-14: `restoration="average"`, `tolerance=0.15`, `chains="departure"`, `max_slope=0.9`,
-`min_spread=50`) and with the **paper's rule** (`md.denoise(mask, threshold=t,
-restoration="paper")`: the per-segment gradient test, `direction="segment"`, `tolerance=0`,
-chains from end nodes only, no slope ceiling, no spread test; speck and pinhole removal stay
-on in both runs, so only the restoration rule differs). The tables also list prune-only
-(`restore=False`).
+The shapes of Tam and Heidrich's experiments (ECCV 2002), or the closest we have, each denoised
+at the threshold of the paper's Table 1 (leaf 0.3 %, goat 0.4 %, lizard 2.0 %, brain 0.1 %,
+rectangle 2.0 %), twice: with the package's **defaults** (those of 2026-12-14:
+`restoration="average"`, `tolerance=0.15`, `chains="departure"`, `max_slope=0.9`,
+`min_spread=50` tested at every link of a chain, `spread_at="links"`) and with the **paper's
+rule** (`md.denoise(mask, threshold=t, restoration="paper")`: the per-segment gradient test,
+`direction="segment"`, `tolerance=0`, chains from end nodes only, no slope ceiling, no spread
+test; speck and pinhole removal stay on in both runs, so only the restoration rule differs).
+The tables also list prune-only (`restore=False`).
 
 Each figure: (1) the unpruned axis over the input (grey), (2) the axis pruned at the
 threshold (the same for both runs), then for each run (3) the pruned axis with the restored
@@ -441,13 +441,19 @@ def write_page(entries, path=PAGE, captions=None):
 
 
 #: What each figure shows (written looking at the figures; rerun and reread after changes).
+#: "N px" compares two runs' final masks: ``np.count_nonzero(a.mask & ~b.mask)``, ``a`` and
+#: ``b`` being ``md.denoise(mask, threshold=ex.threshold, **options)`` with the options named
+#: (``spread_at='head'``, ``min_spread=0``, ``tolerance=0.1``, or ``restoration='paper'``);
+#: node counts are ``np.count_nonzero(res.status == 2)``. Last measured after b100dd2
+#: (``spread_at='links'`` the default).
 CAPTIONS = {
     "pencil-2": """
 Both rules keep the one long axis and regrow a short chain into the tip. At the back the
-defaults regrow a chain into each of the two back corners (31 nodes), the paper's rule only
-into the lower one (13), so its final shape misses a few pixels of the upper back corner
-(15 px). The tip of this MPEG-7 pencil ends in a small round point, so there is little to
-restore there, and the final shapes are nearly the same.
+defaults regrow a chain into each of the two back corners (24 nodes; with `spread_at='head'`
+both run 3 to 4 nodes further: 31 nodes, 4 px more shape), the paper's rule only into the lower
+one (13), so its final shape misses a few pixels of the upper back corner (11 px fewer than the
+defaults', 6 of them at that corner). The tip of this MPEG-7 pencil ends in a small round
+point, so there is little to restore there, and the final shapes are nearly the same.
 """,
     "pencil-sample": """
 The defaults reach all 3 true corners within 2 px (the tip and both back corners); the
@@ -461,23 +467,23 @@ panel 4).
     "lizzard-9": """
 At 2 % the toes are pruned. The paper's rule regrows one short chain from each end node (125
 restored nodes): into the tail tip, the head and three of the four feet, none into the upper
-left foot. The defaults (199 nodes) regrow the head to its tip and, with side chains
-(`chains='departure'`), a second chain on the top, right and bottom feet, so each of these
-gets two toes back (panel 4); on the upper left foot they regrow one chain, into its lower
-toe (the spread test, `min_spread=50`, drops the chain into its upper toe: 235 px fewer than
-with `min_spread=0`). The other toes are lost with both rules and those feet end as rounded
-lobes.
+left foot. The defaults (180 nodes; 199 with `spread_at='head'`, 3 px more shape) regrow the
+head to its tip and, with side chains (`chains='departure'`), a second chain on the top, right
+and bottom feet, so each of these gets two toes back (panel 4); on the upper left foot they
+regrow one chain, into its lower toe (the spread test, `min_spread=50`, drops the chain into
+its upper toe: 235 px fewer there than with `min_spread=0`). The other toes are lost with both
+rules and those feet end as rounded lobes.
 """,
     "lizzard-19": """
 Mixed. On the lower right hind foot the defaults regrow chains into both toes, neither to
 its end (the long lower toe through a side chain); the paper's rule regrows only the short
 upper toe, but to its tip.
 On the left hind foot (middle left) the defaults regrow a long chain into the outer toe
-(`tolerance=0.15`; 850 px more than at 0.1), stopping about 13 px short of its tip; the
+(`tolerance=0.15`; 849 px more than at 0.1), stopping about 13 px short of its tip; the
 paper's rule regrows none there and ends that foot as a round stub.
 On the front leg at the top left the paper's rule regrows a chain to the end of the middle
 toe and the defaults none, so their final shape ends that leg as a round stub: there the
-defaults do worse. The defaults restore 288 nodes, the paper's rule 215; the other toes are
+defaults do worse. The defaults restore 282 nodes, the paper's rule 215; the other toes are
 lost at 2 % with both rules.
 """,
     "leaf": """
@@ -490,8 +496,9 @@ the paper's rule stops 2.0 px short of the lens tip (2 of 3), as does prune-only
 stem survives pruning at this threshold.
 """,
     "cattle-4": """
-Both rules restore the horns to their tips and the end of the tail. The defaults regrow 321
-nodes against 249: their final shape keeps the top corner of the rump and a front hoof
+Both rules restore the horns to their tips and the end of the tail. The defaults regrow 293
+nodes against 249 (321 with `spread_at='head'`, whose longer chains add 13 px, 7 of them at
+the rump's corner): their final shape keeps the top corner of the rump and a front hoof
 that the paper's rule rounds off. Where the bull touches the image border (hooves, snout)
 the outline follows the frame.
 """,
@@ -525,14 +532,15 @@ either rule, from an end node or from the side: the outline is smooth, so there 
 corner to bring back, and the three runs are the same.
 """,
     "coins": """
-Speck and pinhole removal cleans most of this mask: 72 specks dropped and 509 pinholes
-filled; the 24 holes at or above 0.5 % of their coin keep their cycles. The defaults restore
-176 nodes, the paper's rule 173, but not in the same places: the defaults' red chains are
-mostly short stubs at the ends of the pruned axes, in the top band and on a few coins (the
-slope ceiling and the spread test stop the radial spokes of issue 8 inside the round coins:
-294 nodes at `min_spread=0`); the paper's rule regrows longer spokes into about ten coins.
-The final shapes differ little (37 px only in the defaults', 43 px only in the paper's
-rule's), since the chains run inside round regions the kept circles already cover.
+Speck and pinhole removal cleans most of this mask: 72 specks dropped and 509 pinholes filled;
+the 24 holes at or above 0.5 % of their coin keep their cycles. The defaults restore 159 nodes
+(176 with `spread_at='head'`, 13 px more shape), the paper's rule 173, but not in the same
+places: the defaults' red chains are mostly short stubs at the ends of the pruned axes, in the
+top band and on a few coins (the slope ceiling and the spread test stop the radial spokes of
+issue 8 inside the round coins: 294 nodes at `min_spread=0`); the paper's rule regrows longer
+spokes into about ten coins. The final shapes differ little (24 px only in the defaults', 43 px
+only in the paper's rule's), since the chains run inside round regions the kept circles already
+cover.
 """,
 }
 
