@@ -92,7 +92,7 @@ OURS = {
         "min_turn": 15.0,
     },
     "departure max_slope=0.9 tol=0.1 spread=50": {**_DEP, "min_spread": 50.0},
-    "departure max_slope=0.9 tol=0.15 spread=50 (2026-12-14 default)": {**_HEAD},
+    "departure max_slope=0.9 tol=0.15 spread=50 (previous default)": {**_HEAD},
     "departure max_slope=0.9 tol=0.2 spread=50": {**_HEAD, "tolerance": 0.2},
     # the spread test at every link of a chain (session 4): spread_at='links'
     "links spread=40": {"min_spread": 40.0},
@@ -110,7 +110,7 @@ OURS = {
 PEERS = ("skan skeletonize", "skan medial_axis")
 # what md.denoise does (checked in main())
 DEFAULT = "links spread=50 (default)"
-PREVIOUS = "departure max_slope=0.9 tol=0.15 spread=50 (2026-12-14 default)"
+PREVIOUS = "departure max_slope=0.9 tol=0.15 spread=50 (previous default)"
 SWEPT = ("prune-only", DEFAULT, PREVIOUS, "paper", "segment tol=0.2 (0.1.0 default)", *PEERS)
 
 
@@ -657,7 +657,8 @@ Why, as far as we can tell:
   three in four hang from a pruned side branch off a kept branch, not from an end node (83
   of the 106 unreached corners of the first silhouette of each class:
   `python benchmarks/quality/unreached.py`).
-- **What the default changes (2026-12-14).** `chains='departure'` regrows side chains but
+- **What the previous default changed (2026-12-14, session 3).** `chains='departure'`
+  regrows side chains but
   tests each on the slope of its first stretch against `gmax` scaled by the angle at which
   it leaves the kept axis (the paper's branch-node scaling, applied at the departure: a
   bump on a flat side leaves at about 90 degrees and must be nearly flat); `max_slope=0.9`
@@ -665,20 +666,35 @@ Why, as far as we can tell:
   along a flat side into noise; a right angle shrinks at 0.71); `min_spread=50` keeps a
   chain only where the spokes from its anchor's centre to the two samples its subtree
   hangs from spread by 50 degrees or more (a rounded cap, not a bump on a side); the
-  tolerance is 0.15. They are the first rule off the curve in the right direction on
-  MPEG-7: 58.1 % of corners at 12.9 % noise, against 53.4 % at 15.3 % for the previous
-  default, with fewer protrusions and spurious ends and a smaller Hausdorff distance; on
-  the synthetic set all corners at prune-only's noise. Cost: 0.0005 of MPEG-7 median IoU,
-  from blunt corners (interior angle above about 128 degrees) the ceiling no longer fills.
-  The settings were chosen on this set; on held-out shapes (`--holdout`: the next 3
-  silhouettes of each class, the next 3 noise seeds) the default reaches 60.8 % of MPEG-7
-  corners at 15.7 % noise against 54.4 % at 17.4 % for the previous default (IoU 0.9890
-  against 0.9888), and all synthetic corners at 15.0 % noise against 94.9 % at 16.0 %.
-- **The goal is still far.** The issue asks for 80 % of MPEG-7 corners with no more noise
-  than prune-only (6.9 %) and at most 2 % of protrusions: the default is 22 points of
-  corners, 6.0 points of noise and 3.9 points of protrusions away. The boundary-turn test
-  (`min_turn`) and the ligature test did not close the gap (BENCHMARKS.md, "Restoration
-  research").
+  tolerance is 0.15. They were the first rule off the curve in the right direction on
+  MPEG-7: 58.1 % of corners at 12.9 % noise, against 53.4 % at 15.3 % for the 2026-12-13
+  default.
+- **What the default changes (2026-12-14, session 4): the spread test at every link.**
+  With `spread_at='links'` the chain stops before the first node whose chord (the triangle
+  edge it shares with its parent) spreads by less than `min_spread` seen from its parent's
+  centre: a rounded end is still regrown (seen from circles inside it, its chords span the
+  end), a bump on that end is not (its base is a short chord seen from a large circle).
+  Against the previous default on MPEG-7: noise left 11.4 % against 12.9 %, protrusions
+  left 4.1 % against 5.9 %, spurious ends 0.31 against 0.46 a shape, Hausdorff 4.12 against
+  4.24; it costs 0.8 points of corners (57.3 % against 58.1 %: 5 of 616 corners) and 0.0003
+  of median IoU. The synthetic set is unchanged (all corners, prune-only's noise). The
+  held-out set (`--holdout`) moves the same way (BENCHMARKS.md, "Restoration research:
+  session 4"). With it the slope ceiling no longer matters (`max_slope=None` gives the same
+  figures), and a larger tolerance buys corners back only with synthetic noise above
+  prune-only's (tolerance 0.25: 58.9 % of MPEG-7 corners at 12.2 % noise, but 15.2 % of
+  synthetic noise against 14.8 %).
+- **The goal is still far, and why.** The issue asks for 80 % of MPEG-7 corners with no more
+  noise than prune-only (6.9 %) and at most 2 % of protrusions: the default is 22.7 points
+  of corners, 4.5 points of noise and 2.1 points of protrusions away.
+  `python benchmarks/quality/oracle.py` shows where the gap is. Restoring exactly the
+  candidate chains (every pruned subtree under a kept node, followed to its end) that reach a
+  corner would reach 91.9 % of the corners and add no noise pixel: the chains are there, the
+  test cannot tell them from the noise. Of the 263 corners the default misses, 118 are the
+  saw teeth along the petals of the three serrated classes device0-2 (every tooth is a
+  corner), and 85 % of the missed corners' chains stand out of their anchor's circle by no
+  more than 0.05 sqrt(A), the height of the largest injected protrusion. Feature by feature
+  (ROC AUC of 13 chain measures: slopes, spreads, turns, gains, radii, chord, area), none
+  separates corner chains from noise chains better than 0.86.
 - **Shapes without corners keep restored noise** (heart, brick, bell in `per_class.md`):
   a protrusion on the continuation of a rounded or blunt end has the end's own taper, so it
   passes the gradient test. The paper's rule (tolerance 0) re-adds less there, and stops short
