@@ -131,3 +131,32 @@ def test_default_restore_reaches_nearly_every_corner(scores):
 def test_restore_beats_branch_length_peer_on_noise(scores):
     for s in scores.values():
         assert s["restore"].protrusions_remaining < s["skan"].protrusions_remaining
+
+
+#: MPEG-7 silhouettes with rounded ends (the bumps the link test is for) and sharp ones.
+LINK_SHAPES = ("elephant-2", "ray-1", "Misk-1", "dog-1", "face-3", "turtle-1", "deer-1",
+               "bird-1", "camel-1", "lizzard-1")  # fmt: skip
+
+
+def test_the_link_test_leaves_less_noise_on_real_shapes_and_keeps_the_corners():
+    # Pooled over ten silhouettes with injected protrusions (as the quality benchmark makes
+    # them, smaller for speed): the spread test at every link (default) regrows fewer noise
+    # pixels than the test at the chain's head only, and reaches nearly as many corners.
+    if not MPEG7.is_dir():
+        pytest.skip("MPEG-7 data not found")
+    from medial_bench import synthetic_from_mask
+
+    noise = {"links": 0, "head": 0}
+    reached = {"links": 0, "head": 0}
+    for i, name in enumerate(LINK_SHAPES):
+        mask = load_gif(MPEG7 / f"{name}.gif")[::2, ::2]
+        s = np.sqrt(mask.sum())
+        case = synthetic_from_mask(
+            np.pad(mask, 12), count=8, size=(0.025 * s, 0.05 * s), corner_scale=0.03 * s, rng=i
+        )
+        for at in noise:
+            res = md.denoise(case.noisy_mask, spread_at=at)
+            noise[at] += np.count_nonzero(res.mask & case.noise_mask)
+            reached[at] += np.count_nonzero(score(res.mask, case).tip_shortfall <= 2.0)
+    assert noise["links"] < noise["head"]
+    assert reached["links"] >= 0.95 * reached["head"]
