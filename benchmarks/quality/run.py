@@ -697,9 +697,10 @@ Why, as far as we can tell:
   separates corner chains from noise chains better than 0.86.
 - **IoU.** The median MPEG-7 IoU (0.9889) is 0.0007 below that of 0.1.0's default (segment
   test, tolerance 0.2: 0.9896), and lower on 103 of the 209 shapes (higher on 84). The
-  largest losses (butterfly-3, frog-2, pocket-1 to -3, fish-3: 0.004-0.010) are rims of
-  round parts and thin tips that 0.1.0 filled with long chains across the round region (the
-  9 growing chains of its row, the radial stars of the issue); the defaults grow none.
+  largest losses (butterfly-3, frog-2, pocket-1 to -3, fish-3: 0.004-0.010) are the rims
+  of round parts, which 0.1.0 filled with long chains across the round region (the 9
+  growing chains of its row, the radial stars of the issue; the defaults grow none), and a
+  few thin tips (butterfly-3's tails, fish-3's fin) whose chains the defaults stop short.
 - **Shapes without corners keep restored noise** (heart, brick, bell in `per_class.md`):
   a protrusion on the continuation of a rounded or blunt end has the end's own taper, so it
   passes the gradient test. The paper's rule (tolerance 0) re-adds less there, and stops short
