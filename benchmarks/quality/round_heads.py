@@ -24,6 +24,7 @@ from medial_bench.data import MPEG7, load_gif  # noqa: E402
 
 VARIANTS = {
     "default": {},
+    "spread_at=head": {"spread_at": "head"},
     "turn=60": {"min_turn": 60.0},
     "spread=50": {"min_spread": 50.0},
     "chains=all": {"chains": "all"},
