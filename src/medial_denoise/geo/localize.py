@@ -3,12 +3,13 @@
 A vector input (:class:`~medial_denoise.io.InputShape` of a GeoJSON, GeoPackage, Shapefile
 or FlatGeobuf) is *geographic* when its CRS has angular coordinates: a GeoJSON without a
 legacy ``crs`` member (RFC 7946: WGS 84 longitude and latitude), one whose ``crs`` names a
-geographic CRS, or an OGR layer with a geographic CRS. :func:`localize` gives such a shape
+geographic CRS, a WKT file whose EWKT ``SRID=N;`` prefix names one (``EPSG:N``), or an OGR
+layer with a geographic CRS. :func:`localize` gives such a shape
 in a local azimuthal equidistant projection centred on it (:mod:`.crs`; after
 :func:`~.antimeridian.unwrap_longitudes`), in metres, with a :class:`~medial_denoise.io.
 georef.Georef` whose ``center`` lets the writers map the results back to the input's CRS
-(:func:`from_local`, which cuts at the antimeridian). Projected CRSs, WKT files and images
-are left as they are, and so is everything with ``planar=True`` (``--planar``).
+(:func:`from_local`, which cuts at the antimeridian). Projected CRSs, WKT files without an
+SRID (or ``SRID=0``) and images are left as they are, and so is everything with ``planar=True`` (``--planar``).
 
 pyproj (the ``geo`` extra) is needed to project, and to tell whether a CRS other than the
 usual longitude and latitude names is geographic; without it, :func:`check_projection`
@@ -67,11 +68,13 @@ def shape_crs(shape):
     georef = getattr(shape, "georef", None)
     if georef is not None:
         return georef.crs
-    if shape.reader != "geojson":
+    if shape.reader not in ("geojson", "wkt"):
         return None
     legacy = shape.crs
     name = (legacy.get("properties") or {}).get("name") if isinstance(legacy, dict) else None
-    return str(name).strip() if isinstance(name, str) and name.strip() else CRS84
+    if isinstance(name, str) and name.strip():
+        return str(name).strip()
+    return CRS84 if shape.reader == "geojson" else None
 
 
 @functools.lru_cache(maxsize=64)

@@ -18,7 +18,7 @@ from ._sniff import IMAGE_KINDS, OGR_KINDS, decide_kind, read_head
 from .naming import name_by_field
 from .read_geotiff import is_geotiff
 from .read_image import read_image_mask, read_npy_mask
-from .read_vector import raise_first_error, read_geojson_items, read_wkt
+from .read_vector import raise_first_error, read_ewkt, read_geojson_items, srid_crs
 
 __all__ = ["InputShape", "read_inputs"]
 
@@ -48,7 +48,8 @@ class InputShape:
         ``'npy'``, ``'geojson'``, ``'wkt'``, ``'gpkg'``, ``'shapefile'``, ``'flatgeobuf'`` or
         ``'svg'``.
     crs : dict or None
-        A GeoJSON file's legacy top-level ``crs`` member, copied to the outputs; else None.
+        A GeoJSON file's legacy top-level ``crs`` member, or for an EWKT ``SRID=N;`` prefix
+        (N > 0) the member naming ``EPSG:N``, copied to the outputs; else None.
     error : MedialDenoiseError or None
         With ``read_inputs(..., errors='keep')``: why this feature could not be read (`data`
         is then None); else None.
@@ -194,8 +195,8 @@ def read_inputs(
         geom = read_svg(path)
         return [InputShape(stem, geom, "geometry", {}, "svg", source, kind)]
     if kind == "wkt":
-        geom = read_wkt(path)
-        return [InputShape(stem, geom, "geometry", {}, "wkt", source, kind)]
+        geom, srid = read_ewkt(path)
+        return [InputShape(stem, geom, "geometry", {}, "wkt", source, kind, srid_crs(srid))]
     items = read_geojson_items(path)
     if errors == "raise":
         raise_first_error(items)

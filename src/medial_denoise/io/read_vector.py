@@ -9,9 +9,10 @@ named by the feature's ``id`` when it has one, else by its index in the collecti
 carrying the feature's ``properties``; a feature that cannot be read (``"geometry": null``,
 NaN coordinates, a line) fails on its own (see :func:`read_geojson_items`). A legacy
 top-level ``crs`` member (GeoJSON 2008) is kept and copied to the outputs. A WKT file holds
-exactly one ``POLYGON``, ``MULTIPOLYGON`` or ``GEOMETRYCOLLECTION`` (an EWKT ``SRID=...;``
-prefix is ignored). Z coordinates are dropped; no reprojection is done (coordinates are used
-as they are).
+exactly one ``POLYGON``, ``MULTIPOLYGON`` or ``GEOMETRYCOLLECTION``; an EWKT ``SRID=N;``
+prefix (PostGIS) is kept as the legacy member naming ``EPSG:N`` (:func:`read_ewkt`;
+``SRID=0`` means no CRS, as in PostGIS). Z coordinates are dropped; no reprojection is done
+here (coordinates are used as they are).
 """
 
 from __future__ import annotations
@@ -32,7 +33,9 @@ __all__ = [
     "read_geojson",
     "read_geojson_items",
     "raise_first_error",
+    "read_ewkt",
     "read_wkt",
+    "srid_crs",
     "geometry_from_geojson",
 ]
 
@@ -274,11 +277,94 @@ def _read_feature(path, feature, index):
     return geom, dict(props or {})
 
 
-_SRID = re.compile(r"^\s*SRID=\d+\s*;", re.IGNORECASE)
+#: An EWKT prefix: ``SRID=`` up to the first ``;`` (checked by :func:`_parse_srid`).
+_SRID = re.compile(r"^\s*SRID\s*=([^;]*);", re.IGNORECASE)
+#: The largest SRID taken (PostgreSQL's ``integer``, the type of PostGIS's ``srid``).
+MAX_SRID = 2**31 - 1
+
+
+def _parse_srid(path, text):
+    """Split an EWKT text into (SRID or None, the WKT after the prefix)."""
+    match = _SRID.match(text)
+    if match is None:
+        if re.match(r"\s*SRID\b", text, re.IGNORECASE):
+            raise ReadError(f"{path}: malformed EWKT SRID prefix (expected 'SRID=N;' first)")
+        return None, text
+    value = match.group(1).strip()
+    if not re.fullmatch(r"[0-9]+", value) or int(value) > MAX_SRID:
+        raise ReadError(
+            f"{path}: invalid EWKT SRID {value!r} "
+            f"(expected an integer from 0 to {MAX_SRID}, as in 'SRID=4326;')"
+        )
+    return int(value), text[match.end() :]
+
+
+def srid_crs(srid):
+    """The legacy GeoJSON ``crs`` member naming ``EPSG:<srid>``; None for None or 0 (unknown).
+
+    Examples
+    --------
+    >>> srid_crs(4326)
+    {'type': 'name', 'properties': {'name': 'EPSG:4326'}}
+    >>> srid_crs(0) is None
+    True
+    """
+    if not srid:
+        return None
+    return {"type": "name", "properties": {"name": f"EPSG:{int(srid)}"}}
+
+
+def read_ewkt(path):
+    """Read the geometry of a (E)WKT file and its EWKT ``SRID=N;`` prefix, if any.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        The file.
+
+    Returns
+    -------
+    geometry : shapely.Polygon or shapely.MultiPolygon
+    srid : int or None
+        The SRID of the prefix (0 when it says ``SRID=0``, unknown), None without one.
+
+    Raises
+    ------
+    ReadError
+        When the text is not valid WKT, holds several geometries, is not polygonal, or has
+        an SRID prefix that is not ``SRID=N;`` with N an integer from 0 to 2**31 - 1.
+    EmptyInputError
+        When the polygon is empty.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "lake.wkt"
+    >>> _ = path.write_text("SRID=4326;POLYGON ((10 50, 10.01 50, 10.01 50.01, 10 50))")
+    >>> geom, srid = read_ewkt(path)
+    >>> geom.geom_type, srid
+    ('Polygon', 4326)
+    """
+    import shapely
+
+    srid, text = _parse_srid(path, _read_text(path))
+    text = text.strip()
+    try:
+        with warnings.catch_warnings():
+            # A number beyond float range reads as inf, refused below with a message.
+            warnings.simplefilter("ignore", RuntimeWarning)
+            geom = shapely.from_wkt(text)
+    except shapely.errors.GEOSException as exc:
+        raise ReadError(f"{path}: invalid WKT ({exc})") from exc
+    if geom is None:
+        raise ReadError(f"{path}: invalid WKT (no geometry)")
+    return check_polygonal(geom, f"{path}: the WKT geometry"), srid
 
 
 def read_wkt(path):
     """Read one Polygon, MultiPolygon or GeometryCollection (its polygons) from a WKT file.
+
+    An EWKT ``SRID=N;`` prefix is checked and dropped; :func:`read_ewkt` returns it too.
 
     Parameters
     ----------
@@ -292,20 +378,9 @@ def read_wkt(path):
     Raises
     ------
     ReadError
-        When the text is not valid WKT, holds several geometries, or is not polygonal.
+        When the text is not valid WKT, holds several geometries, is not polygonal, or has
+        a malformed SRID prefix.
     EmptyInputError
         When the polygon is empty.
     """
-    import shapely
-
-    text = _SRID.sub("", _read_text(path)).strip()
-    try:
-        with warnings.catch_warnings():
-            # A number beyond float range reads as inf, refused below with a message.
-            warnings.simplefilter("ignore", RuntimeWarning)
-            geom = shapely.from_wkt(text)
-    except shapely.errors.GEOSException as exc:
-        raise ReadError(f"{path}: invalid WKT ({exc})") from exc
-    if geom is None:
-        raise ReadError(f"{path}: invalid WKT (no geometry)")
-    return check_polygonal(geom, f"{path}: the WKT geometry")
+    return read_ewkt(path)[0]

@@ -5,7 +5,8 @@ rows of :mod:`medial_denoise.geo.rows`, each with the shape's properties, ``feat
 output name, ``STEM.ID``), and its geometry in map coordinates (a GeoTIFF's pixels mapped by
 its :class:`~.georef.Georef`). Units: the CRS's (``_m``, ``_deg``...), ``_px`` for a plain
 image, ``_deg`` for GeoJSON (RFC 7946 longitude and latitude; a legacy ``crs`` member's CRS
-when it has one) computed as they are (``--planar``); no suffix for WKT. Longitude and
+when it has one) computed as they are (``--planar``); for WKT its ``SRID=N;`` prefix's CRS
+(``EPSG:N``) as for a GeoJSON ``crs`` member, no suffix without one. Longitude and
 latitude computed in a local projection (:mod:`medial_denoise.geo.localize`, the command
 line's default) give ``_m``, geometry back in the input's CRS.
 """
@@ -33,16 +34,19 @@ _LONLAT = {
 def output_crs(shape):
     """The CRS of `shape`'s vector outputs, or None.
 
-    Its georef's; for GeoJSON the name in its legacy ``crs`` member, else CRS84 (RFC 7946).
+    Its georef's; for GeoJSON and WKT the name in its legacy ``crs`` member (a WKT's
+    ``SRID=N;`` prefix), else CRS84 (RFC 7946) for GeoJSON, None for WKT.
     """
     georef = getattr(shape, "georef", None)
     if georef is not None:
         return georef.crs
-    if shape.reader != "geojson":
+    if shape.reader not in ("geojson", "wkt"):
         return None
     legacy = getattr(shape, "crs", None)
     name = (legacy.get("properties") or {}).get("name") if isinstance(legacy, dict) else None
-    return str(name) if isinstance(name, str) and name.strip() else CRS84
+    if isinstance(name, str) and name.strip():
+        return str(name)
+    return CRS84 if shape.reader == "geojson" else None
 
 
 def output_unit(shape):
