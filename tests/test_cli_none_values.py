@@ -40,6 +40,23 @@ def test_anything_else_is_a_usage_error_naming_the_option(args, flag, text):
     assert res.exit_code == 2
     assert flag in res.output and "greater than 0" in res.output
     assert "Traceback" not in res.output
+    # the message names both things the option takes
+    (line,) = [line for line in res.output.splitlines() if "Invalid value" in line]
+    assert f"{flag}': {text!r} is not a number greater than 0 or 'none' (" in line, line
+
+
+@pytest.mark.parametrize("command", ["denoise", "batch"])
+def test_batch_says_none_too(args, command):
+    args = [command, *args[1:]]
+    res = CliRunner().invoke(main, [*args, "--max-slope", "abc"])
+    assert res.exit_code == 2
+    assert "'abc' is not a number greater than 0 or 'none'" in res.output
+
+
+def test_a_plain_positive_option_does_not_offer_none(args):
+    res = CliRunner().invoke(main, [*args, "--spacing", "abc"])
+    assert res.exit_code == 2
+    assert "is not a number greater than 0" in res.output and "none" not in res.output
 
 
 @pytest.mark.parametrize("name", ["max_slope", "ligature"])

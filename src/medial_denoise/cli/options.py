@@ -114,6 +114,8 @@ class PositiveFloatType(click.ParamType):
     """A finite number greater than zero (or at least zero with ``allow_zero=True``)."""
 
     name = "number"
+    #: What else the option takes, for the error message (e.g. ``" or 'none'"``).
+    alternatives = ""
 
     def __init__(self, *, allow_zero=False):
         self.allow_zero = allow_zero
@@ -126,7 +128,7 @@ class PositiveFloatType(click.ParamType):
             number = _finite_float(str(value).strip())
         if number is None or number < 0 or (number == 0 and not self.allow_zero):
             bound = "of 0 or more" if self.allow_zero else "greater than 0"
-            self.fail(f"{value!r} is not a number {bound}", param, ctx)
+            self.fail(f"{value!r} is not a number {bound}{self.alternatives}", param, ctx)
         return number
 
 
@@ -134,6 +136,7 @@ class OptionalPositiveFloatType(PositiveFloatType):
     """A finite number greater than zero, or ``none`` (the option switched off: None)."""
 
     name = "number|none"
+    alternatives = " or 'none'"
 
     def convert(self, value, param, ctx):
         """Convert ``'none'`` to None and anything else as :class:`PositiveFloatType` does."""
