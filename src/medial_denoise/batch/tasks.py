@@ -1,11 +1,13 @@
 """Tasks of a batch: what to denoise, expanded from files, folders and globs.
 
-A *task* is one shape: an image, a ``.npy`` array or a WKT file (read by the worker that
-runs it), one label of a label image (``labels=True``: the labels are listed when the tasks
-are collected, and the worker reads the file and takes its label), or one feature of a
-vector file (read once, when the tasks are collected, and shipped to the worker with the
-task). Its *digest* is the SHA-256 of its content (the file's bytes; for a feature, its WKB,
-properties and name), so that a rerun can tell whether it changed.
+A *task* is one shape: an image, a ``.npy`` array or a WKT file without an SRID (read by the
+worker that runs it), one label of a label image (``labels=True``: the labels are listed when
+the tasks are collected, and the worker reads the file and takes its label), or one feature
+of a vector file or an EWKT file with an ``SRID=N;`` prefix (N > 0; read once, when the tasks are
+collected, so that a lon/lat SRID is checked and hashed as a GeoJSON is, and shipped to the
+worker with the task). Its *digest* is the SHA-256 of its content (the file's bytes; for a
+feature, its WKB, properties, name and CRS member), so that a rerun can tell whether it
+changed.
 """
 
 from __future__ import annotations
@@ -16,6 +18,7 @@ import hashlib
 import json
 import os
 import pathlib
+import re
 import time
 from dataclasses import dataclass, field
 
@@ -237,15 +240,22 @@ def _file_digest(path):
     return h.hexdigest()
 
 
+#: The start of an EWKT text whose SRID names a CRS (not 0, PostGIS's unknown).
+_SRID_HEAD = re.compile(rb"(?:\xef\xbb\xbf)?\s*SRID\s*=\s*0*[1-9][0-9]*\s*;", re.IGNORECASE)
+
+
 def _is_vector(path):
     from ..io._sniff import OGR_KINDS, decide_kind
 
     try:
         with open(path, "rb") as fh:
             head = fh.read(512)
-        return bool(head) and decide_kind(pathlib.Path(path), head) in OGR_KINDS | {"geojson"}
+        kind = decide_kind(pathlib.Path(path), head) if head else None
     except (OSError, ReadError):
         return False  # the worker's read_inputs reports the problem
+    if kind == "wkt":
+        return _SRID_HEAD.match(head) is not None
+    return kind in OGR_KINDS | {"geojson"}
 
 
 def _feature_digest(shape):
@@ -254,6 +264,8 @@ def _feature_digest(shape):
     h = hashlib.sha256(shapely.to_wkb(shape.data))
     h.update(json.dumps(shape.properties, sort_keys=True, default=repr).encode())
     h.update(shape.name.encode())
+    if shape.crs is not None:  # a GeoJSON crs member or a WKT SRID: changes the outputs
+        h.update(json.dumps(shape.crs, sort_keys=True, default=repr).encode())
     return h.hexdigest()
 
 
@@ -262,7 +274,8 @@ def collect_tasks(
 ):
     """Make the tasks of a list of files: one per file, feature or label.
 
-    Vector files are read here (their features travel with the tasks); label images are
+    Vector files and EWKT files with an SRID are read here (their features travel with the
+    tasks); label images are
     read here to list their labels; other files are only hashed. The worker that runs a
     task reads its file (again).
 

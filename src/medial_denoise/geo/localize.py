@@ -9,7 +9,8 @@ in a local azimuthal equidistant projection centred on it (:mod:`.crs`; after
 :func:`~.antimeridian.unwrap_longitudes`), in metres, with a :class:`~medial_denoise.io.
 georef.Georef` whose ``center`` lets the writers map the results back to the input's CRS
 (:func:`from_local`, which cuts at the antimeridian). Projected CRSs, WKT files without an
-SRID (or ``SRID=0``) and images are left as they are, and so is everything with ``planar=True`` (``--planar``).
+SRID (or ``SRID=0``) and images are left as they are, and so is everything with
+``planar=True`` (``--planar``).
 
 pyproj (the ``geo`` extra) is needed to project, and to tell whether a CRS other than the
 usual longitude and latitude names is geographic; without it, :func:`check_projection`
