@@ -294,3 +294,36 @@ def test_bad_max_slope_shows_the_error_and_clears_the_command(page):
     page.wait_for_function("document.getElementById('error').textContent.length > 0")
     assert "max_slope" in page.text_content("#error")
     assert page.input_value("#cli") == ""
+
+
+def _control_states(page):
+    """``{id: (disabled, title)}`` of every option control of the page."""
+    return page.evaluate(
+        """() => Object.fromEntries([...document.querySelectorAll('#side input, #side select')]
+                 .map((el) => [el.id, [el.disabled, el.title]]))"""
+    )
+
+
+def test_paper_greys_out_the_options_it_pins_and_only_those(page):
+    from medial_denoise.viewer.params import PINNED
+
+    before = _control_states(page)
+    assert not any(disabled for disabled, _ in before.values())
+    pinned = set(PINNED["paper"]) & set(before)  # 'direction' has no control
+    assert pinned == {"tolerance", "chains", "max_slope", "min_spread"}
+    n = _drawn(page)[3]
+    page.select_option("#restoration", "paper")
+    _wait_redraw(page, n)
+    paper = _control_states(page)
+    for id_, (disabled, title) in paper.items():
+        assert disabled is (id_ in pinned), id_
+        if id_ in pinned:
+            assert title == "pinned by the paper's rule"
+            assert "pinned" in page.get_attribute(f"label[for={id_}]", "class")
+        else:
+            assert title == before[id_][1], id_
+    n = _drawn(page)[3]
+    page.select_option("#restoration", "segment")
+    _wait_redraw(page, n)
+    assert _control_states(page) == before  # enabled again, with their own titles
+    assert not page.get_attribute("label[for=max_slope]", "class")

@@ -242,3 +242,22 @@ def test_downloads_with_the_new_options_are_the_files_the_cli_writes(
     shape = InputShape("tadpole", tadpole(), "mask", source=str(source))
     (path,) = write_outputs(md.denoise(shape.data, **kwargs), shape, tmp_path, formats=[fmt])
     assert body == path.read_bytes()
+
+
+def test_the_options_paper_pins_are_served_from_the_library(server):
+    from medial_denoise.options import _PAPER_RULE
+
+    code, _, body = _get(server, "/api/options")
+    assert code == 200
+    pinned = json.loads(body)["pinned"]
+    assert set(pinned) == {"paper"}
+    assert set(pinned["paper"]) == set(_PAPER_RULE) - {"restoration"}
+    assert {"tolerance", "chains", "max_slope", "min_spread"} <= set(pinned["paper"])
+    assert not {"threshold", "restore", "follow", "min_gain", "ligature"} & set(pinned["paper"])
+    # what is served as pinned is what the library pins: other values give the same view
+    free = "chains=all&tolerance=0.5&max_slope=0.3&min_spread=20"
+    base, _ = _status(server, "restoration=paper")
+    moved, _ = _status(server, f"restoration=paper&{free}")
+    np.testing.assert_array_equal(base, moved)
+    unpinned, _ = _status(server, f"restoration=segment&{free}")
+    assert not np.array_equal(unpinned, _status(server, "restoration=segment")[0])

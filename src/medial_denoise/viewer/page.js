@@ -18,9 +18,11 @@ const LABELS = {
   links: "every link", head: "first link only",
 };
 
+const PINNED_TITLE = "pinned by the paper's rule";
+
 const state = {
   inputs: [], input: 0, doc: null, axisId: null, status: null, geom: null,
-  view: null, seq: 0, shown: 0, drag: null,
+  view: null, seq: 0, shown: 0, drag: null, pinned: {},
 };
 
 function sliderToPercent(v) { return Math.pow(10, MIN_LOG + (MAX_LOG - MIN_LOG) * v / 1000); }
@@ -50,7 +52,23 @@ function setControls(options) {
   const d = options.defaults;
   for (const id of [...TEXTS, ...CHOICES]) $(id).value = d[id];
   $("restore").checked = d.restore;
+  // Which options each restoration rule fixes: the server's list (the library's rule).
+  state.pinned = options.pinned || {};
+  for (const id of [...TEXTS, ...CHOICES]) $(id).dataset.title = $(id).title;
   syncSlider();
+  syncPinned();
+}
+
+// Grey out the controls of the options the chosen restoration rule pins, and only those.
+function syncPinned() {
+  const pinned = state.pinned[$("restoration").value] || [];
+  for (const id of [...TEXTS, ...CHOICES]) {
+    const el = $(id), on = pinned.includes(id);
+    el.disabled = on;
+    el.title = on ? PINNED_TITLE : el.dataset.title;
+    const label = document.querySelector(`label[for=${id}]`);
+    if (label) { label.classList.toggle("pinned", on); label.title = on ? PINNED_TITLE : ""; }
+  }
 }
 
 function syncSlider() {
@@ -262,6 +280,7 @@ $("threshold").addEventListener("change", () => { syncSlider(); update(); });
 for (const id of ["restore", ...TEXTS.slice(1), ...CHOICES]) {
   $(id).addEventListener("change", update);
 }
+$("restoration").addEventListener("change", syncPinned);
 $("input").addEventListener("change", () => {
   state.input = Number($("input").value); state.axisId = null; state.view = null;
   update();

@@ -27,7 +27,7 @@ import math
 from urllib.parse import parse_qs, parse_qsl, urlencode
 
 from ..errors import MedialDenoiseError
-from ..options import CHAINS, FOLLOWS, RESTORATIONS, SPREAD_AT, DenoiseOptions
+from ..options import _PAPER_RULE, CHAINS, FOLLOWS, RESTORATIONS, SPREAD_AT, DenoiseOptions
 from .session import RESTORATION_OPTIONS, ViewOptions
 
 __all__ = [
@@ -36,6 +36,7 @@ __all__ = [
     "MAX_QUERY",
     "MAX_SLOPE",
     "MAX_TOLERANCE",
+    "PINNED",
     "ViewerRequestError",
     "defaults_document",
     "parse_download_query",
@@ -69,6 +70,9 @@ _CHOICES = (
     ("spread_at", SPREAD_AT),
 )
 _KEYS = ("input", "threshold", "restore", *RESTORATION_OPTIONS, "compact")
+#: The options each restoration rule pins, whatever they are given as: ``'paper'`` fixes
+#: those of the library's paper rule (the page greys their controls out).
+PINNED = {"paper": tuple(name for name in _PAPER_RULE if name != "restoration")}
 
 
 class ViewerRequestError(MedialDenoiseError, ValueError):
@@ -123,7 +127,9 @@ def defaults_document():
     Returns
     -------
     dict
-        ``{"defaults": {name: text or bool}, "choices": {name: [values]}}``.
+        ``{"defaults": {name: text or bool}, "choices": {name: [values]},
+        "pinned": {restoration: [names]}}``: `pinned` lists, for a restoration rule that
+        fixes some options (``'paper'``), the options it fixes (:data:`PINNED`).
 
     Examples
     --------
@@ -131,6 +137,8 @@ def defaults_document():
     >>> doc["defaults"]["threshold"], doc["defaults"]["restore"]
     ('0.5%', True)
     >>> doc["choices"]["chains"] == list(CHAINS)
+    True
+    >>> "chains" in doc["pinned"]["paper"]
     True
     """
     from .command import option_text, threshold_text
@@ -144,7 +152,11 @@ def defaults_document():
         defaults[name] = getattr(DenoiseOptions, name)
     for name, _, _ in _NUMBERS:
         defaults[name] = option_text(getattr(DenoiseOptions, name))
-    return {"defaults": defaults, "choices": {name: list(valid) for name, valid in _CHOICES}}
+    return {
+        "defaults": defaults,
+        "choices": {name: list(valid) for name, valid in _CHOICES},
+        "pinned": {rule: list(names) for rule, names in PINNED.items()},
+    }
 
 
 def parse_result_query(query, n_inputs):

@@ -4,8 +4,9 @@ Routes (``GET`` and ``HEAD`` only):
 
 - ``/`` (or ``/index.html``): the page; ``/page.js``: its script (package data);
 - ``/api/inputs``: the inputs served, ``[{index, name, kind, source}]``;
-- ``/api/options``: the defaults of a view's options (the library's) and their choices,
-  :func:`.params.defaults_document`; the page sets its controls from it;
+- ``/api/options``: the defaults of a view's options (the library's), their choices and the
+  options a restoration rule pins, :func:`.params.defaults_document`; the page sets its
+  controls from it (and greys out the pinned ones);
 - ``/api/result?input=I&...``: the axis JSON document of a view (schema
   ``medial-denoise/axis/2``, :func:`medial_denoise.io.axis_to_json`) plus ``axis_id``,
   ``counts``, ``y_down`` (true for an SVG input: the page draws it y down) and ``command``
