@@ -303,3 +303,18 @@ def test_viewer_result_carries_the_srid_crs(tmp_path):
         srv.shutdown()
         srv.server_close()
     assert doc["crs"] == {"type": "name", "properties": {"name": "EPSG:32633"}}
+
+
+@pytest.mark.parametrize("srid_text", ["SRID=999999;", "SRID=4326;"])
+def test_batch_fails_a_bad_srid_alone_in_one_line(tmp_path, srid_text):
+    pytest.importorskip("pyproj")
+    bad = tmp_path / "bad.wkt"  # an unknown CRS, or projected metres said to be lon/lat
+    bad.write_text(srid_text + PROJECTED)
+    good = write_wkt(tmp_path / "good.wkt", shapely.box(0, 0, 40, 30))
+    out = tmp_path / "out"
+    res = invoke("batch", bad, good, "-o", out, "-f", "axis", "-j", "1")
+    assert res.exit_code == 1
+    errors = [line for line in res.stderr.splitlines() if "error" in line]
+    assert len(errors) == 1 and str(bad) in errors[0] and "--planar" in errors[0]
+    assert "Traceback" not in res.output
+    assert [f for f in files(out) if f.endswith(".json")] == ["good.axis.json"]

@@ -54,6 +54,7 @@ def _remove_stale(out_dir):
 
 def _check_projection(tasks, planar):
     """Raise MissingDependencyError, naming the input, if lon/lat cannot be projected."""
+    from ..errors import MedialDenoiseError, MissingDependencyError
     from ..geo.localize import check_projection
 
     by_input = {}
@@ -61,7 +62,12 @@ def _check_projection(tasks, planar):
         if task.shape is not None:
             by_input.setdefault(task.input, []).append(task.shape)
     for path, shapes in by_input.items():
-        check_projection(path, shapes, planar=planar)
+        try:
+            check_projection(path, shapes, planar=planar)
+        except MissingDependencyError:
+            raise
+        except MedialDenoiseError:  # an unknown CRS: its tasks fail when run, one line each
+            continue
 
 
 @click.command("batch")
