@@ -17,7 +17,7 @@ from .raster import mask_png_bytes, raster_grid, rasterize_geometry, write_mask_
 from .read_axis import SavedAxis, read_axis_json
 from .read_image import FOREGROUNDS, read_image_mask, read_npy_mask, threshold_image
 from .read_svg import read_svg
-from .read_vector import geometry_from_geojson, read_geojson, read_wkt
+from .read_vector import geometry_from_geojson, read_ewkt, read_geojson, read_wkt
 from .svg import axis_to_svg, write_svg
 
 __all__ = [
@@ -39,6 +39,7 @@ __all__ = [
     "output_paths",
     "raster_grid",
     "rasterize_geometry",
+    "read_ewkt",
     "read_geojson",
     "read_image_mask",
     "read_axis_json",
