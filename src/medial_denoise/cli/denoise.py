@@ -247,7 +247,8 @@ logger = logging.getLogger("medial_denoise.cli")
     is_flag=True,
     help=(
         "Use longitude and latitude as plain x, y (degrees) instead of computing each "
-        "feature in metres in a local projection (GeoJSON, and layers in a geographic CRS)."
+        "feature in metres in a local projection (GeoJSON, WKT with SRID=4326;, and layers "
+        "in a geographic CRS)."
     ),
 )
 @out_dir_option(".")
@@ -291,8 +292,9 @@ def denoise_command(
     INPUT is an image (PNG, GIF, TIFF, BMP, JPEG), a NumPy .npy mask, a GeoJSON file (one
     result per feature), a GeoPackage, Shapefile or FlatGeobuf layer, or a WKT file. For
     each shape STEM the outputs are STEM.mask.png, STEM.axis.json, STEM.axis.geojson,
-    STEM.svg and STEM.figure.png in --out-dir. Longitude and latitude (GeoJSON, layers in
-    a geographic CRS) are computed in metres per feature unless --planar is given.
+    STEM.svg and STEM.figure.png in --out-dir. Longitude and latitude (GeoJSON, WKT with
+    SRID=4326;, layers in a geographic CRS) are computed in metres per feature unless
+    --planar is given.
 
     \b
     Examples:
