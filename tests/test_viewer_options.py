@@ -245,13 +245,13 @@ def test_downloads_with_the_new_options_are_the_files_the_cli_writes(
 
 
 def test_the_options_paper_pins_are_served_from_the_library(server):
-    from medial_denoise.options import _PAPER_RULE
+    from medial_denoise.options import PAPER_RULE
 
     code, _, body = _get(server, "/api/options")
     assert code == 200
     pinned = json.loads(body)["pinned"]
     assert set(pinned) == {"paper"}
-    assert set(pinned["paper"]) == set(_PAPER_RULE) - {"restoration"}
+    assert set(pinned["paper"]) == set(PAPER_RULE) - {"restoration"}
     assert {"tolerance", "chains", "max_slope", "min_spread"} <= set(pinned["paper"])
     assert not {"threshold", "restore", "follow", "min_gain", "ligature"} & set(pinned["paper"])
     # what is served as pinned is what the library pins: other values give the same view

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
+from types import MappingProxyType
 
 from ._validate import check_choice, check_nonnegative, check_positive, check_thresholds
 
@@ -19,6 +20,7 @@ __all__ = [
     "DIRECTIONS",
     "FOLLOWS",
     "GRADIENTS",
+    "PAPER_RULE",
     "RESTORATIONS",
     "SPREAD_AT",
     "DenoiseOptions",
@@ -27,15 +29,17 @@ __all__ = [
 #: Default pruning threshold: a fraction of each object's area (0.5 %).
 DEFAULT_THRESHOLD = 0.005
 
-# What ``restoration='paper'`` stands for: the paper's exact rule.
-_PAPER_RULE = {
-    "restoration": "segment",
-    "direction": "segment",
-    "tolerance": 0.0,
-    "chains": "ends",
-    "max_slope": None,
-    "min_spread": 0.0,
-}
+#: What ``restoration='paper'`` stands for: the paper's exact rule (read-only).
+PAPER_RULE = MappingProxyType(
+    {
+        "restoration": "segment",
+        "direction": "segment",
+        "tolerance": 0.0,
+        "chains": "ends",
+        "max_slope": None,
+        "min_spread": 0.0,
+    }
+)
 #: Mask connectivities: 1 joins edge neighbours only, 2 diagonal neighbours too.
 CONNECTIVITIES = (1, 2)
 #: How branch angles are measured during restoration.
@@ -183,9 +187,9 @@ class DenoiseOptions:
         check_choice("spread_at", self.spread_at, SPREAD_AT)
         tolerance = check_nonnegative("tolerance", self.tolerance)
         if self.restoration == "paper":  # the paper's rule, whatever the options say
-            for name, value in _PAPER_RULE.items():
+            for name, value in PAPER_RULE.items():
                 object.__setattr__(self, name, value)
-            tolerance = _PAPER_RULE["tolerance"]
+            tolerance = PAPER_RULE["tolerance"]
         checked = {
             "threshold": threshold,
             "threshold_area": threshold_area,

@@ -27,7 +27,7 @@ import math
 from urllib.parse import parse_qs, parse_qsl, urlencode
 
 from ..errors import MedialDenoiseError
-from ..options import _PAPER_RULE, CHAINS, FOLLOWS, RESTORATIONS, SPREAD_AT, DenoiseOptions
+from ..options import CHAINS, FOLLOWS, PAPER_RULE, RESTORATIONS, SPREAD_AT, DenoiseOptions
 from .session import RESTORATION_OPTIONS, ViewOptions
 
 __all__ = [
@@ -72,7 +72,7 @@ _CHOICES = (
 _KEYS = ("input", "threshold", "restore", *RESTORATION_OPTIONS, "compact")
 #: The options each restoration rule pins, whatever they are given as: ``'paper'`` fixes
 #: those of the library's paper rule (the page greys their controls out).
-PINNED = {"paper": tuple(name for name in _PAPER_RULE if name != "restoration")}
+PINNED = {"paper": tuple(name for name in PAPER_RULE if name != "restoration")}
 
 
 class ViewerRequestError(MedialDenoiseError, ValueError):
