@@ -199,37 +199,64 @@ def auc(pos, neg):
     return float((ranks[: len(pos)].sum() - len(pos) * (len(pos) + 1) / 2) / (len(pos) * len(neg)))
 
 
+DATA = Path(__file__).resolve().parents[2].parent / "shared" / "data" / "mpeg7"
+
+
+def chain_table(data=DATA, *, per_class=3, holdout=False, max_side=400, jobs=2):
+    """The per-chain table of the main (or hold-out) MPEG-7 cases, with its totals.
+
+    Returns ``(table, todo, total, noise_px, names, n_shapes)``: ``table`` maps each of
+    `FEATURES`, ``corners``, ``noise``, ``default`` and ``case`` to one value per candidate
+    chain; ``names[int(table["case"][k])]`` is the case (file stem) of chain ``k``; `todo`,
+    `total` and `noise_px` are the corners not reached by the pruned axis, all corners and
+    all noise pixels of the `n_shapes` shapes that could be made.
+    """
+    files = mpeg7_files(data, 2 * per_class if holdout else per_class)
+    if holdout:
+        by = {}
+        for p in files:
+            by.setdefault(p.stem.rsplit("-", 1)[0], []).append(p)
+        files = [p for v in by.values() for p in v[per_class:]]
+    seed0 = 5000 if holdout else 1000  # run.py's noise seeds
+    work = [(i, p, seed0 + i, max_side) for i, p in enumerate(files)]
+    with ProcessPoolExecutor(jobs) as ex:
+        parts = [p for p in ex.map(_one, work, chunksize=2) if p is not None]
+    table = {k: np.concatenate([p[0][k] for p in parts]) for k in parts[0][0]}
+    todo = sum(p[1] for p in parts)
+    total = sum(p[2] for p in parts)
+    noise_px = sum(p[3] for p in parts)
+    return table, todo, total, noise_px, [p.stem for p in files], len(parts)
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument(
-        "--data",
-        default=str(Path(__file__).resolve().parents[2].parent / "shared" / "data" / "mpeg7"),
-    )
+    ap.add_argument("--data", default=str(DATA))
     ap.add_argument("--per-class", type=int, default=3)
     ap.add_argument("--holdout", action="store_true", help="silhouettes 4-6 of each class")
     ap.add_argument("--max-side", type=int, default=400)
     ap.add_argument("--dump", help="save the per-chain table (.npz)")
     ap.add_argument("-j", "--jobs", type=int, default=2)
     args = ap.parse_args(argv)
-    files = mpeg7_files(args.data, 2 * args.per_class if args.holdout else args.per_class)
-    if args.holdout:
-        by = {}
-        for p in files:
-            by.setdefault(p.stem.rsplit("-", 1)[0], []).append(p)
-        files = [p for v in by.values() for p in v[args.per_class :]]
-    seed0 = 5000 if args.holdout else 1000  # run.py's noise seeds
-    work = [(i, p, seed0 + i, args.max_side) for i, p in enumerate(files)]
-    with ProcessPoolExecutor(args.jobs) as ex:
-        parts = [p for p in ex.map(_one, work, chunksize=2) if p is not None]
-    table = {k: np.concatenate([p[0][k] for p in parts]) for k in parts[0][0]}
-    todo = sum(p[1] for p in parts)
-    total = sum(p[2] for p in parts)
-    noise_px = sum(p[3] for p in parts)
+    table, todo, total, noise_px, names, n_shapes = chain_table(
+        args.data,
+        per_class=args.per_class,
+        holdout=args.holdout,
+        max_side=args.max_side,
+        jobs=args.jobs,
+    )
     if args.dump:
-        np.savez(args.dump, **table, todo=todo, total=total, noise_px=noise_px)
+        np.savez(
+            args.dump,
+            **table,
+            todo=todo,
+            total=total,
+            noise_px=noise_px,
+            names=np.array(names),
+            n_shapes=n_shapes,
+        )
     corner = table["corners"] > 0
     noisy = table["noise"] > 0
-    print(f"{len(parts)} shapes, {total} corners, {todo} not reached by the pruned axis alone;")
+    print(f"{n_shapes} shapes, {total} corners, {todo} not reached by the pruned axis alone;")
     print(f"{len(corner)} candidate chains: {corner.sum()} reach a corner,")
     print(f"{noisy.sum()} add noise, {(corner & noisy).sum()} do both.")
 
