@@ -320,7 +320,7 @@ def main(argv=None):
         d, w, fits["boosting"], curves["boosting"], args.reps, np.random.default_rng(0)
     )
     for f, (dc, da) in sorted(imp.items(), key=lambda kv: -kv[1][0] - kv[1][1]):
-        print(f"  {f:12s} corners at <=1 % noise -{dc:5.1f} points   weighted AUC -{da:.3f}")
+        print(f"  {f:12s} corners at <=1 % noise {-dc:+5.1f} points   weighted AUC {-da:+.3f}")
 
     tree = make_model("tree3").fit(d["X"], y, **_fit_w("tree3", w))
     from sklearn.tree import export_text
