@@ -23,9 +23,10 @@ With ``--holdout`` the models fitted on the whole main set score the hold-out se
 (silhouettes 4-6 of each class, seeds 5000+), at thresholds chosen on the main set's
 out-of-fold curve for each noise budget (the honest point) and by a sweep on the hold-out
 set itself (its own best curve). Permutation importance (per fold, on the fold's test chains)
-says which features carry the signal; ``--forward K`` adds a greedy forward selection of the K
-features that best reach corners at <= 1 % added noise. The tables take ~30 s each on 2
-cores; ``--cache DIR`` keeps them (same .npz as ``oracle.py --dump``).
+says which features carry the signal; ``--forward K`` adds a greedy forward selection of K
+features (most corners at low added noise), ``--sensitivity`` the boosting curve under other
+weights, parameters and per-case context features. The tables take ~30 s each on 2 cores;
+``--cache DIR`` keeps them (same .npz as ``oracle.py --dump``).
 """
 
 from __future__ import annotations
@@ -78,8 +79,12 @@ def weights(d, floor):
 
 
 # ----------------------------------------------------------------------------- models
-def make_model(kind):
-    """A fresh, deterministic scikit-learn classifier of the given kind."""
+def make_model(kind, **boost):
+    """A fresh, deterministic scikit-learn classifier of the given kind.
+
+    ``boost`` overrides HistGradientBoostingClassifier parameters of ``"boosting"``;
+    ``"boosting-small"`` is a cheaper, shallower boosting (forward selection, sensitivity).
+    """
     from sklearn.ensemble import HistGradientBoostingClassifier
     from sklearn.impute import SimpleImputer
     from sklearn.linear_model import LogisticRegression
@@ -91,16 +96,18 @@ def make_model(kind):
         return make_pipeline(
             SimpleImputer(strategy="median"), StandardScaler(), LogisticRegression(max_iter=5000)
         )
+    if kind == "boosting-small":
+        kind, boost = "boosting", {"max_iter": 150, "max_leaf_nodes": 7, "min_samples_leaf": 80}
     if kind == "boosting":
-        return HistGradientBoostingClassifier(
-            max_iter=300,
-            learning_rate=0.05,
-            max_leaf_nodes=15,
-            min_samples_leaf=40,
-            l2_regularization=1.0,
-            early_stopping=False,
-            random_state=0,
-        )
+        params = {
+            "max_iter": 300,
+            "learning_rate": 0.05,
+            "max_leaf_nodes": 15,
+            "min_samples_leaf": 40,
+            "l2_regularization": 1.0,
+            **boost,
+        }
+        return HistGradientBoostingClassifier(**params, early_stopping=False, random_state=0)
     if kind == "tree3":
         return make_pipeline(
             SimpleImputer(strategy="median"),
@@ -119,14 +126,14 @@ def folds(d):
     return list(GroupKFold(n_splits=FOLDS).split(d["X"], d["y"], groups=d["cls"]))
 
 
-def oof_scores(d, w, kind, cols=None, splits=None):
-    """Out-of-fold scores of one model kind, and the fold models."""
+def oof_scores(d, w, kind, cols=None, splits=None, X=None, **boost):
+    """Out-of-fold scores of one model kind (on columns `cols` of `X`), and the fold models."""
     cols = slice(None) if cols is None else list(cols)
-    X = d["X"][:, cols]
+    X = (d["X"] if X is None else X)[:, cols]
     s = np.full(len(X), np.nan)
     fitted = []
     for tr, te in splits if splits is not None else folds(d):
-        m = make_model(kind).fit(X[tr], d["y"][tr], **_fit_w(kind, w[tr]))
+        m = make_model(kind, **boost).fit(X[tr], d["y"][tr], **_fit_w(kind, w[tr]))
         s[te] = m.predict_proba(X[te])[:, 1]
         fitted.append((m, te))
     return s, fitted
@@ -225,22 +232,58 @@ def permutation(d, w, fitted, base_curve, reps, rng):
     return out
 
 
+def _key(curve):
+    """Mean corners % at noise added <= 0.5, 1, 2 and 5 %: one number for a curve's low end."""
+    return float(np.mean([best_at(curve, b)[0] for b in BUDGETS[1:]]))
+
+
 def forward(d, w, k, splits):
-    """Greedy forward selection of `k` features for boosting: corners at <= 1 % added noise."""
+    """Greedy forward selection of `k` features (small boosting) by `_key` of the OOF curve."""
     chosen, rows = [], []
     for _ in range(k):
         best = None
         for j in range(len(FEATURES)):
             if j in chosen:
                 continue
-            s, _ = oof_scores(d, w, "boosting", cols=[*chosen, j], splits=splits)
+            s, _ = oof_scores(d, w, "boosting-small", cols=[*chosen, j], splits=splits)
             cur = pareto(s, d)
-            key = (best_at(cur, 1.0)[0], best_at(cur, 5.0)[0])
-            if best is None or key > best[0]:
+            key = (_key(cur), best_at(cur, 1.0)[0], best_at(cur, 5.0)[0])
+            if best is None or key[0] > best[0][0]:
                 best = (key, j)
         chosen.append(best[1])
         rows.append(([FEATURES[i] for i in chosen], *best[0]))
     return rows
+
+
+def case_ranks(d):
+    """Each feature's percentile rank among the candidate chains of the same case."""
+    R = np.zeros_like(d["X"])
+    case = d["case"].astype(int)
+    order = np.lexsort((np.arange(len(case)), case))
+    starts = np.r_[0, np.flatnonzero(np.diff(case[order])) + 1, len(case)]
+    for a, b in zip(starts[:-1], starts[1:], strict=True):  # one loop per case, not per chain
+        i = order[a:b]
+        R[i] = (np.argsort(np.argsort(d["X"][i], axis=0, kind="stable"), axis=0) + 0.5) / len(i)
+    return R
+
+
+def sensitivity(d, splits):
+    """Boosting's OOF low end under other weights, parameters and per-case context features."""
+    w1 = weights(d, 1.0)
+    small = {"max_iter": 150, "max_leaf_nodes": 7, "min_samples_leaf": 80}
+    big = {"max_iter": 600, "max_leaf_nodes": 31, "min_samples_leaf": 20}
+    runs = [(f"floor {f:g}", weights(d, f), {}, None) for f in (0.0, 0.1, 1.0, 10.0)]
+    runs += [
+        ("no weights", np.ones(len(d["y"])), {}, None),
+        ("150 iterations, 7 leaves, >= 80 per leaf", w1, small, None),
+        ("600 iterations, 31 leaves, >= 20 per leaf", w1, big, None),
+        ("+ per-case percentile ranks (26 features)", w1, {}, np.hstack([d["X"], case_ranks(d)])),
+    ]
+    for name, w, boost, X in runs:
+        s, _ = oof_scores(d, w, "boosting", splits=splits, X=X, **boost)
+        cur = pareto(s, d)
+        cells = "  ".join(f"<={b:g}%: {best_at(cur, b)[0]:5.1f}" for b in BUDGETS)
+        print(f"  {name:42s} {cells}", flush=True)
 
 
 def figure(path, curves, points, titles):
@@ -281,6 +324,7 @@ def main(argv=None):
     ap.add_argument("--cache", help="directory for the chain tables (.npz), reused if present")
     ap.add_argument("--floor", type=float, default=1.0, help="weight of a chain adding no noise")
     ap.add_argument("--forward", type=int, default=0, help="greedy forward selection of K")
+    ap.add_argument("--sensitivity", action="store_true", help="other weights and models")
     ap.add_argument("--reps", type=int, default=3, help="permutation-importance shuffles")
     ap.add_argument("--figure", default=str(FIGURE))
     ap.add_argument("-j", "--jobs", type=int, default=2)
@@ -330,9 +374,16 @@ def main(argv=None):
     print("\n".join("  " + ln for ln in txt.splitlines()))
 
     if args.forward:
-        print(f"\ngreedy forward selection (boosting, out of fold), up to {args.forward}:")
-        for feats, c1, c5 in forward(d, w, args.forward, splits):
-            print(f"  {' + '.join(feats):50s} <=1 %: {c1:5.1f}  <=5 %: {c5:5.1f}")
+        print(
+            "\ngreedy forward selection (small boosting, out of fold; mean: corners % "
+            f"averaged over noise <= 0.5, 1, 2, 5 %), up to {args.forward} features:"
+        )
+        for feats, c0, c1, c5 in forward(d, w, args.forward, splits):
+            print(f"  {' + '.join(feats):50s} mean {c0:5.1f}  <=1 %: {c1:5.1f}  <=5 %: {c5:5.1f}")
+
+    if args.sensitivity:
+        print("\nsensitivity of boosting (out of fold; corners % at noise added):")
+        sensitivity(d, splits)
 
     panels = [curves]
     pts = [[("default", default, "ks"), ("oracle", oracle, "k*")]]
