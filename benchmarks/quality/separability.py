@@ -279,8 +279,17 @@ def sensitivity(d, splits):
         ("600 iterations, 31 leaves, >= 20 per leaf", w1, big, None),
         ("+ per-case percentile ranks (26 features)", w1, {}, np.hstack([d["X"], case_ranks(d)])),
     ]
-    for name, w, boost, X in runs:
-        s, _ = oof_scores(d, w, "boosting", splits=splits, X=X, **boost)
+    from sklearn.model_selection import KFold
+
+    everything = np.arange(len(d["y"]))
+    other = [
+        ("ungrouped 5-fold (a class on both sides)", KFold(FOLDS, shuffle=True, random_state=0)),
+        ("in sample (fitted on the chains scored)", [(everything, everything)]),
+    ]
+    for name, w, boost, X in runs + [(n, w1, {}, None) for n, _ in other]:
+        sp = dict(other).get(name, splits)
+        sp = list(sp.split(d["X"])) if hasattr(sp, "split") else sp
+        s, _ = oof_scores(d, w, "boosting", splits=sp, X=X, **boost)
         cur = pareto(s, d)
         cells = "  ".join(f"<={b:g}%: {best_at(cur, b)[0]:5.1f}" for b in BUDGETS)
         print(f"  {name:42s} {cells}", flush=True)
