@@ -16,8 +16,8 @@ model is never scored on a class it saw. Sweeping the decision threshold over th
 scores gives the Pareto curve: corners newly reached (% of all corners) against noise pixels
 added (% of all noise pixels), with ``oracle.py``'s accounting (a corner reached by two chains
 counts twice). Models: logistic regression (standardised features; the simple baseline),
-gradient boosting (HistGradientBoostingClassifier; the flexible bound) and a depth-3
-decision tree (a rule a person can read).
+gradient boosting (HistGradientBoostingClassifier; the flexible bound), a depth-3 decision
+tree (a rule a person can read) and, fitting nothing, a single threshold on ``gain_r``.
 
 With ``--holdout`` the models fitted on the whole main set score the hold-out set
 (silhouettes 4-6 of each class, seeds 5000+), at thresholds chosen on the main set's
@@ -295,6 +295,78 @@ def sensitivity(d, splits):
         print(f"  {name:42s} {cells}", flush=True)
 
 
+def pair_rule(d, w, splits, pair=("gain_r", "departure"), budgets=(1.0, 5.0)):
+    """A two-feature boosting read as a rule: least first feature selected per second's bin.
+
+    The thresholds are those of the budgets on the pair's out-of-fold curve; the model read is
+    the one fitted on the whole main set (its scores are close to, not equal to, the folds').
+    Returns what the figure needs: the model, the thresholds and the OOF curve.
+    """
+    cols = [FEATURES.index(f) for f in pair]
+    s, _ = oof_scores(d, w, "boosting-small", cols=cols, splits=splits)
+    cur = pareto(s, d)
+    ts = [best_at(cur, b)[3] for b in budgets]
+    m = make_model("boosting-small").fit(d["X"][:, cols], d["y"], sample_weight=w)
+    xs = np.geomspace(0.01, 20, 400)
+    edges = np.linspace(0, 1, 11)
+    print(
+        f"\n{pair[0]} + {pair[1]} (small boosting) read as a rule: least {pair[0]} selected "
+        f"for {pair[1]} in each bin (at the threshold of each budget on the OOF curve):"
+    )
+    for b, t in zip(budgets, ts, strict=True):
+        c, n, nn = at_threshold(s, d, t)
+        cells = []
+        for lo, hi in zip(edges[:-1], edges[1:], strict=True):
+            mid = 0.5 * (lo + hi)
+            grid = np.column_stack([xs, np.full_like(xs, mid)])
+            on = m.predict_proba(grid)[:, 1] >= t
+            cells.append(f"{xs[on].min():5.2f}" if on.any() else "  -  ")
+            cells[-1] += "*" if on.any() and not on[np.argmax(on) :].all() else " "
+        print(f"  noise <= {b:g} % (OOF {c:.1f} % corners at {n:.1f} % noise, {nn} neither):")
+        heads = (f"{lo:.1f}-{hi:.1f}" for lo, hi in zip(edges[:-1], edges[1:], strict=True))
+        print("    " + " ".join(heads))
+        print("    " + " ".join(f"{x:>7s}" for x in cells))
+    print("  (* not monotone: some larger values in the bin are not selected; - none selected)")
+    return m, ts, cur, pair
+
+
+def pair_figure(path, d, rule):
+    """Corner, noise and 'neither' chains in the pair's plane, with the rule's boundaries."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    m, ts, _, pair = rule
+    x, y = d[pair[0]], d[pair[1]]
+    fig, ax = plt.subplots(figsize=(7.5, 5.5))
+    nn = (d["corners"] == 0) & (d["noise"] == 0)
+    ax.scatter(x[nn], y[nn], s=2, c="0.8", label="neither", rasterized=True)
+    no = d["noise"] > 0
+    ax.scatter(
+        x[no], y[no], s=2 + d["noise"][no] / 5, c="C3", alpha=0.4, lw=0, label="noise chains"
+    )
+    co = d["corners"] > 0
+    ax.scatter(x[co], y[co], s=8, c="C0", marker="^", label="corner chains")
+    gx, gy = np.meshgrid(np.geomspace(0.01, 20, 300), np.linspace(0, 1, 200))
+    z = m.predict_proba(np.column_stack([gx.ravel(), gy.ravel()]))[:, 1].reshape(gx.shape)
+    cs = ax.contour(gx, gy, z, levels=sorted(ts), colors=["k", "0.4"][: len(ts)])
+    ax.clabel(cs, fmt={t: f"{t:.2f}" for t in ts}, fontsize=7)
+    ax.set_xscale("log")
+    ax.set_xlim(0.01, 20)
+    ax.set_xlabel(f"{pair[0]} (largest reach beyond the anchor's circle / anchor radius)")
+    ax.set_ylabel(f"{pair[1]} ((90 - theta) / 90 at the anchor)")
+    ax.set_title(
+        "main set chains; lines: 2-feature boosting at the thresholds of <= 1 % and <= 5 % "
+        "noise (OOF)",
+        fontsize=9,
+    )
+    ax.legend(loc="upper left", fontsize=8, markerscale=2)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
 def figure(path, curves, points, titles):
     import matplotlib
 
@@ -302,7 +374,7 @@ def figure(path, curves, points, titles):
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(1, len(curves), figsize=(6.2 * len(curves), 4.8), squeeze=False)
-    styles = {"logistic": "C0", "boosting": "C3", "tree3": "C2"}
+    styles = {"logistic": "C0", "boosting": "C3", "tree3": "C2", "gain_r": "C1"}
     for ax, cur, pts, title in zip(axes[0], curves, points, titles, strict=True):
         for name, (c, n, _, _) in cur.items():
             # Pareto envelope: most corners at noise <= x
@@ -367,6 +439,9 @@ def main(argv=None):
         curves[kind] = pareto(scores[kind], d)
         print_budgets(kind, curves[kind], d, default)
         print(f"  {'':9s} weighted AUC {weighted_auc(d, w, scores[kind]):.3f}")
+    curves["gain_r"] = pareto(d["gain_r"], d)  # one threshold, nothing fitted
+    print_budgets("gain_r", curves["gain_r"], d, default)
+    print(f"  {'':9s} (a single threshold on gain_r: the baseline a person would write)")
 
     print("\npermutation importance (boosting, out of fold; drop when one feature is shuffled):")
     imp = permutation(
@@ -389,6 +464,8 @@ def main(argv=None):
         )
         for feats, c0, c1, c5 in forward(d, w, args.forward, splits):
             print(f"  {' + '.join(feats):50s} mean {c0:5.1f}  <=1 %: {c1:5.1f}  <=5 %: {c5:5.1f}")
+
+    rule = pair_rule(d, w, splits)
 
     if args.sensitivity:
         print("\nsensitivity of boosting (out of fold; corners % at noise added):")
@@ -428,10 +505,20 @@ def main(argv=None):
             )
             print_budgets("", hcurves[kind], h, hdef)
             print(f"  {'':9s} weighted AUC {weighted_auc(h, hw, s):.3f}")
+        hcurves["gain_r"] = pareto(h["gain_r"], h)
+        fixed = [at_threshold(h["gain_r"], h, best_at(curves["gain_r"], b)[3]) for b in BUDGETS]
+        cells = "  ".join(
+            f"{b:g}%: {c:5.1f} @ {n:4.1f}" for b, (c, n, _) in zip(BUDGETS, fixed, strict=True)
+        )
+        print(f"  {'gain_r':9s} thresholds from main budget -> hold-out corners @ noise: {cells}")
+        print_budgets("", hcurves["gain_r"], h, hdef)
         panels.append(hcurves)
         pts.append([("default", hdef, "ks"), ("oracle", hor, "k*")])
         titles.append(f"hold-out set, models fitted on the main set ({int(h['n_shapes'])} shapes)")
     figure(args.figure, panels, pts, titles)
+    pair_path = Path(args.figure).with_name(Path(args.figure).stem + "_pair.png")
+    pair_figure(pair_path, d, rule)
+    print(f"figure: {pair_path}")
     print(f"\nfigure: {args.figure}   ({time.perf_counter() - t0:.0f} s)")
 
 
