@@ -205,11 +205,13 @@ DATA = Path(__file__).resolve().parents[2].parent / "shared" / "data" / "mpeg7"
 def chain_table(data=DATA, *, per_class=3, holdout=False, max_side=400, jobs=2):
     """The per-chain table of the main (or hold-out) MPEG-7 cases, with its totals.
 
-    Returns ``(table, todo, total, noise_px, names, n_shapes)``: ``table`` maps each of
+    Returns ``(table, todo, total, noise_px, names, shapes)``: ``table`` maps each of
     `FEATURES`, ``corners``, ``noise``, ``default`` and ``case`` to one value per candidate
     chain; ``names[int(table["case"][k])]`` is the case (file stem) of chain ``k``; `todo`,
     `total` and `noise_px` are the corners not reached by the pruned axis, all corners and
-    all noise pixels of the `n_shapes` shapes that could be made.
+    all noise pixels of the shapes that could be made; `shapes` has one dict per such shape:
+    its ``name``, ``todo`` and what the default rule adds as it restores (``corners``,
+    ``noise``).
     """
     files = mpeg7_files(data, 2 * per_class if holdout else per_class)
     if holdout:
@@ -225,7 +227,8 @@ def chain_table(data=DATA, *, per_class=3, holdout=False, max_side=400, jobs=2):
     todo = sum(p[1] for p in parts)
     total = sum(p[2] for p in parts)
     noise_px = sum(p[3] for p in parts)
-    return table, todo, total, noise_px, [p.stem for p in files], len(parts)
+    shapes = [{**p[4], "todo": p[1]} for p in parts]
+    return table, todo, total, noise_px, [p.stem for p in files], shapes
 
 
 def main(argv=None):
@@ -237,7 +240,7 @@ def main(argv=None):
     ap.add_argument("--dump", help="save the per-chain table (.npz)")
     ap.add_argument("-j", "--jobs", type=int, default=2)
     args = ap.parse_args(argv)
-    table, todo, total, noise_px, names, n_shapes = chain_table(
+    table, todo, total, noise_px, names, shapes = chain_table(
         args.data,
         per_class=args.per_class,
         holdout=args.holdout,
@@ -252,11 +255,13 @@ def main(argv=None):
             total=total,
             noise_px=noise_px,
             names=np.array(names),
-            n_shapes=n_shapes,
+            n_shapes=len(shapes),
+            default_corners=sum(p["corners"] for p in shapes),
+            default_noise=sum(p["noise"] for p in shapes),
         )
     corner = table["corners"] > 0
     noisy = table["noise"] > 0
-    print(f"{n_shapes} shapes, {total} corners, {todo} not reached by the pruned axis alone;")
+    print(f"{len(shapes)} shapes, {total} corners, {todo} not reached by the pruned axis alone;")
     print(f"{len(corner)} candidate chains: {corner.sum()} reach a corner,")
     print(f"{noisy.sum()} add noise, {(corner & noisy).sum()} do both.")
 
@@ -271,16 +276,16 @@ def main(argv=None):
     account(corner & ~noisy, "oracle (corner chains adding no noise)")
     account(corner, "every corner chain")
     account(table["default"] > 0, "chains the default rule starts, whole")
-    own = {k: sum(p[4][k] for p in parts) for k in ("corners", "noise")}
+    own = {k: sum(p[k] for p in shapes) for k in ("corners", "noise")}
     print(
         f"default rule, as it restores: corners newly reached {100 * own['corners'] / total:.1f} "
         f"% of all corners, noise pixels added {100 * own['noise'] / noise_px:.1f} % of all noise"
     )
     account(np.ones(len(corner), dtype=bool), "every candidate")
     missed_by_class = {}
-    for p in parts:
-        cls = p[4]["name"].rsplit("-", 1)[0]
-        missed = p[1] - p[4]["corners"]
+    for p in shapes:
+        cls = p["name"].rsplit("-", 1)[0]
+        missed = p["todo"] - p["corners"]
         missed_by_class[cls] = missed_by_class.get(cls, 0) + missed
     n_missed = sum(missed_by_class.values())
     worst = sorted(missed_by_class.items(), key=lambda kv: -kv[1])[:8]

@@ -56,11 +56,13 @@ def load_table(path=None, *, holdout=False, per_class=3, jobs=2, data=DATA):
         z = np.load(path)
         d = {k: z[k] for k in z.files}
     else:
-        table, todo, total, noise_px, names, n_shapes = chain_table(
+        table, todo, total, noise_px, names, shapes = chain_table(
             data, per_class=per_class, holdout=holdout, jobs=jobs
         )
         d = {**table, "todo": todo, "total": total, "noise_px": noise_px}
-        d["names"], d["n_shapes"] = np.array(names), n_shapes
+        d["names"], d["n_shapes"] = np.array(names), len(shapes)
+        d["default_corners"] = sum(p["corners"] for p in shapes)
+        d["default_noise"] = sum(p["noise"] for p in shapes)
         if path is not None:
             Path(path).parent.mkdir(parents=True, exist_ok=True)
             np.savez(path, **d)
@@ -193,22 +195,39 @@ def weighted_auc(d, w, score):
 
 
 # ----------------------------------------------------------------------------- report
-def print_budgets(name, curve, d, default):
-    c_def, n_def, _ = default
+def reference_points(d):
+    """The default rule (whole chains it starts; as it restores) and the oracle, as points."""
+    whole = rule_point(d["default"] > 0, d)
+    own = (100 * d["default_corners"] / d["total"], 100 * d["default_noise"] / d["noise_px"], -1)
+    oracle = rule_point((d["corners"] > 0) & (d["noise"] == 0), d)
+    return [
+        ("default, the whole chains it starts", whole, "ks"),
+        ("default as it restores", own, "kD"),
+        ("oracle", oracle, "k*"),
+    ]
+
+
+def print_budgets(name, curve, d, refs):
     pts = [best_at(curve, b) for b in BUDGETS]
     cells = "  ".join(
         f"<={b:g}%: {p[0]:5.1f} ({p[2]:4d} n.)" for b, p in zip(BUDGETS, pts, strict=True)
     )
-    c7 = best_at(curve, n_def)[0]
-    c, n = curve[0], curve[1]
-    ok = c >= c_def - 1e-9
-    n58 = n[ok].min() if ok.any() else float("nan")
     print(f"  {name:9s} corners % at noise added {cells}")
-    print(
-        f"  {'':9s} at the default's noise ({n_def:.1f} %): {c7:.1f} % corners; "
-        f"at the default's corners ({c_def:.1f} %): {n58:.1f} % noise"
-    )
+    c, n = curve[0], curve[1]
+    for label, (c_def, n_def, _), _ in refs[:2]:
+        ok = c >= c_def - 1e-9
+        n_at = n[ok].min() if ok.any() else float("nan")
+        print(
+            f"  {'':9s} vs {label}: at its noise ({n_def:.1f} %) {best_at(curve, n_def)[0]:.1f} "
+            f"% corners; at its corners ({c_def:.1f} %) {n_at:.1f} % noise"
+        )
     return pts
+
+
+def print_refs(refs):
+    for label, (c, n, nn), _ in refs:
+        extra = f", {nn} neither" if nn >= 0 else ""
+        print(f"  {label}: {c:.1f} % corners, {n:.1f} % noise added{extra}")
 
 
 def permutation(d, w, fitted, base_curve, reps, rng):
@@ -277,7 +296,12 @@ def sensitivity(d, splits):
         ("no weights", np.ones(len(d["y"])), {}, None),
         ("150 iterations, 7 leaves, >= 80 per leaf", w1, small, None),
         ("600 iterations, 31 leaves, >= 20 per leaf", w1, big, None),
-        ("+ per-case percentile ranks (26 features)", w1, {}, np.hstack([d["X"], case_ranks(d)])),
+        (
+            f"+ per-case percentile ranks ({2 * len(FEATURES)} features)",
+            w1,
+            {},
+            np.hstack([d["X"], case_ranks(d)]),
+        ),
     ]
     from sklearn.model_selection import KFold
 
@@ -422,12 +446,8 @@ def main(argv=None):
         f"{len(y)} chains ({y.sum()} corner, {(d['noise'] > 0).sum()} noise, "
         f"{neither.sum()} neither), {int(d['total'])} corners, {int(d['noise_px'])} noise px"
     )
-    default = rule_point(d["default"] > 0, d)
-    oracle = rule_point((d["corners"] > 0) & (d["noise"] == 0), d)
-    print(
-        f"default rule: {default[0]:.1f} % corners, {default[1]:.1f} % noise, "
-        f"{default[2]} neither; oracle: {oracle[0]:.1f} % corners, {oracle[1]:.1f} % noise"
-    )
+    default = reference_points(d)
+    print_refs(default)
     splits = folds(d)
     print(
         f"\nout of fold ({FOLDS}-fold GroupKFold by class; corners % of all corners, "
@@ -472,7 +492,7 @@ def main(argv=None):
         sensitivity(d, splits)
 
     panels = [curves]
-    pts = [[("default", default, "ks"), ("oracle", oracle, "k*")]]
+    pts = [default]
     titles = [f"main set, out of fold by class ({int(d['n_shapes'])} shapes)"]
     if args.holdout:
         h = load_table(
@@ -484,12 +504,8 @@ def main(argv=None):
             f"({h['y'].sum()} corner, {(h['noise'] > 0).sum()} noise, {hneither.sum()} neither), "
             f"{int(h['total'])} corners, {int(h['noise_px'])} noise px"
         )
-        hdef = rule_point(h["default"] > 0, h)
-        hor = rule_point((h["corners"] > 0) & (h["noise"] == 0), h)
-        print(
-            f"default rule: {hdef[0]:.1f} % corners, {hdef[1]:.1f} % noise, {hdef[2]} neither; "
-            f"oracle: {hor[0]:.1f} % corners, {hor[1]:.1f} % noise"
-        )
+        hdef = reference_points(h)
+        print_refs(hdef)
         hw = weights(h, args.floor)
         hcurves = {}
         for kind in MODELS:
@@ -513,7 +529,7 @@ def main(argv=None):
         print(f"  {'gain_r':9s} thresholds from main budget -> hold-out corners @ noise: {cells}")
         print_budgets("", hcurves["gain_r"], h, hdef)
         panels.append(hcurves)
-        pts.append([("default", hdef, "ks"), ("oracle", hor, "k*")])
+        pts.append(hdef)
         titles.append(f"hold-out set, models fitted on the main set ({int(h['n_shapes'])} shapes)")
     figure(args.figure, panels, pts, titles)
     pair_path = Path(args.figure).with_name(Path(args.figure).stem + "_pair.png")
