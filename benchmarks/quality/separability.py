@@ -214,6 +214,10 @@ def print_budgets(name, curve, d, refs):
     )
     print(f"  {name:9s} corners % at noise added {cells}")
     c, n = curve[0], curve[1]
+    for goal in (70.0, 80.0):
+        ok = c >= goal
+        need = f"{n[ok].min():.1f} % noise added" if ok.any() else "never (every candidate)"
+        print(f"  {'':9s} {goal:g} % of the corners needs {need}")
     for label, (c_def, n_def, _), _ in refs[:2]:
         ok = c >= c_def - 1e-9
         n_at = n[ok].min() if ok.any() else float("nan")
@@ -374,8 +378,10 @@ def pair_figure(path, d, rule):
     ax.scatter(x[co], y[co], s=8, c="C0", marker="^", label="corner chains")
     gx, gy = np.meshgrid(np.geomspace(0.01, 20, 300), np.linspace(0, 1, 200))
     z = m.predict_proba(np.column_stack([gx.ravel(), gy.ravel()]))[:, 1].reshape(gx.shape)
-    cs = ax.contour(gx, gy, z, levels=sorted(ts), colors=["k", "0.4"][: len(ts)])
-    ax.clabel(cs, fmt={t: f"{t:.2f}" for t in ts}, fontsize=7)
+    budgets = (1.0, 5.0)[: len(ts)]
+    for t, b, col in zip(ts, budgets, ("k", "0.5"), strict=True):
+        cs = ax.contour(gx, gy, z, levels=[t], colors=[col])
+        ax.clabel(cs, fmt={t: f"<= {b:g} %"}, fontsize=7)
     ax.set_xscale("log")
     ax.set_xlim(0.01, 20)
     ax.set_xlabel(f"{pair[0]} (largest reach beyond the anchor's circle / anchor radius)")
