@@ -358,6 +358,20 @@ def pair_rule(d, w, splits, pair=("gain_r", "departure"), budgets=(1.0, 5.0)):
     return m, ts, cur, pair
 
 
+RULES = (0.5, 0.64, 0.8, 1.0)  # gain_r floors of the fixed two-feature rules printed
+
+
+def print_rules(d, name):
+    """Fixed rules read off the pair: restore when gain_r >= a, or >= 1.3 if departure < 0.3."""
+    for a in RULES:
+        sel = (d["gain_r"] >= a) & ((d["departure"] >= 0.3) | (d["gain_r"] >= 1.3))
+        c, n, nn = rule_point(sel, d)
+        print(
+            f"  {name}: gain_r >= {a:g} and (departure >= 0.3 or gain_r >= 1.3): "
+            f"{c:5.1f} % corners, {n:4.1f} % noise added, {nn} neither"
+        )
+
+
 def pair_figure(path, d, rule):
     """Corner, noise and 'neither' chains in the pair's plane, with the rule's boundaries."""
     import matplotlib
@@ -492,6 +506,8 @@ def main(argv=None):
             print(f"  {' + '.join(feats):50s} mean {c0:5.1f}  <=1 %: {c1:5.1f}  <=5 %: {c5:5.1f}")
 
     rule = pair_rule(d, w, splits)
+    print("fixed rules read off that table (nothing fitted; same on the hold-out set below):")
+    print_rules(d, "main")
 
     if args.sensitivity:
         print("\nsensitivity of boosting (out of fold; corners % at noise added):")
@@ -534,6 +550,7 @@ def main(argv=None):
         )
         print(f"  {'gain_r':9s} thresholds from main budget -> hold-out corners @ noise: {cells}")
         print_budgets("", hcurves["gain_r"], h, hdef)
+        print_rules(h, "hold-out")
         panels.append(hcurves)
         pts.append(hdef)
         titles.append(f"hold-out set, models fitted on the main set ({int(h['n_shapes'])} shapes)")
