@@ -694,7 +694,9 @@ Why, as far as we can tell:
   corner), and 85 % of the missed corners' chains stand out of their anchor's circle by no
   more than 0.05 sqrt(A), the height of the largest injected protrusion. Feature by feature
   (ROC AUC of 13 chain measures: slopes, spreads, turns, gains, radii, chord, area), none
-  separates corner chains from noise chains better than 0.86.
+  separates corner chains from noise chains better than 0.86, and gradient boosting on all
+  of them, cross-validated by class, needs 10 % added noise for 80 % of the corners
+  (`benchmarks/quality/separability.py`, "Restoration research: separability").
 - **IoU.** The median MPEG-7 IoU (0.9889) is 0.0007 below that of 0.1.0's default (segment
   test, tolerance 0.2: 0.9896), and lower on 103 of the 209 shapes (higher on 84). The
   largest losses (butterfly-3, frog-2, pocket-1 to -3, fish-3: 0.004-0.010) are the rims
