@@ -277,7 +277,14 @@ def test_sigint_to_the_executable(tmp_path):
         "-f",
         "mask,axis",
     ]
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    # A child of a background job inherits SIGINT ignored; give it Ctrl-C's default.
+    proc = subprocess.Popen(
+        cmd,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
     deadline = time.monotonic() + 60
     while not (out.exists() and any(p.suffix == ".png" for p in out.iterdir())):
         assert time.monotonic() < deadline and proc.poll() is None

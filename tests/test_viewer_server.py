@@ -240,6 +240,8 @@ def test_cli_prints_the_url_first_and_exits_0_on_ctrl_c(tmp_path):
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
+        # a child of a background job inherits SIGINT ignored; give it Ctrl-C's default
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     ) as proc:
         try:
             url = proc.stdout.readline().strip()
