@@ -389,7 +389,15 @@ def _object_triangles(loops, offset):
         "areas": 0.5 * np.abs(a2[nodes]),
         "edges": edges,
         "area": float(poly.area),
+        "holed": len(loops) > 1 or (not valid and _has_holes(poly)),
     }
+
+
+def _has_holes(poly):
+    """Whether a (repaired) object polygon has an interior ring."""
+    parts = shapely.get_parts(poly)
+    parts = parts[shapely.get_type_id(parts) == 3]  # polygons (make_valid may add lines)
+    return bool(len(parts) and shapely.get_num_interior_rings(parts).max() > 0)
 
 
 def build_axis(shape, *, spacing=None, connectivity=2):
@@ -470,8 +478,12 @@ def _assemble(boundary, parts, sample_parts, sample_obj, object_areas, unprocess
     roots = -np.ones(len(parts), dtype=np.int64)
     for (k, _), s, m in zip(good, starts, sizes, strict=False):
         roots[k] = s + int(np.argmax(radii[s : s + m]))
+    # Only an object with a hole has cycles; any other cycle of its neighbour graph comes
+    # from triangles that do not follow its boundary (a sliver of the outside between
+    # two near edges, left out of the kept triangles): it is cut for good, not protected.
+    holed = np.repeat([p["holed"] for _, p in good], sizes).astype(bool)
     parents, gradients, protected, (order, position, size), cycle_edges = _traverse(
-        n, edges, roots[roots >= 0], centers, radii
+        n, edges, roots[roots >= 0], centers, radii, holed
     )
     subtree = subtree_sums(areas, order, position, size)
     samples = np.concatenate(sample_parts) if sample_parts else np.zeros((0, 2))
@@ -500,8 +512,12 @@ def _assemble(boundary, parts, sample_parts, sample_obj, object_areas, unprocess
     )
 
 
-def _traverse(n, edges, roots, centers, radii):
-    """Breadth-first forest over the neighbour graph from `roots` through a virtual node."""
+def _traverse(n, edges, roots, centers, radii, holed):
+    """Breadth-first forest over the neighbour graph from `roots` through a virtual node.
+
+    `holed` tells, per node, whether its object has a hole: only there are non-tree edges
+    kept as cycle edges and protected.
+    """
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import breadth_first_order, connected_components
 
@@ -521,7 +537,7 @@ def _traverse(n, edges, roots, centers, radii):
         members = np.flatnonzero(np.isin(comp, comp[unreached]))
         members = members[np.lexsort((members, -radii[members], comp[members]))]
         first = np.concatenate([[True], comp[members[1:]] != comp[members[:-1]]])
-        return _traverse(n, edges, np.concatenate([roots, members[first]]), centers, radii)
+        return _traverse(n, edges, np.concatenate([roots, members[first]]), centers, radii, holed)
     child = np.flatnonzero(parents >= 0)
     gradients = np.zeros(n)
     d = np.hypot(*(centers[child] - centers[parents[child]]).T)
@@ -535,6 +551,7 @@ def _traverse(n, edges, roots, centers, radii):
         tree = (parents[e0] == e1) | (parents[e1] == e0)
     # Each cycle edge is listed once per direction (and again through merged flats).
     cycle = np.unique(np.sort(edges[~tree], axis=1), axis=0).reshape(-1, 2).astype(np.int64)
+    cycle = cycle[holed[cycle[:, 0]]] if len(cycle) else cycle
     marks = np.zeros(n)
     marks[cycle.ravel()] = 1.0
     orders = preorder_sizes(parents)
