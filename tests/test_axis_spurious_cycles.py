@@ -1,4 +1,5 @@
-"""Cycles of the neighbour graph are kept (and protected) only in objects with a hole.
+"""Cycles of the neighbour graph are kept (and protected) only in objects whose own polygon has
+a hole.
 
 On a polygon, Delaunay triangles need not follow the boundary: where a protrusion meets a
 side at a sliver of the outside, the kept triangles can ring an exterior one, and their
@@ -23,7 +24,9 @@ def noisy_polygon(name, seed):
 
 # Measured: each of these had protected cycles in a hole-free object before the change.
 CASES = [("rectangle", 1), ("rectangle", 2), ("star", 1), ("leaf", 2), ("leaf", 3),
-         ("pencil", 0), ("pencil", 1), ("pencil", 2), ("animal", 2), ("neck", 2)]  # fmt: skip
+         ("pencil", 0), ("pencil", 1), ("pencil", 2), ("animal", 2), ("neck", 2),
+         # the sampled ring of these crosses itself at a thin notch (its repair has a hole)
+         ("star", 3), ("leaf", 0), ("pencil", 3), ("animal", 0), ("neck", 0)]  # fmt: skip
 
 
 @pytest.mark.parametrize(("name", "seed"), CASES)

@@ -389,15 +389,7 @@ def _object_triangles(loops, offset):
         "areas": 0.5 * np.abs(a2[nodes]),
         "edges": edges,
         "area": float(poly.area),
-        "holed": len(loops) > 1 or (not valid and _has_holes(poly)),
     }
-
-
-def _has_holes(poly):
-    """Whether a (repaired) object polygon has an interior ring."""
-    parts = shapely.get_parts(poly)
-    parts = parts[shapely.get_type_id(parts) == 3]  # polygons (make_valid may add lines)
-    return bool(len(parts) and shapely.get_num_interior_rings(parts).max() > 0)
 
 
 def build_axis(shape, *, spacing=None, connectivity=2):
@@ -478,10 +470,13 @@ def _assemble(boundary, parts, sample_parts, sample_obj, object_areas, unprocess
     roots = -np.ones(len(parts), dtype=np.int64)
     for (k, _), s, m in zip(good, starts, sizes, strict=False):
         roots[k] = s + int(np.argmax(radii[s : s + m]))
-    # Only an object with a hole has cycles; any other cycle of its neighbour graph comes
-    # from triangles that do not follow its boundary (a sliver of the outside between
-    # two near edges, left out of the kept triangles): it is cut for good, not protected.
-    holed = np.repeat([p["holed"] for _, p in good], sizes).astype(bool)
+    # Only an object whose own polygon has a hole has cycles; any other cycle of its
+    # neighbour graph comes from triangles that do not follow its boundary (a sliver of
+    # the outside between two near edges, left out of the kept triangles; or a sampled
+    # ring crossing itself at a thin notch): it is cut for good, not protected.
+    polys = np.asarray(boundary.polygons, dtype=object)
+    has_hole = shapely.get_num_interior_rings(polys) > 0 if len(polys) else np.zeros(0, bool)
+    holed = has_hole[objects]
     parents, gradients, protected, (order, position, size), cycle_edges = _traverse(
         n, edges, roots[roots >= 0], centers, radii, holed
     )
