@@ -36,7 +36,7 @@ from run import MAIN_THRESHOLD, REACHED, mpeg7_case, mpeg7_files  # noqa: E402
 import medial_denoise as md  # noqa: E402
 from medial_bench import tip_reach  # noqa: E402
 from medial_denoise._chains import restore_chains  # noqa: E402
-from medial_denoise._excursion import chord_spreads, stretch_turns  # noqa: E402
+from medial_denoise._excursion import _chords, chord_spreads, stretch_turns  # noqa: E402
 from medial_denoise._side import departure_scales, first_stretch  # noqa: E402
 from medial_denoise.reconstruction import reconstruct_mask  # noqa: E402
 from medial_denoise.restoration import _axial_gradients, _gmax  # noqa: E402
@@ -123,19 +123,8 @@ def chains_of_case(case, threshold=MAIN_THRESHOLD):
     dep = departure_scales(axis, anchors, last)
     spread = np.degrees(chord_spreads(axis, anchors, heads))
     turn = np.degrees(stretch_turns(axis, anchors, heads))
-    tri = axis.triangles[heads]
-    te = axis.triangles[anchors]
-    shared = (tri[:, :, None] == te[:, None, :]).any(axis=2)
-    chord = np.full(len(heads), np.nan)
-    two = shared.sum(1) == 2
-    pts = axis.samples[tri]
-    ab = pts[shared].reshape(-1, 2, 2) if two.all() else None
-    if ab is not None:
-        chord = np.hypot(*(ab[:, 0] - ab[:, 1]).T)
-    else:
-        for i in np.flatnonzero(two):
-            p = pts[i][shared[i]]
-            chord[i] = np.hypot(*(p[0] - p[1]))
+    ca, cb, _, has_chord = _chords(axis, anchors, heads)
+    chord = np.where(has_chord, np.hypot(*(axis.samples[ca] - axis.samples[cb]).T), np.nan)
     corners = np.zeros(len(heads), dtype=np.int64)
     noise = np.zeros(len(heads), dtype=np.int64)
     default_on = np.zeros(len(heads), dtype=bool)

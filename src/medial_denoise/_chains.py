@@ -80,16 +80,12 @@ def _heads(link, first):
     return head
 
 
-def _turn_ok(axis, first, par, min_turn, min_spread, scale):
-    """Per node, whether it heads a chain whose stretch passes the turn and spread tests."""
+def _turn_ok(axis, first, par, min_turn, scale):
+    """Per node, whether it heads a chain whose stretch passes the turn test."""
     ok = np.zeros(len(par), dtype=bool)
     heads = np.flatnonzero(first)
-    good = np.ones(len(heads), dtype=bool)
-    if min_turn > 0:  # an undefined stretch (NaN) is not tested
-        good &= ~(np.degrees(stretch_turns(axis, par[heads], heads, scale=scale)) < min_turn)
-    if min_spread > 0:
-        good &= ~(np.degrees(chord_spreads(axis, par[heads], heads)) < min_spread)
-    ok[heads] = good
+    # an undefined stretch (NaN) is not tested
+    ok[heads] = ~(np.degrees(stretch_turns(axis, par[heads], heads, scale=scale)) < min_turn)
     return ok
 
 
@@ -179,14 +175,14 @@ def restore_chains(
         fail = (r > spacing - neg_min) | (slope > limit)
     else:
         fail = (g < 0) & (np.abs(g) > limit)
-    if spread_at == "links" and min_spread > 0:
-        # every link after the first (which _turn_ok tests): a node fails when the chord it
-        # hangs from spreads by less than min_spread seen from its parent's centre
-        inner = np.flatnonzero(deep)
+    if min_spread > 0:
+        # A node fails when the chord it hangs from spreads by less than min_spread seen
+        # from its parent's centre: tested at each chain's head, or at every link.
+        tested = np.flatnonzero(on if spread_at == "links" else on & first)
         with np.errstate(invalid="ignore"):  # an undefined chord (NaN) is not tested
-            narrow = np.degrees(chord_spreads(axis, par[inner], inner)) < min_spread
+            narrow = np.degrees(chord_spreads(axis, par[tested], tested)) < min_spread
         fail = fail.copy()
-        fail[inner[narrow]] = True
+        fail[tested[narrow]] = True
     if starts == "departure" or ligature is not None:
         heads = np.flatnonzero(first & anchor_ok[safe_par])
         out, side = rejected_heads(
@@ -208,16 +204,14 @@ def restore_chains(
     bad = np.where(on, fail.astype(np.float64), 0.0)
     _, worst = chain_tops(link, bad)
     restored = on & (worst == 0)
-    if (min_turn > 0 or min_spread > 0) and restored.any():
-        ok = _turn_ok(axis, first, par, min_turn, min_spread, turn_scale)
-        restored &= ok[_heads(link, first)]
+    need_heads = min_turn > 0 or min_gain > 0 or starts == "departure"
+    head = _heads(link, first) if need_heads and restored.any() else None
+    if min_turn > 0 and restored.any():
+        restored &= _turn_ok(axis, first, par, min_turn, turn_scale)[head]
     if (min_gain > 0 or starts == "departure") and restored.any():
         # A chain whose circles all stay within its anchor's circle (up to min_gain spacings)
         # adds nothing to the shape: a spoke of a disc, not a feature. Drop it whole. With
         # chains='departure', chains not from an end node must gain more than one spacing.
-        link_head = link.copy()
-        link_head[first] = np.flatnonzero(first)
-        head, _ = chain_tops(link_head, np.zeros(n))
         gain = (d + r - r[e]) / spacing
         best = np.full(n, -np.inf)
         ids = np.flatnonzero(restored)

@@ -20,6 +20,7 @@ __all__ = [
     "EXTENSIONS",
     "sniff_content",
     "decide_kind",
+    "read_bytes",
     "read_head",
 ]
 
@@ -146,6 +147,25 @@ def decide_kind(path, head):
     return content
 
 
+def read_bytes(path, size=-1):
+    """The first `size` bytes (all with -1) of the file at `path`.
+
+    Raises
+    ------
+    ReadError
+        When the file is missing, a directory or unreadable (one line naming it).
+    """
+    try:
+        with path.open("rb") as fh:
+            return fh.read(size)
+    except FileNotFoundError:
+        raise ReadError(f"{path}: no such file") from None
+    except IsADirectoryError:
+        raise ReadError(f"{path}: is a directory, not a file") from None
+    except OSError as exc:
+        raise ReadError(f"{path}: cannot read the file ({exc.strerror or exc})") from exc
+
+
 def read_head(path, size=512):
     """The first `size` bytes of the file at `path`, for :func:`decide_kind`.
 
@@ -154,17 +174,7 @@ def read_head(path, size=512):
     ReadError
         When the file is missing, a directory, unreadable or empty (one line naming it).
     """
-    from ..errors import ReadError
-
-    try:
-        with path.open("rb") as fh:
-            head = fh.read(size)
-    except FileNotFoundError:
-        raise ReadError(f"{path}: no such file") from None
-    except IsADirectoryError:
-        raise ReadError(f"{path}: is a directory, not a file") from None
-    except OSError as exc:
-        raise ReadError(f"{path}: cannot read the file ({exc.strerror or exc})") from exc
+    head = read_bytes(path, size)
     if not head:
         raise ReadError(f"{path}: the file is empty")
     return head

@@ -22,6 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import MedialDenoiseError, ReadError
+from ._sniff import read_bytes
 
 __all__ = ["SavedAxis", "read_axis_json"]
 
@@ -63,14 +64,7 @@ def _member(doc, name, kind, path):
 
 
 def _load(path):
-    try:
-        text = path.read_bytes()
-    except FileNotFoundError:
-        raise ReadError(f"{path}: no such file") from None
-    except IsADirectoryError:
-        raise ReadError(f"{path}: is a directory, not a file") from None
-    except OSError as exc:
-        raise ReadError(f"{path}: cannot read the file ({exc.strerror or exc})") from exc
+    text = read_bytes(path)
     try:
         doc = json.loads(text)
     except (UnicodeDecodeError, json.JSONDecodeError) as exc:
