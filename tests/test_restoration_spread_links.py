@@ -1,5 +1,7 @@
 """The spoke-spread test at every link of a chain (``spread_at='links'``, the default)."""
 
+import json
+
 import numpy as np
 import pytest
 
@@ -86,14 +88,17 @@ def test_the_command_line_passes_spread_at(tmp_path):
     src = tmp_path / "limb.png"
     Image.fromarray(mask.astype(np.uint8) * 255).save(src)
     runner = CliRunner()
-    outs = {}
+    restored = {}
     for at in ("head", "links"):
         out = tmp_path / at
-        got = runner.invoke(
-            main, ["denoise", str(src), "-t", "1%", "--spread-at", at, "-o", str(out)]
-        )
+        args = ["denoise", str(src), "-t", "1%", "--spread-at", at, "-o", str(out), "-f", "axis"]
+        got = runner.invoke(main, args)
         assert got.exit_code == 0, got.output
-        outs[at] = sorted(p.name for p in out.iterdir())
-        assert outs[at]
+        doc = json.loads((out / "limb.axis.json").read_text())
+        assert doc["options"]["spread_at"] == at
+        restored[at] = sum(node["status"] == "restored" for node in doc["nodes"])
+        lib = md.denoise(mask, threshold=0.01, spread_at=at)
+        assert restored[at] == int((lib.status == md.RESTORED).sum())
+    assert restored["links"] < restored["head"]  # the bump's chain is cut (see above)
     bad = runner.invoke(main, ["denoise", str(src), "--spread-at", "chain"])
     assert bad.exit_code == 2 and "spread-at" in bad.output
