@@ -42,6 +42,7 @@ from medial_bench import (  # noqa: E402
     skeleton_ends,
     skeletonize_mask,
     synthetic_from_mask,
+    tip_reach,
 )
 from medial_bench.data import MPEG7  # noqa: E402
 from medial_denoise.errors import InputError  # noqa: E402
@@ -193,6 +194,22 @@ class Peer:
         return rec, ends, self.seconds + time.perf_counter() - t, None
 
 
+def large_corners(case):
+    """Which true corners are features larger than the largest protrusion the noise can have.
+
+    A corner's *prominence* is how far it lies outside what pruning alone (at
+    ``MAIN_THRESHOLD``) keeps of the clean shape, beyond the clean mask's own shortfall: the
+    height of the feature that pruning removes there. It is computed once, on the clean
+    mask, so every method is scored on the same corners. A corner is *large* when its
+    prominence exceeds the largest injected height (:func:`noise_size`): no protrusion of the
+    noise stands out that far.
+    """
+    clean = case.clean_mask
+    pruned = md.denoise(clean, threshold=MAIN_THRESHOLD, restore=False).mask
+    prominence = tip_reach(pruned, case.corners) - tip_reach(clean, case.corners)
+    return prominence > noise_size(clean)[1]
+
+
 def evaluate_case(args):
     """All methods on one case: every threshold for the swept ones, MAIN for the others."""
     kind, spec, sweep = args
@@ -200,6 +217,7 @@ def evaluate_case(args):
     if case is None:
         return []
     rows = []
+    large = [bool(v) for v in large_corners(case)]
 
     def record(method, threshold, run, *args):
         try:
@@ -226,6 +244,7 @@ def evaluate_case(args):
             clean_area=int(case.clean_mask.sum()),
             shortfalls=[float(v) for v in raw],
             reached=int(np.count_nonzero(raw <= REACHED)),
+            large=large,
             growing=growing,
         )
         rows.append(sc)
@@ -258,6 +277,7 @@ def summarise(rows, kind, threshold):
         if not sel:
             continue
         short = np.concatenate([r["shortfalls"] for r in sel]) if sel else np.empty(0)
+        large = np.concatenate([r["large"] for r in sel]).astype(bool) if sel else short > 0
         corners = sum(r["corners"] for r in sel)
         out[method] = {
             "cases": len(sel),
@@ -273,6 +293,13 @@ def summarise(rows, kind, threshold):
             "shortfall_median": float(np.median(short)) if len(short) else None,
             "shortfall_p90": float(np.percentile(short, 90)) if len(short) else None,
             "reached_pct": float(100 * np.mean(short <= REACHED)) if len(short) else None,
+            "corners_large": int(large.sum()),
+            "reached_large_pct": (
+                float(100 * np.mean(short[large] <= REACHED)) if large.any() else None
+            ),
+            "reached_small_pct": (
+                float(100 * np.mean(short[~large] <= REACHED)) if (~large).any() else None
+            ),
             "spurious": float(np.mean([r["spurious_ends"] for r in sel])),
             "missing_pct": (
                 float(100 * sum(r["missing_corners"] for r in sel) / corners) if corners else None
@@ -308,6 +335,31 @@ def markdown_table(summary):
             f"{fmt(s['missing_pct'], '.1f')} | {fmt(s['growing'], 'd')} | {s['ms']:.0f} | "
             f"{s['failed']} |"
         )
+    return head + "\n".join(lines) + "\n"
+
+
+def size_table(summary):
+    """Markdown table of corners reached, split at the largest height the noise can have."""
+    lines = [
+        "| method | corners reached % | of corners larger than any protrusion | "
+        "of corners at most a protrusion's size |",
+        "|---|---|---|---|",
+    ]
+    any_row = next(iter(summary.values()))
+    n_large = any_row["corners_large"]
+    n_small = any_row["corners"] - n_large
+    for m in (DEFAULT, PREVIOUS, "paper", "segment tol=0.2 (0.1.0 default)", "prune-only", *PEERS):
+        if m not in summary:
+            continue
+        s = summary[m]
+        lines.append(
+            f"| {m} | {fmt(s['reached_pct'], '.1f')} | {fmt(s['reached_large_pct'], '.1f')} | "
+            f"{fmt(s['reached_small_pct'], '.1f')} |"
+        )
+    head = (
+        f"Corners by size ({n_large} larger than the largest injected protrusion, {n_small} "
+        "not; prominence: how far a corner lies outside the clean shape pruned alone)\n\n"
+    )
     return head + "\n".join(lines) + "\n"
 
 
@@ -476,7 +528,8 @@ def headline(summary, label):
         s = summary[m]
         parts.append(
             f"{m}: median tip shortfall {fmt(s['shortfall_median'], '.2f')} px, "
-            f"{fmt(s['reached_pct'], '.0f')} % of corners reached, "
+            f"{fmt(s['reached_pct'], '.0f')} % of corners reached "
+            f"({fmt(s['reached_large_pct'], '.0f')} % of those larger than any protrusion), "
             f"noise left {s['noise_pct']:.1f} %"
         )
     return f"- **{label}** at {100 * MAIN_THRESHOLD:g} %: " + "; ".join(parts) + "."
@@ -580,6 +633,8 @@ def main(argv=None):
             f"**{kind}** ({n} shapes, threshold {100 * MAIN_THRESHOLD:g} % of each object's "
             f"area; peers prune end branches shorter than sqrt(t A))\n\n"
             + markdown_table(summaries[kind])
+            + "\n"
+            + size_table(summaries[kind])
         )
         print(tables[kind])
     print(f"wall time {wall:.0f} s with {args.jobs} processes, {len(rows)} runs")
