@@ -99,11 +99,9 @@ def _grid_pixels(result, xy, grid):
     """``(row, col)`` of the pixels nearest to points ``(x, y)`` of the result."""
     if grid is None:
         return np.floor(xy[:, ::-1] + 0.5).astype(np.int64)
-    s = grid["pixel_size"]
-    x0, y0 = grid["origin"]
-    col = (xy[:, 0] - x0) / s - 0.5
-    row = (y0 - xy[:, 1]) / s - 0.5
-    return np.floor(np.column_stack([row, col]) + 0.5).astype(np.int64)
+    from .io.raster import pixel_coordinates
+
+    return np.floor(pixel_coordinates(xy, grid)[:, ::-1] + 0.5).astype(np.int64)
 
 
 def _fill_pockets(drawing, mask):
@@ -126,9 +124,11 @@ def skeleton_image(result, *, grid=None):
     ----------
     result : DenoiseResult
     grid : dict, optional
-        For a geometry input, the raster transform to draw on (default: the grid fitted to
-        the sampled boundary, :func:`~medial_denoise.io.raster.raster_grid`, that of
-        ``STEM.mask.png``). Not allowed for an image input, which uses its own grid.
+        For a geometry input, the raster transform to draw on, either orientation (default:
+        the grid fitted to the sampled boundary, :func:`~medial_denoise.io.raster.raster_grid`,
+        row 0 at the largest ``y``; :func:`~medial_denoise.io.write_outputs` passes that of
+        ``STEM.mask.png``, row 0 at the smallest ``y`` for an SVG input). Not allowed for an
+        image input, which uses its own grid.
 
     Returns
     -------

@@ -8,7 +8,8 @@ format        file                   content
 ``mask``      ``STEM.mask.png``      the denoised shape, 8-bit greyscale, object = 255:
                                      the input's grid for an image input; for a geometry,
                                      the grid of :func:`~.raster.raster_grid` (longest side
-                                     1024 px), described in ``raster_transform``
+                                     1024 px; y down for an SVG input, as drawn), described
+                                     in ``raster_transform``
 ``axis``      ``STEM.axis.json``     the axis (:mod:`~medial_denoise.io.axis_json`)
 ``geojson``   ``STEM.axis.geojson``  kept axis and shape (:mod:`~.axis_geojson`)
 ``svg``       ``STEM.svg``           outlines and axis by status (:mod:`~.svg`)
@@ -27,6 +28,12 @@ latitude input computed in metres (:func:`medial_denoise.geo.localize.localize`)
 names (``radius_m``, ``width_mean_m``, ``area_m2``, ``length_m``...; ``length_m``... in
 ``STEM.branches.csv`` too); ``STEM.axis.json`` is in the local projection's metres and
 says which (``local_projection``); mask, skeleton, SVG and figure are drawn in it.
+
+An SVG input's coordinates point down (:mod:`~.read_svg`): its ``svg`` and ``figure`` are
+drawn ``y`` down and its ``mask`` and ``skeleton`` are on a grid whose row 0 is at the
+smallest ``y`` (``raster_transform``'s ``e > 0``), so all four show it the way up it is
+drawn. A result reloaded from its ``STEM.axis.json`` keeps that orientation when its saved
+``raster_transform`` is passed back to :func:`write_outputs`.
 
 Writing is all or nothing: every file is first rendered in memory and written to a hidden
 temporary file in the output folder; only when all are complete are they renamed onto their
@@ -202,7 +209,7 @@ def _render(fmt, result, shape, grid):
         from .write_tables import gpkg_bytes
 
         return gpkg_bytes(input_tables([(shape, result)]))
-    y_down = getattr(shape, "reader", "") == "svg"  # SVG user coordinates point down
+    y_down = _y_down(shape, grid)
     if fmt == "svg":
         title = f"{shape.name}: medial-denoise"
         return axis_to_svg(result, title=title, y_down=y_down).encode()
@@ -219,6 +226,15 @@ def _render(fmt, result, shape, grid):
     return render_figure(result, original=getattr(shape, "data", None), y_down=y_down)
 
 
+def _y_down(shape, grid):
+    """Whether `shape`'s coordinates point down: an SVG input, or a grid saved for one."""
+    from .raster import _is_y_down
+
+    if getattr(shape, "reader", "") == "svg":  # SVG user coordinates point down
+        return True
+    return grid is not None and _is_y_down(grid)  # e.g. reloaded from its axis JSON
+
+
 def _grid(result, shape):
     """The raster transform of a geometry input (None for a mask input)."""
     import numpy as np
@@ -227,11 +243,12 @@ def _grid(result, shape):
 
     if result.mask is not None:
         return None
+    y_down = _y_down(shape, None)
     data = getattr(shape, "data", None)
     if hasattr(data, "bounds") and not isinstance(data, np.ndarray):
-        return raster_grid(data.bounds)
+        return raster_grid(data.bounds, y_down=y_down)
     xy = np.concatenate([np.reshape(r, (-1, 2)) for obj in result.loops for r in obj])
-    return raster_grid((*xy.min(axis=0), *xy.max(axis=0)))
+    return raster_grid((*xy.min(axis=0), *xy.max(axis=0)), y_down=y_down)
 
 
 def write_outputs(result, shape, out_dir, *, formats=DEFAULT_FORMATS, raster_transform=None):
@@ -251,7 +268,9 @@ def write_outputs(result, shape, out_dir, *, formats=DEFAULT_FORMATS, raster_tra
         ``gpkg``); a string is split at commas.
     raster_transform : dict, optional
         For a geometry input, the grid of ``STEM.mask.png`` (default: fitted to the input's
-        bounds); a result reloaded with :func:`~.read_axis.read_axis_json` passes its own.
+        bounds, ``y`` down for an SVG input); a result reloaded with
+        :func:`~.read_axis.read_axis_json` passes its own, whose orientation (the sign of
+        its affine's ``e``) also decides whether ``svg`` and ``figure`` are drawn ``y`` down.
 
     Returns
     -------

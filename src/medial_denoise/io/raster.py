@@ -9,6 +9,13 @@ Pixel ``(row, col)`` has its centre at ``x = x0 + (col + 0.5) * s``,
 ``y = y0 - (row + 0.5) * s``: row 0 is the top (largest ``y``), as a map is drawn.
 ``affine`` is the same map in the GDAL / rasterio ``Affine(a, b, c, d, e, f)`` order, taking
 pixel-corner coordinates: ``x = a * col + b * row + c``, ``y = d * col + e * row + f``.
+
+A grid for coordinates whose ``y`` points down (an SVG input's user coordinates,
+``raster_grid(..., y_down=True)``) has ``"affine": [s, 0.0, x0, 0.0, s, y0]`` (``e = +s``)
+and its origin at ``(xmin, ymin)`` less the margin: pixel ``(row, col)`` has its centre at
+``y = y0 + (row + 0.5) * s``, row 0 at the smallest ``y``, so the image shows the drawing
+the way up it is drawn. The sign of ``e`` tells the two apart; :func:`pixel_coordinates`
+reads either.
 """
 
 from __future__ import annotations
@@ -23,6 +30,7 @@ __all__ = [
     "LONGEST_SIDE",
     "MARGIN",
     "mask_png_bytes",
+    "pixel_coordinates",
     "raster_grid",
     "rasterize_geometry",
     "write_mask_png",
@@ -80,7 +88,7 @@ def write_mask_png(mask, path):
     return write_bytes_atomic(path, mask_png_bytes(mask))
 
 
-def raster_grid(bounds, *, longest_side=LONGEST_SIDE, margin=MARGIN):
+def raster_grid(bounds, *, longest_side=LONGEST_SIDE, margin=MARGIN, y_down=False):
     """Return the raster transform of a grid fitted to `bounds`.
 
     Parameters
@@ -91,6 +99,9 @@ def raster_grid(bounds, *, longest_side=LONGEST_SIDE, margin=MARGIN):
         Pixels along the longer side, margins included.
     margin : int, optional
         Pixels left free around the bounds on each side.
+    y_down : bool, optional
+        The coordinates' ``y`` points down (an SVG input): row 0 at the smallest ``y`` and
+        ``e = +s``; by default row 0 is at the largest ``y`` (``e = -s``), north up.
 
     Returns
     -------
@@ -100,8 +111,11 @@ def raster_grid(bounds, *, longest_side=LONGEST_SIDE, margin=MARGIN):
     Examples
     --------
     >>> t = raster_grid((0.0, 0.0, 10.0, 5.0), longest_side=14, margin=2)
-    >>> t["shape"], t["pixel_size"], t["origin"]
-    ([9, 14], 1.0, [-2.0, 7.0])
+    >>> t["shape"], t["pixel_size"], t["origin"], t["affine"][4]
+    ([9, 14], 1.0, [-2.0, 7.0], -1.0)
+    >>> t = raster_grid((0.0, 0.0, 10.0, 5.0), longest_side=14, margin=2, y_down=True)
+    >>> t["shape"], t["origin"], t["affine"][4]
+    ([9, 14], [-2.0, -2.0], 1.0)
     """
     xmin, ymin, xmax, ymax = map(float, bounds)
     if not np.isfinite([xmin, ymin, xmax, ymax]).all() or xmax < xmin or ymax < ymin:
@@ -112,13 +126,57 @@ def raster_grid(bounds, *, longest_side=LONGEST_SIDE, margin=MARGIN):
     s = extent / (longest_side - 2 * margin) if extent > 0 else 1.0
     w = max(1, int(np.ceil((xmax - xmin) / s - 1e-9))) + 2 * margin
     h = max(1, int(np.ceil((ymax - ymin) / s - 1e-9))) + 2 * margin
-    x0, y0 = xmin - margin * s, ymax + margin * s
+    x0 = xmin - margin * s
+    y0 = ymin - margin * s if y_down else ymax + margin * s
     return {
         "shape": [h, w],
         "pixel_size": s,
         "origin": [x0, y0],
-        "affine": [s, 0.0, x0, 0.0, -s, y0],
+        "affine": [s, 0.0, x0, 0.0, s if y_down else -s, y0],
     }
+
+
+def _is_y_down(transform):
+    """Whether a raster transform's rows run towards larger ``y`` (its affine's ``e > 0``)."""
+    affine = transform.get("affine")
+    return affine is not None and float(affine[4]) > 0
+
+
+def pixel_coordinates(xy, transform):
+    """Map points ``(x, y)`` to pixel coordinates ``(col, row)`` of a raster transform.
+
+    Parameters
+    ----------
+    xy : (N, 2) array_like of float
+        Points in the transform's coordinates.
+    transform : dict
+        A raster transform (module docstring), either orientation (the sign of its
+        affine's ``e``; a transform without ``affine`` has row 0 at the largest ``y``).
+
+    Returns
+    -------
+    (N, 2) ndarray of float
+        ``(col, row)``, pixel centres at integers: pixel ``(row, col)`` is nearest to the
+        points that round to it.
+
+    Examples
+    --------
+    >>> up = raster_grid((0.0, 0.0, 10.0, 5.0), longest_side=14, margin=2)
+    >>> down = raster_grid((0.0, 0.0, 10.0, 5.0), longest_side=14, margin=2, y_down=True)
+    >>> pixel_coordinates([[0.5, 0.5]], up).tolist()  # row 0 at the largest y
+    [[2.0, 6.0]]
+    >>> pixel_coordinates([[0.5, 0.5]], down).tolist()  # row 0 at the smallest y
+    [[2.0, 2.0]]
+    """
+    xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
+    s = transform["pixel_size"]
+    x0, y0 = transform["origin"]
+    u = (xy[:, 0] - x0) / s - 0.5  # column coordinate: pixel c has its centre at u = c
+    if _is_y_down(transform):
+        v = (xy[:, 1] - y0) / s - 0.5  # row coordinate, rows towards larger y
+    else:
+        v = (y0 - xy[:, 1]) / s - 0.5  # row coordinate, rows towards smaller y
+    return np.column_stack([u, v])
 
 
 def rasterize_geometry(geometry, transform):
@@ -129,7 +187,7 @@ def rasterize_geometry(geometry, transform):
     geometry : shapely.Polygon or shapely.MultiPolygon
         A valid polygonal geometry (rings must not cross).
     transform : dict
-        A raster transform from :func:`raster_grid`.
+        A raster transform from :func:`raster_grid` (either orientation).
 
     Returns
     -------
@@ -149,13 +207,9 @@ def rasterize_geometry(geometry, transform):
     from .._raster import scanline_fill
 
     h, w = transform["shape"]
-    s = transform["pixel_size"]
-    x0, y0 = transform["origin"]
     rings = shapely.get_rings(shapely.get_parts(geometry))
     xy, ring = shapely.get_coordinates(rings, return_index=True)
-    u = (xy[:, 0] - x0) / s - 0.5  # column coordinate: pixel c has its centre at u = c
-    v = (y0 - xy[:, 1]) / s - 0.5  # row coordinate
-    uv = np.column_stack([u, v])
+    uv = pixel_coordinates(xy, transform)
     edge = ring[:-1] == ring[1:]  # consecutive vertices of one ring
     out = np.zeros((h, w), dtype=bool)
     scanline_fill(out, uv[:-1][edge], uv[1:][edge])
