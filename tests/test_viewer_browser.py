@@ -327,3 +327,34 @@ def test_paper_greys_out_the_options_it_pins_and_only_those(page):
     _wait_redraw(page, n)
     assert _control_states(page) == before  # enabled again, with their own titles
     assert not page.get_attribute("label[for=max_slope]", "class")
+
+
+def test_under_paper_the_command_and_the_queries_leave_out_the_pinned_options(page):
+    from urllib.parse import parse_qs
+
+    from medial_denoise.viewer.params import PINNED
+
+    _set_threshold(page, "1.5%")
+    _change(page, "#tolerance", "0.45")
+    _change(page, "#chains", "all")
+    _change(page, "#min_spread", "25")
+    _change(page, "#follow", "heavy")
+    free = "-t 1.5% --tolerance 0.45 --chains all --follow heavy --min-spread 25"
+    assert page.input_value("#cli") == f"medial-denoise denoise box.png {free}"
+    _change(page, "#restoration", "paper")
+    # What a user types to get this view: the greyed values are not part of it.
+    paper = "medial-denoise denoise box.png -t 1.5% --restoration paper --follow heavy"
+    assert page.input_value("#cli") == paper
+    sent = parse_qs(page.get_attribute("#download", "href").split("?", 1)[1])
+    assert sent["restoration"] == ["paper"] and sent["follow"] == ["heavy"]
+    assert not set(PINNED["paper"]) & set(sent)
+    res = md.denoise(_shapes()[0].data, threshold=0.015, restoration="paper", follow="heavy")
+    assert _counts(page)["restored"] == int((res.status == md.RESTORED).sum())
+    assert tuple(_drawn(page)[:3]) == _edge_classes(res)
+    # Back to segment: the controls' own values count again, from the first request on.
+    _change(page, "#restoration", "segment")
+    segment = "--tolerance 0.45 --restoration segment --chains all --follow heavy --min-spread 25"
+    assert page.input_value("#cli") == f"medial-denoise denoise box.png -t 1.5% {segment}"
+    res = md.denoise(_shapes()[0].data, threshold=0.015, tolerance=0.45, restoration="segment",
+                     chains="all", follow="heavy", min_spread=25.0)  # fmt: skip
+    assert tuple(_drawn(page)[:3]) == _edge_classes(res)

@@ -210,6 +210,7 @@ def test_view_and_command_follow_the_library_defaults(monkeypatch):
         "threshold=1%25&chains=departure&max_slope=0.9",
         "threshold=0.123456789%25&chains=all&ligature=0.95&min_turn=12.5&min_spread=33",
         "threshold=40&restoration=paper&tolerance=0.3&max_slope=none&follow=heavy&min_gain=1",
+        "restoration=paper&chains=all&max_slope=0.3&min_spread=20&tolerance=0.5&ligature=0.9",
         "threshold=auto&restore=0&max_slope=0.7",
     ],
 )
@@ -261,3 +262,40 @@ def test_the_options_paper_pins_are_served_from_the_library(server):
     np.testing.assert_array_equal(base, moved)
     unpinned, _ = _status(server, f"restoration=segment&{free}")
     assert not np.array_equal(unpinned, _status(server, "restoration=segment")[0])
+
+
+#: A value other than the default for each option the paper's rule pins, and its flag text.
+OFF_DEFAULT = {"tolerance": (0.45, "0.45"), "chains": ("all", "all"),
+               "max_slope": (0.35, "0.35"), "min_spread": (25.0, "25")}  # fmt: skip
+
+
+@pytest.mark.parametrize("name", sorted(OFF_DEFAULT))
+@pytest.mark.parametrize("restoration", ["paper", "segment", "average"])
+def test_the_command_leaves_out_what_the_paper_rule_pins(name, restoration):
+    from medial_denoise.options import PAPER_RULE
+    from medial_denoise.viewer.command import command_line
+    from medial_denoise.viewer.session import ViewOptions
+
+    assert name in PAPER_RULE
+    value, text = OFF_DEFAULT[name]
+    assert value != getattr(md.DenoiseOptions, name)
+    view = ViewOptions(restoration=restoration, follow="heavy", **{name: value})
+    args = shlex.split(command_line(view, "in.png"))
+    flag = "--" + name.replace("_", "-")
+    # Options the rule does not pin are kept; pinned ones only when the rule is not paper.
+    assert args[args.index("--follow") + 1] == "heavy"
+    if restoration == "paper":
+        assert flag not in args
+    else:
+        assert args[args.index(flag) + 1] == text
+    named = args[args.index("--restoration") + 1] if "--restoration" in args else None
+    assert named == (None if restoration == md.DenoiseOptions.restoration else restoration)
+
+
+def test_under_paper_the_pinned_values_change_neither_the_view_nor_the_command(server):
+    free = "chains=all&max_slope=0.35&min_spread=25&tolerance=0.45"
+    plain, plain_doc = _status(server, "restoration=paper&follow=heavy")
+    moved, moved_doc = _status(server, f"restoration=paper&follow=heavy&{free}")
+    np.testing.assert_array_equal(plain, moved)
+    assert moved_doc["command"] == plain_doc["command"]
+    assert shlex.split(moved_doc["command"])[3:] == ["--restoration", "paper", "--follow", "heavy"]

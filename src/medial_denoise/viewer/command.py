@@ -3,7 +3,11 @@
 Only the options whose values differ from :class:`~medial_denoise.DenoiseOptions`'s
 defaults (which are the command line's) appear, each number in the shortest text that the
 command line reads back as exactly the view's value, so that running the command computes
-the same result as the view.
+the same result as the view. With ``--restoration paper`` the options that rule pins
+(:data:`.params.PINNED`, from :data:`medial_denoise.options.PAPER_RULE`; the page greys
+their controls out) are left out whatever the view holds for them: the rule sets them, so
+they change nothing. ``--planar``
+is added when the viewer was started with it.
 """
 
 from __future__ import annotations
@@ -11,6 +15,7 @@ from __future__ import annotations
 import shlex
 
 from ..options import DenoiseOptions
+from .params import PINNED
 from .session import RESTORATION_OPTIONS
 
 __all__ = ["command_line", "number_text", "option_text", "percent_text", "threshold_text"]
@@ -65,7 +70,7 @@ def option_text(value):
     return number_text(value)
 
 
-def command_line(view, source):
+def command_line(view, source, *, planar=False):
     """Return the ``medial-denoise denoise`` command that computes `view` (a shell line).
 
     Parameters
@@ -73,6 +78,9 @@ def command_line(view, source):
     view : ViewOptions
     source : str or None
         The input's file as named on the command line; ``INPUT`` when None or empty.
+    planar : bool, optional
+        The viewer computes longitude and latitude as plain degrees (``view --planar``):
+        the command says ``--planar`` too.
 
     Returns
     -------
@@ -85,6 +93,8 @@ def command_line(view, source):
     "medial-denoise denoise 'a b.png'"
     >>> command_line(ViewOptions(threshold=0.01, chains="all", max_slope=0.8), None)
     'medial-denoise denoise INPUT -t 1% --chains all --max-slope 0.8'
+    >>> command_line(ViewOptions(restoration="paper", chains="all", follow="heavy"), "a.png")
+    'medial-denoise denoise a.png --restoration paper --follow heavy'
     """
     defaults = DenoiseOptions()
     args = ["medial-denoise", "denoise", source or "INPUT"]
@@ -92,8 +102,13 @@ def command_line(view, source):
         args += ["-t", threshold_text(view.threshold, view.threshold_area)]
     if not view.restore:
         args.append("--no-restore")
+    pinned = PINNED.get(view.restoration, ())
     for name in RESTORATION_OPTIONS:
         value = getattr(view, name)
+        if name in pinned:  # set by the rule, whatever is given
+            continue
         if value != getattr(DenoiseOptions, name):  # the raw default ('paper' not expanded)
             args += ["--" + name.replace("_", "-"), option_text(value)]
+    if planar:
+        args.append("--planar")
     return shlex.join(args)

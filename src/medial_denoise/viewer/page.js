@@ -31,11 +31,14 @@ function percentToSlider(p) {
 }
 function fmtPercent(p) { return `${Number(p.toPrecision(3))}%`; }
 
+// The view's query: every control, but not those the chosen restoration rule pins (their
+// greyed values change nothing), so the server's command line leaves them out too.
 function query(compact) {
+  const pinned = state.pinned[$("restoration").value] || [];
   const q = new URLSearchParams({ input: String(state.input) });
-  for (const id of TEXTS) q.set(id, $(id).value.trim());
+  for (const id of TEXTS) if (!pinned.includes(id)) q.set(id, $(id).value.trim());
   q.set("restore", $("restore").checked ? "1" : "0");
-  for (const id of CHOICES) q.set(id, $(id).value);
+  for (const id of CHOICES) if (!pinned.includes(id)) q.set(id, $(id).value);
   if (compact) q.set("compact", "1");
   return q.toString();
 }
