@@ -341,7 +341,8 @@ def test_view_computes_lonlat_in_metres_like_denoise(tmp_path, monkeypatch, caps
     monkeypatch.setitem(sys.modules, "pyproj", None)
     assert _read([str(path)], "auto", None) == []
     (line,) = capsys.readouterr().err.splitlines()
-    assert str(path) in line and "medial-denoise[geo]" in line and "--planar" not in line
+    # view takes --planar too now, so the message offers both ways out, as for denoise
+    assert str(path) in line and "medial-denoise[geo]" in line and "--planar" in line
 
 
 def test_local_projection_member_maps_axis_json_onto_the_geojson(tmp_path):

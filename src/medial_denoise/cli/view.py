@@ -1,6 +1,8 @@
 """``medial-denoise view INPUT...``: choose the threshold on a local web page.
 
-The inputs are read once (each feature of a GeoJSON is an input of its own); the server
+The inputs are read once (each feature of a GeoJSON is an input of its own), lon/lat ones
+computed in metres in their local projection as ``denoise`` does, or in plain degrees with
+``--planar`` (the same option as ``denoise``'s, which the page's command line repeats); the server
 binds the loopback address unless ``--host`` says otherwise, prints its URL as the first
 line on stdout, opens a browser unless ``--no-browser``, and serves until Ctrl-C (exit 0).
 An unreadable input is reported on stderr and left out; with none left the exit status is 1.
@@ -13,6 +15,7 @@ import logging
 import click
 
 from ..io.read_image import FOREGROUNDS
+from .denoise import denoise_command
 from .options import LevelType, verbosity, verbosity_options
 
 __all__ = ["view_command"]
@@ -20,8 +23,8 @@ __all__ = ["view_command"]
 logger = logging.getLogger("medial_denoise.cli")
 
 
-def _read(inputs, foreground, level):
-    """The shapes of `inputs`, lon/lat ones in their local projection (as ``denoise``)."""
+def _read(inputs, foreground, level, *, planar=False):
+    """The shapes of `inputs`, lon/lat ones in their local projection unless `planar`."""
     from ..errors import MedialDenoiseError
     from ..geo.localize import check_projection, localize
     from ..io import read_inputs
@@ -30,7 +33,7 @@ def _read(inputs, foreground, level):
     for path in inputs:
         try:
             items = read_inputs(path, foreground=foreground, level=level, errors="keep")
-            check_projection(path, items, fix="pip install 'medial-denoise[geo]'")
+            check_projection(path, items, planar=planar)
         except MedialDenoiseError as exc:
             message = str(exc).removeprefix(f"{path}: ")
             click.echo(f"medial-denoise view: {path}: {message}", err=True)
@@ -39,7 +42,7 @@ def _read(inputs, foreground, level):
             try:
                 if item.error is not None:
                     raise item.error
-                shapes.append(localize(item))
+                shapes.append(localize(item, planar=planar))
             except MedialDenoiseError as exc:
                 click.echo(f"medial-denoise view: {item.name}: {exc}", err=True)
     return shapes
@@ -71,18 +74,20 @@ def _read(inputs, foreground, level):
 @click.option("--level", type=LevelType(), default=None, help="Grey-level threshold of images.")
 @verbosity_options
 @click.pass_obj
-def view_command(obj, inputs, host, port, no_browser, foreground, level, sub_verbose, sub_quiet):
+def view_command(
+    obj, inputs, host, port, no_browser, foreground, level, planar, sub_verbose, sub_quiet
+):
     """Open a page to choose the threshold of INPUT files interactively."""
     verbosity(obj, sub_verbose, sub_quiet)
     from ..viewer import make_server
 
-    shapes = _read(inputs, foreground, level)
+    shapes = _read(inputs, foreground, level, planar=planar)
     if not shapes:
         raise click.ClickException("no input could be read")
     if host not in ("127.0.0.1", "localhost", "::1"):
         logger.warning("serving on %s: anyone who can reach it can see the inputs", host)
     try:
-        server = make_server(shapes, host=host, port=port)
+        server = make_server(shapes, host=host, port=port, planar=planar)
     except OSError as exc:
         raise click.ClickException(f"cannot listen on {host}:{port}: {exc.strerror}") from None
     bound_port = server.server_address[1]
@@ -99,3 +104,8 @@ def view_command(obj, inputs, host, port, no_browser, foreground, level, sub_ver
         click.echo("medial-denoise view: stopped", err=True)
     finally:
         server.server_close()
+
+
+# ``--planar``: the very option of ``denoise`` (one definition, one meaning), after --level.
+_at = next(i for i, p in enumerate(view_command.params) if p.name == "level") + 1
+view_command.params.insert(_at, next(p for p in denoise_command.params if p.name == "planar"))

@@ -10,7 +10,8 @@ Routes (``GET`` and ``HEAD`` only):
 - ``/api/result?input=I&...``: the axis JSON document of a view (schema
   ``medial-denoise/axis/2``, :func:`medial_denoise.io.axis_to_json`) plus ``axis_id``,
   ``counts``, ``y_down`` (true for an SVG input: the page draws it y down) and ``command``
-  (the command line computing the same result, :func:`.command.command_line`); with
+  (the command line computing the same result, :func:`.command.command_line`, with
+  ``--planar`` when the server was made with ``planar=True``); with
   ``compact=1`` only the statuses (:func:`.session.compact_document`) plus ``command``.
   The query is described in :mod:`.params`;
 - ``/api/download?input=I&format=F&...``: one output file of the view, made by the same
@@ -150,7 +151,7 @@ class _Handler(BaseHTTPRequestHandler):
         index, view, compact = parse_result_query(query, len(session.shapes))
         result, axis_id = session.result(index, view)
         shape = session.shapes[index]
-        command = command_line(view, shape.source)
+        command = command_line(view, shape.source, planar=self.server.planar)
         if compact:
             self._json(200, {**compact_document(result, axis_id), "command": command})
             return
@@ -178,22 +179,28 @@ class _Handler(BaseHTTPRequestHandler):
 class _Server(ThreadingHTTPServer):
     daemon_threads = True
 
-    def __init__(self, address, session):
+    def __init__(self, address, session, planar):
         self.session = session
+        self.planar = planar
         super().__init__(address, _Handler)
 
 
-def make_server(shapes, *, host="127.0.0.1", port=0):
+def make_server(shapes, *, host="127.0.0.1", port=0, planar=False):
     """Make (without starting) a viewer server for some input shapes.
 
     Parameters
     ----------
     shapes : sequence of medial_denoise.io.InputShape
-        The inputs served, addressed by index.
+        The inputs served, addressed by index, as they are to be computed (a lon/lat input
+        already in its local projection, :func:`medial_denoise.geo.localize.localize`,
+        unless `planar`).
     host : str, optional
         Address to bind (default the loopback address).
     port : int, optional
         Port; 0 (default) picks a free one.
+    planar : bool, optional
+        The shapes' longitude and latitude were left as plain degrees (``view --planar``):
+        the command lines shown say ``--planar``.
 
     Returns
     -------
@@ -211,4 +218,4 @@ def make_server(shapes, *, host="127.0.0.1", port=0):
     '127.0.0.1'
     >>> server.server_close()
     """
-    return _Server((host, port), Session(shapes))
+    return _Server((host, port), Session(shapes), bool(planar))
