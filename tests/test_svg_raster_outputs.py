@@ -165,3 +165,28 @@ def test_mask_input_mask_is_untouched_by_the_orientation(tmp_path):
     shape = InputShape("ell", mask, "mask", {}, "npy", "ell.npy", "npy")
     (path,) = write_outputs(md.denoise(mask), shape, tmp_path, formats="mask")
     np.testing.assert_array_equal(png(path), md.denoise(mask).mask)
+
+
+@pytest.mark.parametrize("fmt", ["mask", "skeleton", "svg"])
+def test_viewer_downloads_of_an_svg_input_are_the_files_denoise_writes(tmp_path, fmt):
+    import threading
+    import urllib.request
+
+    from medial_denoise.viewer import make_server
+
+    shape, result, paths = write(tmp_path, "ell", SHAPES["ell"], "svg", fmt)
+    srv = make_server([shape], host="127.0.0.1", port=0)
+    thread = threading.Thread(target=srv.serve_forever, daemon=True)
+    thread.start()
+    try:
+        url = f"http://127.0.0.1:{srv.server_address[1]}/api/download?input=0&format={fmt}"
+        with urllib.request.urlopen(url, timeout=60) as resp:
+            body = resp.read()
+    finally:
+        srv.shutdown()
+        srv.server_close()
+        thread.join(timeout=5)
+    (path,) = paths.values()
+    assert body == path.read_bytes()
+    if fmt == "mask":  # and so the right way up
+        assert iou(normalised(png(io.BytesIO(body))), drawing(SHAPES["ell"])) > 0.9
