@@ -2,9 +2,10 @@
 
 The inputs are read once (each feature of a GeoJSON is an input of its own), lon/lat ones
 computed in metres in their local projection as ``denoise`` does, or in plain degrees with
-``--planar`` (the same option as ``denoise``'s, which the page's command line repeats); the server
-binds the loopback address unless ``--host`` says otherwise, prints its URL as the first
-line on stdout, opens a browser unless ``--no-browser``, and serves until Ctrl-C (exit 0).
+``--planar`` (the same option as ``denoise``'s, which the page's command line repeats). The
+server binds the loopback address unless ``--host`` says otherwise, prints its URL as the
+first line on stdout, opens a browser unless ``--no-browser``, and serves until Ctrl-C
+(exit 0).
 An unreadable input is reported on stderr and left out; with none left the exit status is 1.
 """
 

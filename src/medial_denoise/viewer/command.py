@@ -6,8 +6,7 @@ command line reads back as exactly the view's value, so that running the command
 the same result as the view. With ``--restoration paper`` the options that rule pins
 (:data:`.params.PINNED`, from :data:`medial_denoise.options.PAPER_RULE`; the page greys
 their controls out) are left out whatever the view holds for them: the rule sets them, so
-they change nothing. ``--planar``
-is added when the viewer was started with it.
+they change nothing. ``--planar`` is added when the viewer was started with it.
 """
 
 from __future__ import annotations
