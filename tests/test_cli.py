@@ -157,8 +157,9 @@ def test_denoise_writes_all_outputs(png, tmp_path):
     mask = np.asarray(Image.open(out / "rect.mask.png"))
     assert mask.shape == spur_mask().shape
     assert set(np.unique(mask)) <= {0, 255}
-    # The spur (12 px, 1.6 % of the area) is noise: gone; the rectangle stays.
-    assert mask[20, 50] == 0 and mask[20, 25] == 255
+    # The spur (2 x 6 px, 1.6 % of the area) is below the threshold, but it stands out 6 px,
+    # more than sqrt(threshold area) = 3.9 px: a limb, restored; the rectangle stays.
+    assert mask[20, 50] == 255 and mask[20, 25] == 255
     axis = read_axis(out / "rect.axis.json")
     assert axis["source"] == str(png)
     assert axis["options"]["threshold"] == pytest.approx(0.02)

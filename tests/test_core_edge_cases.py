@@ -150,11 +150,11 @@ def test_explicit_loops_with_a_hole():
 def test_absolute_threshold_and_result_helpers():
     m = canvas(60, 60)
     m[10:50, 10:50] = True
-    m[29:31, 50:56] = True
+    m[29:31, 50:54] = True  # a 2 x 4 px bump: below 30 px² and shorter than sqrt(30)
     res = md.denoise(m, threshold_area=30.0)
     assert res.options.threshold_area == 30.0 and res.options.threshold is None
     assert res.object_thresholds.tolist() == [30.0]
-    assert not res.mask[30, 54] and res.mask[30, 30]
+    assert not res.mask[30, 52] and res.mask[30, 30]
     with pytest.raises(ValueError, match="read-only"):
         res.radii[0] = 1.0
     seg = res.segments()

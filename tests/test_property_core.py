@@ -119,7 +119,7 @@ def test_restored_nodes_are_pruned_nodes_that_hang_on_the_kept_axis(shape, t):
     # The stage functions agree with the pipeline.
     axis = md.build_axis(shape)
     kept = md.prune(axis, threshold=t)
-    np.testing.assert_array_equal(md.restore_features(axis, kept), restored)
+    np.testing.assert_array_equal(md.restore_features(axis, kept, threshold=t), restored)
 
 
 def object_polygons(res):

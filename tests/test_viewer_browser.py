@@ -241,7 +241,8 @@ def test_controls_start_at_the_library_defaults(page):
     assert page.is_checked("#restore") is opts.restore
     for name in ("restoration", "chains", "follow", "spread_at"):
         assert page.input_value(f"#{name}") == getattr(md.DenoiseOptions, name)
-    for name in ("tolerance", "min_gain", "max_slope", "ligature", "min_turn", "min_spread"):
+    numbers = ("tolerance", "min_gain", "max_slope", "ligature", "min_turn", "min_spread")
+    for name in (*numbers, "limb_length"):
         text = page.input_value(f"#{name}")
         assert (None if text == "none" else float(text)) == getattr(opts, name), name
     assert page.input_value("#cli") == "medial-denoise denoise box.png"
@@ -310,7 +311,7 @@ def test_paper_greys_out_the_options_it_pins_and_only_those(page):
     before = _control_states(page)
     assert not any(disabled for disabled, _ in before.values())
     pinned = set(PINNED["paper"]) & set(before)  # 'direction' has no control
-    assert pinned == {"tolerance", "chains", "max_slope", "min_spread"}
+    assert pinned == {"tolerance", "chains", "max_slope", "min_spread", "limb_length"}
     n = _drawn(page)[3]
     page.select_option("#restoration", "paper")
     _wait_redraw(page, n)

@@ -61,7 +61,8 @@ REACHED = 2.0  # a corner counts as reached when its tip shortfall is at most th
 # pins the rules its name stands for: _ENDS are the defaults of 2026-12-13 (chains from end
 # nodes only, tolerance 0.1, no slope ceiling, no spread test); the spread tests of the
 # research rows are at the chain's head (the rule they were measured with, 2026-12-14).
-_HEAD = {"spread_at": "head"}
+_OLD = {"limb_length": None}  # every rule before the limb test (2026-12-19)
+_HEAD = {"spread_at": "head", **_OLD}
 _ENDS = {"chains": "ends", "max_slope": None, "tolerance": 0.1, "min_spread": 0.0, **_HEAD}
 _DEP = {"chains": "departure", "max_slope": 0.9, "tolerance": 0.1, "min_spread": 0.0, **_HEAD}
 OURS = {
@@ -93,14 +94,18 @@ OURS = {
         "min_turn": 15.0,
     },
     "departure max_slope=0.9 tol=0.1 spread=50": {**_DEP, "min_spread": 50.0},
-    "departure max_slope=0.9 tol=0.15 spread=50 (previous default)": {**_HEAD},
+    "departure max_slope=0.9 tol=0.15 spread=50 (2026-12-14 default)": {**_HEAD},
     "departure max_slope=0.9 tol=0.2 spread=50": {**_HEAD, "tolerance": 0.2},
     # the spread test at every link of a chain (session 4): spread_at='links'
-    "links spread=40": {"min_spread": 40.0},
-    "links spread=50 (default)": {},
-    "links spread=60": {"min_spread": 60.0},
-    "links spread=50 tol=0.25": {"tolerance": 0.25},
-    "links spread=50 max_slope=none": {"max_slope": None},
+    "links spread=40": {"min_spread": 40.0, **_OLD},
+    "links spread=50 (previous default)": {**_OLD},
+    "links spread=60": {"min_spread": 60.0, **_OLD},
+    "links spread=50 tol=0.25": {"tolerance": 0.25, **_OLD},
+    "links spread=50 max_slope=none": {"max_slope": None, **_OLD},
+    # whole chains that reach beyond limb_length * sqrt(threshold area) (2026-12-19)
+    "limbs 0.75": {"limb_length": 0.75},
+    "limbs 1 (default)": {},
+    "limbs 1.5": {"limb_length": 1.5},
     "segment stretch-gradient tol=0.2": {
         **_ENDS,
         "restoration": "segment",
@@ -110,8 +115,8 @@ OURS = {
 }
 PEERS = ("skan skeletonize", "skan medial_axis")
 # what md.denoise does (checked in main())
-DEFAULT = "links spread=50 (default)"
-PREVIOUS = "departure max_slope=0.9 tol=0.15 spread=50 (previous default)"
+DEFAULT = "limbs 1 (default)"
+PREVIOUS = "links spread=50 (previous default)"
 SWEPT = ("prune-only", DEFAULT, PREVIOUS, "paper", "segment tol=0.2 (0.1.0 default)", *PEERS)
 
 

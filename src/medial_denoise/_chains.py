@@ -33,6 +33,14 @@ Terms, on the tree of an axis and a selection of kept nodes:
   passes (its chords span the end, seen from circles inside it) and a bump on that end
   does not (its base is a short chord seen from a large circle).
 
+With ``limbs`` (a length per object) a pruned subtree whose *whole chain* (from its first
+pruned node, the chosen children down to where the circles grow again, every other test
+aside) reaches farther than that beyond its anchor's circle (``|c_v - c_e| + r_v - r_e``)
+is a *limb*, and that whole chain is restored whatever the other tests say. The length is a
+multiple of ``sqrt`` of the object's threshold area: a pruned part smaller than the threshold
+area that stands out farther than its square root is longer than it is wide, a limb (an
+antler's prong, a toe) and not a bump.
+
 ``starts='ends'`` regrows chains only from the end nodes of the pruned axis (the paper);
 ``'all'`` from every kept node, so pruned side branches (claws, toes, the second corner
 under one end node) are candidates too, each tested on its own. ``'departure'`` is ``'all'``
@@ -106,6 +114,7 @@ def restore_chains(
     min_spread=0.0,
     spread_at="head",
     turn_scale=1.0,
+    limbs=None,
 ):
     """Select the pruned nodes restored by the chain rule (module docstring); vectorised.
 
@@ -129,6 +138,9 @@ def restore_chains(
     turn_scale : float, optional
         Tangent length of the turn test, as a multiple of the chord length
         (:func:`._excursion.stretch_turns`).
+    limbs : (K,) ndarray of float or None
+        Per object, how far beyond its anchor's circle a whole chain must reach to be
+        restored as a limb (module docstring); None restores no chain that way.
 
     Returns
     -------
@@ -220,4 +232,23 @@ def restore_chains(
             restored &= best[head] > min_gain
         if starts == "departure":
             restored &= ~side_head[head] | (best[head] > _SIDE_MIN_GAIN)
+    if limbs is not None:
+        restored |= _limb_chains(axis, kept, gmax, g, chain, limbs)
     return restored
+
+
+def _limb_chains(axis, kept, gmax, g, chain, limbs):
+    """The whole chains, from every kept node, that reach farther than ``limbs`` (per object)."""
+    whole = restore_chains(axis, kept, gmax, g, chain=chain, starts="all", tolerance=np.inf)
+    if not whole.any():
+        return whole
+    par = axis.parents
+    link = np.where(whole & whole[np.maximum(par, 0)] & (par >= 0), par, np.arange(len(par)))
+    head, _ = chain_tops(link, np.zeros(len(par)))
+    c, r = axis.centers, axis.radii
+    e = par[head]
+    ids = np.flatnonzero(whole)
+    gain = np.hypot(*(c[ids] - c[e[ids]]).T) + r[ids] - r[e[ids]]
+    best = np.full(len(par), -np.inf)
+    np.maximum.at(best, head[ids], gain)
+    return whole & (best[head] > np.asarray(limbs, dtype=np.float64)[axis.objects])

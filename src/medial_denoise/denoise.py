@@ -33,6 +33,7 @@ def denoise(
     min_turn=_D.min_turn,
     min_spread=_D.min_spread,
     spread_at=_D.spread_at,
+    limb_length=_D.limb_length,
     circle_tolerance=_D.circle_tolerance,
     remove_specks=_D.remove_specks,
     fill_holes=_D.fill_holes,
@@ -111,6 +112,12 @@ def denoise(
         Where along a chain the `min_spread` test applies: at every link (default), so a
         chain stops before a node whose chord spreads too little seen from the circle before
         it (a rounded end is regrown, a bump on it is not), or at its first link only.
+    limb_length : float, optional
+        Restore whole every pruned branch that, followed to where its circles grow again,
+        reaches farther beyond the kept circle it hangs from than this times the square
+        root of the object's threshold area, whatever the other tests say: it is smaller
+        than the threshold but longer than it is wide, a limb (an antler's prong, a toe, a
+        thin tip) and not a bump. Default 1.0; None restores no branch this way.
     circle_tolerance : float, optional
         Largest distance between a circle and its polygon in ``result.geometry``; default a
         tenth of the spacing.
@@ -146,11 +153,12 @@ def denoise(
     --------
     >>> import numpy as np
     >>> mask = np.zeros((60, 60), dtype=bool)
-    >>> mask[10:50, 10:50] = True
-    >>> mask[29:31, 50:56] = True   # a small spur of noise
-    >>> res = denoise(mask, threshold=0.01)
-    >>> bool(res.mask[30, 54]), bool(res.mask[30, 30])
-    (False, True)
+    >>> mask[12:50, 10:50] = True
+    >>> mask[29:31, 50:53] = True   # a small bump of noise, 3 px out
+    >>> mask[4:12, 20:22] = True    # a thin limb, 8 px out
+    >>> res = denoise(mask, threshold=0.02)  # sqrt(threshold area) = 5.6 px
+    >>> bool(res.mask[30, 51]), bool(res.mask[5, 21]), bool(res.mask[30, 30])
+    (False, True, True)
     """
     options = DenoiseOptions(
         threshold=threshold,
@@ -170,6 +178,7 @@ def denoise(
         min_turn=min_turn,
         min_spread=min_spread,
         spread_at=spread_at,
+        limb_length=limb_length,
         circle_tolerance=circle_tolerance,
         remove_specks=remove_specks,
         fill_holes=fill_holes,
@@ -186,8 +195,9 @@ def denoise(
             options.fill_holes,
         )
     axis = build_axis(boundary)
-    kept = _prune(axis, _object_thresholds(axis, options.threshold, options.threshold_area))
+    thresholds = _object_thresholds(axis, options.threshold, options.threshold_area)
+    kept = _prune(axis, thresholds)
     restored = None
     if options.restore:
-        restored = _restore(axis, kept, options)
+        restored = _restore(axis, kept, options, thresholds)
     return DenoiseResult.from_stages(axis, kept, restored, options)

@@ -38,6 +38,7 @@ PAPER_RULE = MappingProxyType(
         "chains": "ends",
         "max_slope": None,
         "min_spread": 0.0,
+        "limb_length": None,
     }
 )
 #: Mask connectivities: 1 joins edge neighbours only, 2 diagonal neighbours too.
@@ -92,7 +93,8 @@ class DenoiseOptions:
         rejected (default), or each segment on its own as in the paper. ``'paper'`` is the
         paper's rule exactly: it stands for ``restoration='segment'``,
         ``direction='segment'``, ``tolerance=0``, ``chains='ends'``, ``max_slope=None``,
-        ``min_spread=0`` (whatever they were given as), and is recorded as those.
+        ``min_spread=0``, ``limb_length=None`` (whatever they were given as), and is
+        recorded as those.
     chains : {'ends', 'all', 'departure'}
         Regrow chains from the end nodes of the pruned axis only (the paper), or from every
         kept node with a pruned child (side branches and second corners too);
@@ -132,6 +134,12 @@ class DenoiseOptions:
         less than `min_spread`, so a rounded end is regrown but not a bump on it), or at the
         chain's first link only (``'head'``, the rule of 2026-12-14: the whole chain is
         kept or dropped).
+    limb_length : float or None
+        A pruned branch whose whole chain (followed to where its circles grow again, the
+        other tests aside) reaches farther beyond its anchor's circle than `limb_length`
+        times the square root of the object's threshold area is a limb (a prong, a toe, a
+        thin tip): it is smaller than the threshold but longer than it is wide, and is
+        restored whole (default 1.0). None restores no chain this way.
     circle_tolerance : float or None
         Largest distance between a circle and its polygon in the output geometry; None means
         ``spacing / 10``.
@@ -167,6 +175,7 @@ class DenoiseOptions:
     min_turn: float = 0.0
     min_spread: float = 50.0
     spread_at: str = "links"
+    limb_length: float | None = 1.0
     circle_tolerance: float | None = None
     remove_specks: bool = True
     fill_holes: bool = True
@@ -201,7 +210,7 @@ class DenoiseOptions:
             "min_turn": check_nonnegative("min_turn", self.min_turn),
             "min_spread": check_nonnegative("min_spread", self.min_spread),
         }
-        for name in ("spacing", "circle_tolerance", "ligature", "max_slope"):
+        for name in ("spacing", "circle_tolerance", "ligature", "max_slope", "limb_length"):
             value = getattr(self, name)
             checked[name] = None if value is None else check_positive(name, value)
         for name, value in checked.items():

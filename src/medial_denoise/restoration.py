@@ -31,6 +31,7 @@ from ._chains import best_child, restore_chains
 from ._tree import path_max_scaled
 from ._validate import check_axis, check_choice, check_selection
 from .options import DIRECTIONS, GRADIENTS, DenoiseOptions
+from .pruning import _object_thresholds
 
 __all__ = ["restore_features", "end_node_gmax", "axial_gradients"]
 
@@ -161,6 +162,9 @@ def restore_features(
     min_turn=DenoiseOptions.min_turn,
     min_spread=DenoiseOptions.min_spread,
     spread_at=DenoiseOptions.spread_at,
+    limb_length=DenoiseOptions.limb_length,
+    threshold=None,
+    threshold_area=None,
 ):
     """Select the pruned nodes that feature restoration brings back.
 
@@ -210,6 +214,14 @@ def restore_features(
         Apply the `min_spread` test at every link of a chain (default: the chain stops
         before the first node whose chord spreads too little seen from its parent), or at
         its first link only (:class:`~medial_denoise.DenoiseOptions`).
+    limb_length : float, optional
+        Restore whole every pruned branch whose chain reaches farther beyond its anchor's
+        circle than this times the square root of the object's threshold area (a limb:
+        smaller than the threshold, longer than it is wide); default 1.0, None: none.
+    threshold, threshold_area : float or 'auto', optional
+        The pruning threshold `kept` comes from, as given to :func:`~medial_denoise.prune`:
+        the limb test is measured against it. When neither is given it is
+        ``DEFAULT_THRESHOLD`` (0.5 %), the default of :func:`~medial_denoise.denoise`.
 
     Returns
     -------
@@ -229,7 +241,7 @@ def restore_features(
     >>> mask[10:30, 10:70] = True
     >>> axis = build_axis(mask)
     >>> kept = prune(axis, threshold=0.05)
-    >>> restored = restore_features(axis, kept)
+    >>> restored = restore_features(axis, kept, threshold=0.05)
     >>> bool((restored & kept).any())
     False
     """
@@ -248,14 +260,21 @@ def restore_features(
         min_turn=min_turn,
         min_spread=min_spread,
         spread_at=spread_at,
+        limb_length=limb_length,
+        threshold=threshold,
+        threshold_area=threshold_area,
     )
-    return _restore(axis, kept, opts)
+    thresholds = _object_thresholds(axis, opts.threshold, opts.threshold_area)
+    return _restore(axis, kept, opts, thresholds)
 
 
-def _restore(axis, kept, options):
-    """Kernel of :func:`restore_features`: the restoration settings of checked `options`."""
+def _restore(axis, kept, options, thresholds):
+    """Kernel of :func:`restore_features`: checked `options`, per-object threshold areas."""
     g = _axial_gradients(axis, options.gradient)
     gmax = _gmax(axis, kept, options.direction, g)
+    limbs = None
+    if options.limb_length is not None:
+        limbs = options.limb_length * np.sqrt(np.asarray(thresholds, dtype=np.float64))
     return restore_chains(
         axis,
         kept,
@@ -271,4 +290,5 @@ def _restore(axis, kept, options):
         min_turn=options.min_turn,
         min_spread=options.min_spread,
         spread_at=options.spread_at,
+        limbs=limbs,
     )

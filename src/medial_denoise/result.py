@@ -70,7 +70,7 @@ class DenoiseResult:
     >>> mask[10:30, 5:55] = True
     >>> axis = md.build_axis(mask)
     >>> kept = md.prune(axis, threshold=0.01)
-    >>> restored = md.restore_features(axis, kept)
+    >>> restored = md.restore_features(axis, kept, threshold=0.01)
     >>> res = md.DenoiseResult.from_stages(axis, kept, restored, threshold=0.01)
     >>> bool((res.mask == md.denoise(mask, threshold=0.01).mask).all())
     True

@@ -209,10 +209,11 @@ def denoise_split(shape, *, jobs=2, scheduler=None, pool=None, parts=None, **opt
         pieces = split_by_object(boundary, parts=int(n))
         axes = run(_part_axis, pieces)
     axis = merge_axes(axes, boundary)
-    kept = _prune(axis, _object_thresholds(axis, opts.threshold, opts.threshold_area))
+    thresholds = _object_thresholds(axis, opts.threshold, opts.threshold_area)
+    kept = _prune(axis, thresholds)
     restored = None
     if opts.restore:
-        restored = _restore(axis, kept, opts)
+        restored = _restore(axis, kept, opts, thresholds)
     return DenoiseResult.from_stages(axis, kept, restored, opts)
 
 

@@ -168,6 +168,17 @@ logger = logging.getLogger("medial_denoise.cli")
     ),
 )
 @click.option(
+    "--limb-length",
+    type=OptionalPositiveFloatType(),
+    default=DenoiseOptions.limb_length,
+    show_default=True,
+    help=(
+        "Restore whole every pruned branch that reaches farther beyond the kept circle it "
+        "hangs from than this times the square root of the threshold area (a limb, longer "
+        "than it is wide: a prong, a toe); 'none': no branch restored this way."
+    ),
+)
+@click.option(
     "--keep-specks",
     "remove_specks",
     flag_value=False,
@@ -271,6 +282,7 @@ def denoise_command(
     min_turn,
     min_spread,
     spread_at,
+    limb_length,
     remove_specks,
     fill_holes,
     connectivity,
@@ -322,6 +334,7 @@ def denoise_command(
         min_turn=min_turn,
         min_spread=min_spread,
         spread_at=spread_at,
+        limb_length=limb_length,
         remove_specks=remove_specks,
         fill_holes=fill_holes,
         connectivity=int(connectivity),

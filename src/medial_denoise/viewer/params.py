@@ -16,6 +16,8 @@ may be left out, and then takes :class:`~medial_denoise.DenoiseOptions`'s defaul
 - ``min_gain``: a number in ``[0, 100]`` (sample spacings);
 - ``ligature``, ``max_slope``: a number in ``(0, 10]``, or ``none`` (the test is off);
 - ``min_turn``, ``min_spread``: degrees in ``[0, 360]`` (0 is off);
+- ``limb_length``: a number in ``(0, 10]`` (times ``sqrt`` of the threshold area), or
+  ``none`` (off);
 - ``compact``: ``1`` to answer only the statuses (:func:`.session.compact_document`).
 
 A bad query raises :class:`ViewerRequestError`, whose message is shown to the client.
@@ -61,6 +63,7 @@ _NUMBERS = (
     ("max_slope", MAX_SLOPE, True),
     ("min_turn", MAX_DEGREES, False),
     ("min_spread", MAX_DEGREES, False),
+    ("limb_length", MAX_SLOPE, True),
 )
 #: The choices of a view, with their valid values.
 _CHOICES = (

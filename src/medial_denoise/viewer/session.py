@@ -37,6 +37,7 @@ RESTORATION_OPTIONS = (
     "min_turn",
     "min_spread",
     "spread_at",
+    "limb_length",
 )
 
 
@@ -75,6 +76,9 @@ class ViewOptions:
         Degrees the anchor circle's spokes must spread (0: off).
     spread_at : {'links', 'head'}
         Where along a chain the spread test applies.
+    limb_length : float or None
+        Whole chains reaching farther than this times ``sqrt`` of the threshold area are
+        restored (None: off).
     """
 
     threshold: float | str | None = DenoiseOptions().threshold
@@ -90,6 +94,7 @@ class ViewOptions:
     min_turn: float = DenoiseOptions.min_turn
     min_spread: float = DenoiseOptions.min_spread
     spread_at: str = DenoiseOptions.spread_at
+    limb_length: float | None = DenoiseOptions.limb_length
 
     def restoration_kwargs(self):
         """The restoration options of this view (keywords of ``restore_features``)."""
@@ -181,7 +186,7 @@ class Session:
         kept = md.prune(axis, **thresholds)
         restored = None
         if view.restore:
-            restored = md.restore_features(axis, kept, **view.restoration_kwargs())
+            restored = md.restore_features(axis, kept, **thresholds, **view.restoration_kwargs())
         result = md.DenoiseResult.from_stages(axis, kept, restored, **view.denoise_kwargs())
         return result, axis_id
 
