@@ -436,7 +436,8 @@ def run_task(task, *, options):
         raise shape.error
     if shape.name != task.name:
         shape = dataclasses.replace(shape, name=task.name)
-    shape = localize(shape, planar=options.planar)
+    connectivity = options.denoise_kwargs.get("connectivity", 2)
+    shape = localize(shape, planar=options.planar, connectivity=connectivity)
     data = shape.data
     if options.max_samples is not None:  # as the denoise command does
         kwargs = options.denoise_kwargs

@@ -174,7 +174,8 @@ def denoise_and_write(
         computed: in its local projection for longitude and latitude).
     planar : bool, optional
         Use longitude and latitude as they are (``--planar``) instead of computing in a
-        local metric projection (:func:`medial_denoise.geo.localize.localize`).
+        local metric projection (:func:`medial_denoise.geo.localize.localize`; a GeoTIFF
+        in longitude and latitude is outlined into polygons first).
 
     Returns
     -------
@@ -191,7 +192,7 @@ def denoise_and_write(
 
     if name is not None and name != shape.name:
         shape = dataclasses.replace(shape, name=name)
-    shape = localize(shape, planar=planar)
+    shape = localize(shape, planar=planar, connectivity=denoise_kwargs.get("connectivity", 2))
     data = shape.data
     if max_samples is not None:
         data = md.sample_boundary(

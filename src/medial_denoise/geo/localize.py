@@ -4,13 +4,16 @@ A vector input (:class:`~medial_denoise.io.InputShape` of a GeoJSON, GeoPackage,
 or FlatGeobuf) is *geographic* when its CRS has angular coordinates: a GeoJSON without a
 legacy ``crs`` member (RFC 7946: WGS 84 longitude and latitude), one whose ``crs`` names a
 geographic CRS, a WKT file whose EWKT ``SRID=N;`` prefix names one (``EPSG:N``), or an OGR
-layer with a geographic CRS. :func:`localize` gives such a shape
+layer with a geographic CRS. So is a GeoTIFF mask whose CRS is geographic: :func:`localize`
+first turns its objects into polygons in longitude and latitude (:func:`.outline.
+mask_outline`, the sub-pixel contour of the pixel path through the raster's affine), and
+from there it is a vector input. :func:`localize` gives such a shape
 in a local azimuthal equidistant projection centred on it (:mod:`.crs`; after
 :func:`~.antimeridian.unwrap_longitudes`), in metres, with a :class:`~medial_denoise.io.
 georef.Georef` whose ``center`` lets the writers map the results back to the input's CRS
 (:func:`from_local`, which cuts at the antimeridian). Projected CRSs, WKT files without an
-SRID (or ``SRID=0``) and images are left as they are, and so is everything with
-``planar=True`` (``--planar``).
+SRID (or ``SRID=0``), projected GeoTIFFs and plain images are left as they are, and so is
+everything with ``planar=True`` (``--planar``).
 
 pyproj (the ``geo`` extra) is needed to project, and to tell whether a CRS other than the
 usual longitude and latitude names is geographic; without it, :func:`check_projection`
@@ -105,9 +108,24 @@ def is_lonlat(crs):
         ) from exc
 
 
+def _is_raster(shape):
+    """Whether `shape` is a georeferenced mask (a GeoTIFF) with a CRS."""
+    georef = getattr(shape, "georef", None)
+    return (
+        shape.kind == "mask"
+        and georef is not None
+        and georef.transform is not None
+        and georef.crs is not None
+    )
+
+
 def _geographic(shape, planar):
     """The CRS of `shape` (str) when it is to be computed in a local projection, else None."""
-    if planar or shape.kind != "geometry" or shape.data is None or shape.error is not None:
+    if planar or shape.data is None or shape.error is not None:
+        return None
+    if _is_raster(shape):
+        return shape.georef.crs if is_lonlat(shape.georef.crs) else None
+    if shape.kind != "geometry":
         return None
     georef = getattr(shape, "georef", None)
     if georef is not None and (georef.transform is not None or georef.local):
@@ -167,7 +185,7 @@ def _check_range(geom, crs):
     )
 
 
-def localize(shape, *, planar=False):
+def localize(shape, *, planar=False, connectivity=2):
     """Return `shape` in a local metric projection if it is geographic, else `shape` itself.
 
     Parameters
@@ -176,14 +194,20 @@ def localize(shape, *, planar=False):
         One input shape (:func:`medial_denoise.io.read_inputs`).
     planar : bool, optional
         Use the coordinates as they are, whatever the CRS (``--planar``).
+    connectivity : {1, 2}, optional
+        For a GeoTIFF mask in longitude and latitude: which pixels make one object when
+        its mask is outlined (:func:`.outline.mask_outline`), as for
+        :func:`medial_denoise.sample_boundary`; pass the ``connectivity`` the shape is
+        denoised with. Not used for other shapes.
 
     Returns
     -------
     InputShape
         For a geographic vector shape: ``data`` in metres in the azimuthal equidistant
         projection centred on the middle of its (antimeridian-unwrapped) bounding box, and
-        ``georef`` a :class:`~medial_denoise.io.georef.Georef` with that ``center``; else
-        `shape` unchanged.
+        ``georef`` a :class:`~medial_denoise.io.georef.Georef` with that ``center``; for a
+        GeoTIFF mask in longitude and latitude the same, of its outline, with ``kind``
+        ``'geometry'`` (``reader`` stays ``'geotiff'``); else `shape` unchanged.
 
     Raises
     ------
@@ -212,13 +236,18 @@ def localize(shape, *, planar=False):
     crs = _geographic(shape, planar)
     if crs is None:
         return shape
-    _check_range(shape.data, crs)
-    geom = unwrap_longitudes(_repaired(shape.data))
+    geom = shape.data
+    if _is_raster(shape):
+        from .outline import mask_outline
+
+        geom = mask_outline(shape.data, shape.georef, connectivity=connectivity)
+    _check_range(geom, crs)
+    geom = unwrap_longitudes(_repaired(geom))
     projection = local_projection(geom, _pyproj_crs(crs))
     local = projection.forward(geom)
     check_scale(local)
     georef = Georef(crs, center=(projection.lon, projection.lat))
-    return dataclasses.replace(shape, data=local, georef=georef)
+    return dataclasses.replace(shape, data=local, kind="geometry", georef=georef)
 
 
 def _repaired(geom):
