@@ -134,13 +134,18 @@ class BatchOptions:
 
 
 def _is_geographic(task):
-    """Whether `task` is a vector feature in longitude and latitude (its hash says how)."""
-    from ..geo.localize import _geographic
+    """Whether `task` is a vector feature or a GeoTIFF in longitude and latitude.
+
+    Its hash then says whether it is computed in metres or as it is (``--planar``).
+    """
+    from ..geo.localize import _geographic, geotiff_is_lonlat
 
     shape = task.shape
-    if shape is None or shape.error is not None:
-        return False
     try:
+        if shape is None and not task.shape_id:  # a file its worker reads: a GeoTIFF?
+            return geotiff_is_lonlat(task.input)
+        if shape is None or shape.error is not None:
+            return False
         return _geographic(shape, planar=False) is not None
     except MedialDenoiseError:  # the task fails when run, with the message
         return False

@@ -55,12 +55,14 @@ def _remove_stale(out_dir):
 def _check_projection(tasks, planar):
     """Raise MissingDependencyError, naming the input, if lon/lat cannot be projected."""
     from ..errors import MedialDenoiseError, MissingDependencyError
-    from ..geo.localize import check_projection
+    from ..geo.localize import check_geotiff, check_projection
 
     by_input = {}
     for task in tasks:
         if task.shape is not None:
             by_input.setdefault(task.input, []).append(task.shape)
+        elif not task.shape_id:  # read by its worker: a GeoTIFF's header says its CRS
+            check_geotiff(task.input, planar=planar)
     for path, shapes in by_input.items():
         try:
             check_projection(path, shapes, planar=planar)

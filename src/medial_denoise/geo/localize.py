@@ -32,9 +32,11 @@ from ..errors import GeometryError, MissingDependencyError
 
 __all__ = [
     "LONLAT_NAMES",
+    "check_geotiff",
     "check_projection",
     "ellipsoid_axes",
     "from_local",
+    "geotiff_is_lonlat",
     "is_lonlat",
     "localize",
     "shape_crs",
@@ -162,6 +164,68 @@ def check_projection(path, shapes, *, planar=False, fix=_FIX):
         raise MissingDependencyError(f"{path}: {exc}") from exc
     if crs is None:
         return
+    _need_pyproj(path, crs, fix)
+
+
+def _maybe_geotiff(path):
+    """Whether `path` is a ``.tif`` or ``.tiff`` file with GeoTIFF tags.
+
+    The sniffer refuses a TIFF under another extension, so no other file is opened.
+    """
+    import pathlib
+
+    from ..io.read_geotiff import is_geotiff
+
+    return pathlib.Path(path).suffix.lower() in (".tif", ".tiff") and is_geotiff(path)
+
+
+def geotiff_is_lonlat(path):
+    """Whether the file at `path` is a GeoTIFF in longitude and latitude (header only).
+
+    Raises
+    ------
+    MissingDependencyError
+        When pyproj is needed to tell (a CRS other than the usual lon/lat names).
+    GeometryError
+        When pyproj does not know the CRS.
+    ReadError
+        When rasterio cannot open the GeoTIFF.
+    """
+    from ..io.read_geotiff import geotiff_crs
+
+    if not _maybe_geotiff(path):
+        return False
+    crs = geotiff_crs(path)
+    return crs is not None and is_lonlat(crs)
+
+
+def check_geotiff(path, *, planar=False, fix=_FIX):
+    """:func:`check_projection` for a GeoTIFF not read yet: reads its header only.
+
+    A file that is not a GeoTIFF, or cannot be read, passes: reading it reports that.
+
+    Raises
+    ------
+    MissingDependencyError
+        When the GeoTIFF is in longitude and latitude and pyproj is not installed.
+    """
+    from ..errors import ReadError
+    from ..io.read_geotiff import geotiff_crs
+
+    if planar or not _maybe_geotiff(path):
+        return
+    try:
+        crs = geotiff_crs(path)
+        lonlat = crs is not None and is_lonlat(crs)
+    except MissingDependencyError as exc:
+        raise MissingDependencyError(f"{path}: {exc}") from exc
+    except (ReadError, GeometryError):
+        return
+    if lonlat:
+        _need_pyproj(path, crs, fix)
+
+
+def _need_pyproj(path, crs, fix):
     try:
         import pyproj  # noqa: F401 - only checked
     except ImportError as exc:

@@ -15,7 +15,7 @@ import numpy as np
 from ..errors import EmptyInputError, ReadError
 from .georef import Georef
 
-__all__ = ["GEOTIFF_TAGS", "is_geotiff", "read_geotiff"]
+__all__ = ["GEOTIFF_TAGS", "geotiff_crs", "is_geotiff", "read_geotiff"]
 
 #: TIFF tags that make a TIFF a GeoTIFF: ModelPixelScale, ModelTiepoint, ModelTransformation.
 GEOTIFF_TAGS = (33550, 33922, 34264)
@@ -61,7 +61,6 @@ def read_geotiff(path):
         When rasterio is not installed.
     """
     from ..geo._deps import require
-    from .read_ogr import crs_string
 
     rasterio = require("rasterio", f"reading the GeoTIFF {path}")
     try:
@@ -71,10 +70,7 @@ def read_geotiff(path):
             crs = src.crs
     except rasterio.errors.RasterioError as exc:
         raise ReadError(f"{path}: cannot read the GeoTIFF ({' '.join(str(exc).split())})") from exc
-    if crs is not None:
-        from ..geo.crs import as_crs
-
-        crs = crs_string(as_crs(crs.to_wkt()))
+    crs = _crs_name(crs)
     try:
         georef = Georef(crs, tuple(float(v) for v in transform))
     except ReadError as exc:
@@ -88,3 +84,47 @@ def read_geotiff(path):
     if mask.all():
         raise EmptyInputError(f"{path}: every pixel is object; nothing to outline")
     return mask, georef
+
+
+def geotiff_crs(path):
+    """The CRS of the GeoTIFF at `path`, named as :func:`read_geotiff` names it (or None).
+
+    Only the header is read, not the pixels: what ``batch`` needs to know, before any task
+    runs, whether the raster is in longitude and latitude.
+
+    Raises
+    ------
+    ReadError
+        When rasterio cannot open the file.
+    MissingDependencyError
+        When rasterio is not installed.
+    """
+    from ..geo._deps import require
+
+    rasterio = require("rasterio", f"reading the GeoTIFF {path}")
+    try:
+        with rasterio.open(path) as src:
+            crs = src.crs
+    except rasterio.errors.RasterioError as exc:
+        raise ReadError(f"{path}: cannot read the GeoTIFF ({' '.join(str(exc).split())})") from exc
+    return _crs_name(crs)
+
+
+def _crs_name(crs):
+    """A rasterio CRS as ``'AUTHORITY:CODE'`` or WKT (pyproj's reading); None stays None.
+
+    Without pyproj, GDAL's (through rasterio) names it instead, so that a GeoTIFF can be
+    read and told to be in longitude and latitude before anything needs pyproj
+    (:func:`medial_denoise.geo.localize.check_projection` then says what to do).
+    """
+    if crs is None:
+        return None
+    try:
+        import pyproj  # noqa: F401 - only checked
+    except ImportError:
+        authority = crs.to_authority()
+        return ":".join(authority) if authority else crs.to_wkt()
+    from ..geo.crs import as_crs
+    from .read_ogr import crs_string
+
+    return crs_string(as_crs(crs.to_wkt()))
