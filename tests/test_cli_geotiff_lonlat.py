@@ -1,0 +1,305 @@
+"""GeoTIFFs in longitude and latitude on the command line: computed in metres, like a lake.
+
+A lon/lat raster's pixels are square in degrees but not on the ground (at 60° a pixel is
+half as wide as it is tall), so its mask is outlined into lon/lat polygons and goes the
+vector path (local projection, metres, results back in lon/lat). Projected GeoTIFFs and
+``--planar`` keep the pixel path, byte for byte.
+"""
+
+import csv
+import json
+import sys
+
+import numpy as np
+import pytest
+import shapely
+from PIL import Image
+
+pyproj = pytest.importorskip("pyproj")
+rasterio = pytest.importorskip("rasterio")
+gpd = pytest.importorskip("geopandas")
+
+from rasterio.transform import Affine  # noqa: E402
+
+from medial_denoise.geo import localize as localize_module  # noqa: E402
+from test_cli import files, invoke  # noqa: E402
+
+GEOD = pyproj.Geod(ellps="WGS84")
+L, W = 10_000.0, 2_000.0  # the lake on the ground, metres
+PIXEL = 50.0  # metres: a pixel's height (north-south) on the ground
+PAD = 6  # background pixels around the lake
+
+
+def metres_per_degree(lat):
+    """Metres per degree of latitude and of longitude at `lat` (WGS 84, from pyproj)."""
+    _, _, north = GEOD.inv(0.0, lat - 0.5, 0.0, lat + 0.5)
+    _, _, east = GEOD.inv(0.0, lat, 1.0, lat)
+    return north, east
+
+
+def write_geotiff(path, mask, transform, crs="EPSG:4326"):
+    h, w = mask.shape
+    with rasterio.open(
+        path, "w", driver="GTiff", width=w, height=h, count=1, dtype="uint8",
+        crs=crs, transform=transform,
+    ) as dst:  # fmt: skip
+        dst.write(mask.astype(np.uint8), 1)
+    return path
+
+
+def lake_raster(lat, lon=10.0):
+    """A mask of the L x W lake (east-west) at `lat`, in square pixels of PIXEL / 111 km.
+
+    Returns the mask, its affine, and the lake's footprint in lon/lat (its pixels' outline).
+    """
+    north, east = metres_per_degree(lat)
+    d = PIXEL / north  # degrees: square in degrees, PIXEL m tall, d * east m wide
+    nx, ny = round(L / (d * east)), round(W / PIXEL)
+    mask = np.zeros((ny + 2 * PAD, nx + 2 * PAD), dtype=bool)
+    mask[PAD:-PAD, PAD:-PAD] = True
+    x0 = lon - (nx / 2 + PAD) * d
+    y0 = lat + (ny / 2 + PAD) * d
+    footprint = shapely.box(x0 + PAD * d, y0 - (PAD + ny) * d, x0 + (PAD + nx) * d, y0 - PAD * d)
+    return mask, Affine(d, 0.0, x0, 0.0, -d, y0), footprint
+
+
+def ground_size(footprint):
+    """Length (east-west, along its middle) and width (north-south) of a lon/lat box, m."""
+    xmin, ymin, xmax, ymax = footprint.bounds
+    mid = (ymin + ymax) / 2
+    _, _, length = GEOD.inv(xmin, mid, xmax, mid)
+    _, _, width = GEOD.inv((xmin + xmax) / 2, ymin, (xmin + xmax) / 2, ymax)
+    return length, width
+
+
+def read_csv(path):
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def main_branch(rows, key="width_mean_m"):
+    """The widest branch of a branch table (the lake's middle, between the two junctions)."""
+    return max(rows, key=lambda r: float(r[key]))
+
+
+# --- the measures are metres on the ground, at any latitude -------------------------------
+
+
+@pytest.mark.parametrize("lat", [0.0, 60.0, -45.0])
+def test_lake_width_and_length_are_metres_on_the_ground(tmp_path, lat):
+    mask, transform, footprint = lake_raster(lat)
+    path = write_geotiff(tmp_path / "lake.tif", mask, transform)
+    out = tmp_path / "out"
+    res = invoke("denoise", path, "-o", out, "-f", "geojson,branches,gpkg,axis", "-t", "1%")
+    assert res.exit_code == 0, res.stderr
+    length, width = ground_size(footprint)  # the pixels' extent: L x W within a pixel
+    assert length == pytest.approx(L, abs=PIXEL) and width == pytest.approx(W, abs=PIXEL)
+    middle = main_branch(read_csv(out / "lake.branches.csv"))
+    # The middle branch spans the lake less its two caps (half a width each), as wide as
+    # the lake, within a couple of pixels; the pixel's width is half its height at 60°.
+    assert float(middle["width_mean_m"]) == pytest.approx(width, abs=2 * PIXEL)
+    assert float(middle["length_m"]) == pytest.approx(length - width, abs=2 * PIXEL)
+    # Per vertex along it (the GeoJSON's radius_m): the median width too.
+    doc = json.loads((out / "lake.axis.geojson").read_text())
+    assert doc["coordinate_system"] == "map" and "local_projection" in doc
+    lines = [f for f in doc["features"] if f["properties"].get("kind") != "shape"]
+    widest = max(lines, key=lambda f: f["properties"]["width_mean_m"])
+    radii = [r for r in widest["properties"]["radius_m"] if r is not None]
+    assert 2 * np.median(radii) == pytest.approx(width, abs=2 * PIXEL)
+    # Geometry is back in lon/lat, on the lake.
+    geom = shapely.geometry.shape(widest["geometry"])
+    assert geom.within(footprint.buffer(1e-9))
+    assert geom.length == pytest.approx((length - width) / metres_per_degree(lat)[1], rel=0.02)
+    table = gpd.read_file(out / "lake.gpkg", layer="centerlines")
+    assert table.crs.to_epsg() == 4326 and "width_mean_m" in table
+    axis = json.loads((out / "lake.axis.json").read_text())
+    assert axis["local_projection"]["crs"] == "EPSG:4326"
+    assert axis["local_projection"]["center"][1] == pytest.approx(lat, abs=0.01)
+
+
+def test_the_pixel_grid_at_60_degrees_would_be_wrong(tmp_path):
+    """The reason for all this: --planar measures pixels, which are 2:1 on the ground."""
+    mask, transform, footprint = lake_raster(60.0)
+    path = write_geotiff(tmp_path / "lake.tif", mask, transform)
+    out = tmp_path / "out"
+    assert (
+        invoke("denoise", path, "-o", out, "-f", "branches", "--planar", "-t", "1%").exit_code == 0
+    )
+    middle = main_branch(read_csv(out / "lake.branches.csv"), "width_mean")
+    length, width = ground_size(footprint)
+    # In pixels: 40 tall, 400 wide; the axis length over the width is 9, not 4 (8 km / 2 km).
+    ratio = float(middle["length"]) / float(middle["width_mean"])
+    assert ratio == pytest.approx(
+        (mask.shape[1] - 2 * PAD) / (mask.shape[0] - 2 * PAD) - 1, rel=0.05
+    )
+    assert ratio > 1.8 * (length - width) / width
+
+
+@pytest.mark.parametrize("lat", [0.0, 60.0])
+def test_same_widths_as_the_lake_as_a_geojson_polygon(tmp_path, lat):
+    mask, transform, footprint = lake_raster(lat)
+    tif = write_geotiff(tmp_path / "lake.tif", mask, transform)
+    vec = tmp_path / "vec.geojson"
+    feature = {
+        "type": "Feature",
+        "properties": {},
+        "geometry": shapely.geometry.mapping(footprint),
+    }
+    vec.write_text(json.dumps({"type": "FeatureCollection", "features": [feature]}))
+    out = tmp_path / "out"
+    for path in (tif, vec):
+        res = invoke("denoise", path, "-o", out, "-f", "branches", "-t", "1%", "--split")
+        assert res.exit_code == 0, res.stderr
+    raster = main_branch(read_csv(out / "lake.branches.csv"))
+    vector = main_branch(read_csv(out / "vec.0.branches.csv"))
+    # The raster's outline cuts the corners of the pixel staircase by half a pixel.
+    for key in ("width_mean_m", "width_min_m", "width_max_m"):
+        assert float(raster[key]) == pytest.approx(float(vector[key]), abs=PIXEL), key
+    assert float(raster["length_m"]) == pytest.approx(float(vector["length_m"]), abs=2 * PIXEL)
+
+
+def test_several_objects_and_holes_and_connectivity(tmp_path):
+    # A ring lake (one hole) and two squares touching at a corner, at 60° north.
+    d = 0.001
+    mask = np.zeros((60, 120), dtype=bool)
+    mask[5:55, 5:55] = True
+    mask[20:40, 20:40] = False  # the hole
+    mask[10:30, 70:90] = True
+    mask[30:50, 90:110] = True  # touches the previous square at one corner only
+    path = write_geotiff(tmp_path / "w.tif", mask, Affine(d, 0, 10.0, 0, -d, 60.0))
+    counts = {}
+    for connectivity in ("1", "2"):
+        out = tmp_path / connectivity
+        res = invoke("denoise", path, "-o", out, "-f", "axis,branches", "-t", "0.5%",
+                     "--connectivity", connectivity)  # fmt: skip
+        assert res.exit_code == 0, res.stderr
+        axis = json.loads((out / "w.axis.json").read_text())
+        assert axis["coordinates"] == "geometry" and "local_projection" in axis
+        counts[connectivity] = len(axis["objects"])
+        types = [r["type"] for r in read_csv(out / "w.branches.csv")]
+        assert "cycle" in types or "junction-junction" in types  # the hole is kept
+    assert counts == {"1": 3, "2": 2}
+
+
+# --- what stays as it was: projected GeoTIFFs, --planar -----------------------------------
+
+FORMATS = "mask,axis,geojson,svg,figure,branches,skeleton,gpkg"
+
+
+def disabled(monkeypatch):
+    """Turn the lon/lat GeoTIFF path off: every GeoTIFF takes the pixel path, as before."""
+    monkeypatch.setattr(localize_module, "_is_raster", lambda shape: False)
+
+
+@pytest.mark.parametrize(
+    ("crs", "planar"), [("EPSG:32633", False), ("EPSG:3857", False), ("EPSG:4326", True)]
+)
+def test_pixel_path_is_unchanged(tmp_path, monkeypatch, crs, planar):
+    rng = np.random.default_rng(5)
+    mask = np.zeros((50, 90), dtype=bool)
+    mask[8:42, 6:84] = True
+    mask[rng.integers(0, 50, 40), rng.integers(0, 90, 40)] ^= True  # noise
+    size, origin = (10.0, (500000.0, 5600000.0)) if crs != "EPSG:4326" else (1e-4, (10.0, 60.0))
+    transform = Affine(size, 0, origin[0], 0, -size, origin[1])
+    path = write_geotiff(tmp_path / "w.tif", mask, transform, crs=crs)
+    extra = ["--planar"] if planar else []
+    now, before = tmp_path / "now", tmp_path / "before"
+    assert invoke("denoise", path, "-o", now, "-f", FORMATS, *extra).exit_code == 0
+    with monkeypatch.context() as m:
+        disabled(m)
+        assert invoke("denoise", path, "-o", before, "-f", FORMATS, *extra).exit_code == 0
+    assert files(now) == files(before) and len(files(now)) == 8
+    for name in files(now):
+        assert (now / name).read_bytes() == (before / name).read_bytes(), name
+    # The drawings on the pixel grid are those of the same mask as a plain image.
+    Image.fromarray(mask.astype(np.uint8) * 255).save(tmp_path / "w.png")
+    plain = tmp_path / "plain"
+    assert invoke("denoise", tmp_path / "w.png", "-o", plain, "-f", FORMATS).exit_code == 0
+    for fmt in ("mask.png", "skeleton.png", "svg", "figure.png"):
+        assert (now / f"w.{fmt}").read_bytes() == (plain / f"w.{fmt}").read_bytes(), fmt
+    axis = json.loads((now / "w.axis.json").read_text())
+    assert axis["coordinates"] == "image" and "local_projection" not in axis
+
+
+def test_lonlat_path_differs_from_the_pixel_path(tmp_path, monkeypatch):
+    """The comparison above can fail: for a lon/lat GeoTIFF the two runs differ."""
+    mask, transform, _ = lake_raster(60.0)
+    path = write_geotiff(tmp_path / "lake.tif", mask, transform)
+    now, before = tmp_path / "now", tmp_path / "before"
+    assert invoke("denoise", path, "-o", now, "-f", "axis,branches").exit_code == 0
+    with monkeypatch.context() as m:
+        disabled(m)
+        assert invoke("denoise", path, "-o", before, "-f", "axis,branches").exit_code == 0
+    assert "length_m" in read_csv(now / "lake.branches.csv")[0]
+    assert "length" in read_csv(before / "lake.branches.csv")[0]
+
+
+def test_mask_and_drawings_are_on_the_fitted_grid_in_metres(tmp_path):
+    mask, transform, _ = lake_raster(60.0)
+    path = write_geotiff(tmp_path / "lake.tif", mask, transform)
+    out = tmp_path / "out"
+    assert (
+        invoke("denoise", path, "-o", out, "-f", "mask,axis,skeleton", "-t", "1%").exit_code == 0
+    )
+    grid = json.loads((out / "lake.axis.json").read_text())["raster_transform"]
+    assert max(grid["shape"]) == 1024
+    for name in ("lake.mask.png", "lake.skeleton.png"):
+        with Image.open(out / name) as im:
+            assert [im.height, im.width] == grid["shape"]
+    # Square pixels in metres: the 10 km x 2 km lake is 5:1 there (it is 10:1 in pixels).
+    drawn = np.asarray(Image.open(out / "lake.mask.png")) > 0
+    rows, cols = np.flatnonzero(drawn.any(axis=1)), np.flatnonzero(drawn.any(axis=0))
+    aspect = (cols[-1] - cols[0] + 1) / (rows[-1] - rows[0] + 1)
+    assert aspect == pytest.approx(L / W, rel=0.05)
+
+
+# --- batch, no pyproj ---------------------------------------------------------------------
+
+
+def test_batch_writes_the_bytes_of_denoise(tmp_path):
+    mask, transform, _ = lake_raster(60.0)
+    mask[PAD + 5 : PAD + 9, PAD + 50 : PAD + 54] = False  # a hole, and with
+    mask[PAD + 20, PAD + 100] = False  # connectivity 1 a pixel that splits nothing
+    path = write_geotiff(tmp_path / "lake.tif", mask, transform)
+    fmt = "axis,geojson,branches,gpkg,mask"
+    for connectivity in ("1", "2"):
+        a, b = tmp_path / f"a{connectivity}", tmp_path / f"b{connectivity}"
+        opts = ("-f", fmt, "--connectivity", connectivity)
+        assert invoke("denoise", path, "-o", a, *opts).exit_code == 0
+        res = invoke("batch", path, "-o", b, "-j", "1", *opts)
+        assert res.exit_code == 0, res.stderr
+        assert files(a) and set(files(a)) <= set(files(b))
+        for name in files(a):
+            assert (a / name).read_bytes() == (b / name).read_bytes(), name
+    assert "length_m" in read_csv(tmp_path / "b2" / "lake.branches.csv")[0]
+
+
+def test_batch_reruns_a_lonlat_geotiff_with_planar(tmp_path):
+    mask, transform, _ = lake_raster(60.0)
+    ll = write_geotiff(tmp_path / "ll.tif", mask, transform)
+    utm = write_geotiff(tmp_path / "utm.tif", mask, Affine(10, 0, 5e5, 0, -10, 6e6), "EPSG:32633")
+    out = tmp_path / "out"
+    assert invoke("batch", ll, utm, "-o", out, "-j", "1", "-f", "branches").exit_code == 0
+    res = invoke("batch", ll, utm, "-o", out, "-j", "1", "-f", "branches", "--planar")
+    assert res.exit_code == 0, res.stderr
+    assert "1 ok, 1 skipped" in res.stdout  # the lon/lat one is redone, in degrees
+    assert "length" in read_csv(out / "ll.branches.csv")[0]
+
+
+@pytest.mark.parametrize("command", ["denoise", "batch"])
+def test_without_pyproj_fails_in_one_line_naming_the_fix(tmp_path, monkeypatch, command):
+    mask, transform, _ = lake_raster(60.0)
+    path = write_geotiff(tmp_path / "lake.tif", mask, transform)
+    out = tmp_path / "out"
+    monkeypatch.setitem(sys.modules, "pyproj", None)  # import pyproj raises ImportError
+    extra = ("-j", "1") if command == "batch" else ()
+    res = invoke(command, path, "-o", out, "-f", "axis", *extra)
+    assert res.exit_code == 1
+    errors = [line for line in res.stderr.splitlines() if line]
+    assert len(errors) == 1
+    assert str(path) in errors[0] and "pyproj" in errors[0]
+    assert "medial-denoise[geo]" in errors[0] and "--planar" in errors[0]
+    assert [f for f in files(out) if f.endswith(".json")] == []
+    res = invoke(command, path, "-o", out, "-f", "axis", "--planar", *extra)
+    assert res.exit_code == 0, res.stderr
+    assert json.loads((out / "lake.axis.json").read_text())["coordinates"] == "image"
