@@ -303,3 +303,34 @@ def test_without_pyproj_fails_in_one_line_naming_the_fix(tmp_path, monkeypatch, 
     res = invoke(command, path, "-o", out, "-f", "axis", "--planar", *extra)
     assert res.exit_code == 0, res.stderr
     assert json.loads((out / "lake.axis.json").read_text())["coordinates"] == "image"
+
+
+# --- the outline is as noisy as the pixel path's boundary, no more ------------------------
+
+
+@pytest.mark.parametrize(
+    "name", ["star", "pencil", "leaf", "animal", "rectangle", "holes", "neck"]
+)
+@pytest.mark.parametrize("noisy", [False, True])
+def test_outline_gives_the_branches_of_the_pixel_path(name, noisy):
+    import medial_denoise as md
+    from medial_denoise.io import InputShape
+    from medial_denoise.io.georef import Georef
+    from medial_denoise.synthetic import make_synthetic
+
+    s = make_synthetic(name, resolution=256, rng=3)
+    mask = s.noisy_mask if noisy else s.clean_mask
+    d = PIXEL / metres_per_degree(0.0)[0]  # at the equator pixels are square within 0.7 %
+    tif = InputShape("x", mask, "mask", reader="geotiff",
+                     georef=Georef("EPSG:4326", (d, 0.0, 10.0, 0.0, -d, 0.05)))  # fmt: skip
+    local = localize_module.localize(tif)
+    assert local.kind == "geometry" and local.georef.local
+
+    def branch_types(result):
+        return sorted(result.branch_table()["type"])
+
+    pixels, metres = md.denoise(mask), md.denoise(local.data)
+    assert branch_types(metres) == branch_types(pixels)
+    assert metres.axis.boundary.polygons[0].area == pytest.approx(
+        pixels.axis.boundary.polygons[0].area * PIXEL**2, rel=0.02
+    )
