@@ -47,20 +47,25 @@ def write_geotiff(path, mask, transform, crs="EPSG:4326"):
     return path
 
 
-def lake_raster(lat, lon=10.0):
-    """A mask of the L x W lake (east-west) at `lat`, in square pixels of PIXEL / 111 km.
+def lake_raster(lat, lon=10.0, *, ground_square=False):
+    """A mask of the L x W lake (east-west) at `lat`.
 
+    Pixels are square in degrees, PIXEL m tall (as the JRC rasters: at 60° half as wide),
+    or with `ground_square` PIXEL m on the ground each way (twice as wide in degrees at 60°).
     Returns the mask, its affine, and the lake's footprint in lon/lat (its pixels' outline).
     """
     north, east = metres_per_degree(lat)
-    d = PIXEL / north  # degrees: square in degrees, PIXEL m tall, d * east m wide
-    nx, ny = round(L / (d * east)), round(W / PIXEL)
+    dy = PIXEL / north
+    dx = PIXEL / east if ground_square else dy
+    nx, ny = round(L / (dx * east)), round(W / PIXEL)
     mask = np.zeros((ny + 2 * PAD, nx + 2 * PAD), dtype=bool)
     mask[PAD:-PAD, PAD:-PAD] = True
-    x0 = lon - (nx / 2 + PAD) * d
-    y0 = lat + (ny / 2 + PAD) * d
-    footprint = shapely.box(x0 + PAD * d, y0 - (PAD + ny) * d, x0 + (PAD + nx) * d, y0 - PAD * d)
-    return mask, Affine(d, 0.0, x0, 0.0, -d, y0), footprint
+    x0 = lon - (nx / 2 + PAD) * dx
+    y0 = lat + (ny / 2 + PAD) * dy
+    footprint = shapely.box(
+        x0 + PAD * dx, y0 - (PAD + ny) * dy, x0 + (PAD + nx) * dx, y0 - PAD * dy
+    )
+    return mask, Affine(dx, 0.0, x0, 0.0, -dy, y0), footprint
 
 
 def ground_size(footprint):
@@ -85,9 +90,11 @@ def main_branch(rows, key="width_mean_m"):
 # --- the measures are metres on the ground, at any latitude -------------------------------
 
 
-@pytest.mark.parametrize("lat", [0.0, 60.0, -45.0])
-def test_lake_width_and_length_are_metres_on_the_ground(tmp_path, lat):
-    mask, transform, footprint = lake_raster(lat)
+@pytest.mark.parametrize(
+    ("lat", "ground_square"), [(0.0, False), (60.0, False), (-45.0, False), (60.0, True)]
+)
+def test_lake_width_and_length_are_metres_on_the_ground(tmp_path, lat, ground_square):
+    mask, transform, footprint = lake_raster(lat, ground_square=ground_square)
     path = write_geotiff(tmp_path / "lake.tif", mask, transform)
     out = tmp_path / "out"
     res = invoke("denoise", path, "-o", out, "-f", "geojson,branches,gpkg,axis", "-t", "1%")
@@ -219,6 +226,40 @@ def test_pixel_path_is_unchanged(tmp_path, monkeypatch, crs, planar):
         assert (now / f"w.{fmt}").read_bytes() == (plain / f"w.{fmt}").read_bytes(), fmt
     axis = json.loads((now / "w.axis.json").read_text())
     assert axis["coordinates"] == "image" and "local_projection" not in axis
+
+
+def test_pixels_not_square_in_degrees_need_metres(tmp_path):
+    """1 x 2 degree-pixels (50 m x 50 m at 60°) have no single unit in degrees: --planar fails."""
+    mask, transform, _ = lake_raster(60.0, ground_square=True)
+    path = write_geotiff(tmp_path / "lake.tif", mask, transform)
+    out = tmp_path / "out"
+    res = invoke("denoise", path, "-o", out, "-f", "axis,geojson", "--planar")
+    assert res.exit_code == 1 and res.stderr.count("\n") == 1
+    assert str(path) in res.stderr and "not square" in res.stderr and "--planar" in res.stderr
+    assert files(out) == []
+    # A projected raster with such pixels still fails as it did, metres or not.
+    utm = write_geotiff(tmp_path / "utm.tif", mask, Affine(20, 0, 5e5, 0, -10, 6e6), "EPSG:32633")
+    res = invoke("denoise", utm, "-o", out, "-f", "axis")
+    assert res.exit_code == 1 and res.stderr.count("\n") == 1
+    assert "not square and axis-aligned" in res.stderr and str(utm) in res.stderr
+    assert files(out) == []
+
+
+def test_rotated_lonlat_grid_is_computed_in_metres(tmp_path):
+    """Any affine of a lon/lat raster goes through the outline: a grid turned by 30°."""
+    d = PIXEL / metres_per_degree(0.0)[0]
+    mask = np.zeros((40 + 2 * PAD, 200 + 2 * PAD), dtype=bool)
+    mask[PAD:-PAD, PAD:-PAD] = True  # 200 x 40 pixels: 10 km x 2 km
+    c, s = np.cos(np.radians(30)), np.sin(np.radians(30))
+    transform = Affine(d * c, d * s, 10.0, d * s, -d * c, 0.1)
+    path = write_geotiff(tmp_path / "rot.tif", mask, transform)
+    out = tmp_path / "out"
+    res = invoke("denoise", path, "-o", out, "-f", "branches", "-t", "1%")
+    assert res.exit_code == 0, res.stderr
+    middle = main_branch(read_csv(out / "rot.branches.csv"))
+    # Metres per degree differ by 0.7 % east and north at the equator: within a pixel.
+    assert float(middle["width_mean_m"]) == pytest.approx(W, abs=2 * PIXEL)
+    assert float(middle["length_m"]) == pytest.approx(L - W, abs=2 * PIXEL)
 
 
 def test_lonlat_path_differs_from_the_pixel_path(tmp_path, monkeypatch):

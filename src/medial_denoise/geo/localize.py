@@ -299,6 +299,8 @@ def localize(shape, *, planar=False, connectivity=2):
 
     crs = _geographic(shape, planar)
     if crs is None:
+        if _is_raster(shape) and not shape.georef.square:  # lon/lat with --planar
+            _pixel_grid_refused(shape)
         return shape
     geom = shape.data
     if _is_raster(shape):
@@ -312,6 +314,19 @@ def localize(shape, *, planar=False, connectivity=2):
     check_scale(local)
     georef = Georef(crs, center=(projection.lon, projection.lat))
     return dataclasses.replace(shape, data=local, kind="geometry", georef=georef)
+
+
+def _pixel_grid_refused(shape):
+    """Raise for a lon/lat raster whose pixels are not square, to be used as it is."""
+    from ..errors import ReadError
+    from ..io.georef import check_square
+
+    try:
+        check_square(shape.georef.transform)
+    except ReadError as exc:
+        raise ReadError(
+            f"{shape.source}: {exc} in degrees; compute it in metres (without --planar)"
+        ) from None
 
 
 def _repaired(geom):

@@ -4,7 +4,9 @@ A :class:`Georef` travels with an :class:`~medial_denoise.io.InputShape` read fr
 GeoPackage, Shapefile, FlatGeobuf or GeoTIFF. Results are computed in the input's own
 coordinates (pixels for a GeoTIFF: ``x`` the column, ``y`` the row, pixel centres at
 integers); the vector writers pass them through :meth:`Georef.to_map` so their files are in
-map coordinates and that CRS, widths in map units (radius times the pixel size).
+map coordinates and that CRS, widths in map units (radius times the pixel size). Inputs in
+longitude and latitude, GeoTIFFs too, are computed in a local projection in metres instead
+(:mod:`medial_denoise.geo.localize`): their Georef then has a ``center``.
 
 An image without georeferencing has no map position: its GeoJSON says so in a legacy
 ``crs`` member holding :data:`PIXEL_CRS_WKT`, an engineering CRS that GDAL (and so QGIS)
@@ -26,6 +28,7 @@ __all__ = [
     "LOCAL_NOTE",
     "PIXEL_CRS_WKT",
     "Georef",
+    "check_square",
     "crs_member",
     "georeference_geojson",
     "local_projection_member",
@@ -73,20 +76,22 @@ class Georef:
         centre of the local azimuthal equidistant projection the result is in
         (:mod:`medial_denoise.geo.localize`); :meth:`to_map` then projects back to `crs`
         and cuts at the antimeridian. None otherwise.
+    square : bool
+        Whether a raster's pixels must be square and axis-aligned (checked), so that it
+        can be computed on its pixel grid and `scale` is one unit. False only for a
+        GeoTIFF in longitude and latitude, which is outlined and computed in metres
+        (:func:`medial_denoise.geo.localize.localize`), never on its grid: any affine
+        then does (pixels of 1" x 2" above 50° N, a rotated grid).
     """
 
     crs: str | None = None
     transform: tuple | None = None
     center: tuple | None = None
+    square: bool = True
 
     def __post_init__(self):
-        if self.transform is not None:
-            a, b, _, d, e, _ = self.transform
-            if b != 0 or d != 0 or not math.isclose(abs(a), abs(e), rel_tol=1e-6):
-                raise ReadError(
-                    f"the raster's pixels are not square and axis-aligned (transform "
-                    f"{tuple(self.transform)}); widths would have no single unit"
-                )
+        if self.transform is not None and self.square:
+            check_square(self.transform)
 
     @property
     def local(self):
@@ -95,8 +100,17 @@ class Georef:
 
     @property
     def scale(self):
-        """float: Map units per result unit (the pixel size for a raster, else 1)."""
-        return 1.0 if self.transform is None else abs(float(self.transform[0]))
+        """float: Map units per result unit (the pixel size for a raster, else 1).
+
+        Raises
+        ------
+        ReadError
+            For a raster whose pixels are not square and axis-aligned (``square=False``).
+        """
+        if self.transform is None:
+            return 1.0
+        check_square(self.transform)
+        return abs(float(self.transform[0]))
 
     def to_map(self, geometry):
         """Return a shapely geometry (or array of them) in map coordinates.
@@ -123,6 +137,26 @@ class Georef:
             return np.column_stack([a * col + b * row + c, d * col + e * row + f])
 
         return shapely.transform(geometry, fn)
+
+
+def check_square(transform):
+    """Raise ReadError unless the raster affine `transform` has square, axis-aligned pixels.
+
+    Examples
+    --------
+    >>> check_square((10.0, 0.0, 500000.0, 0.0, -10.0, 6000000.0))
+    >>> try:
+    ...     check_square((0.001, 0.0, 10.0, 0.0, -0.0005, 60.0))
+    ... except ReadError as exc:
+    ...     print(str(exc)[:51])
+    the raster's pixels are not square and axis-aligned
+    """
+    a, b, _, d, e, _ = transform
+    if b != 0 or d != 0 or not math.isclose(abs(a), abs(e), rel_tol=1e-6):
+        raise ReadError(
+            f"the raster's pixels are not square and axis-aligned (transform "
+            f"{tuple(transform)}); widths would have no single unit"
+        )
 
 
 def georeference_geojson(doc, shape):

@@ -5,7 +5,10 @@ GeoTIFF tags (a pixel scale, tie points or a transformation matrix). Band 1 is t
 every non-zero pixel that is not the band's nodata value is object, as for a classification
 (water = 1, land = 0). The mask is in image coordinates like any image; its
 :class:`~.georef.Georef` holds the transform and CRS that the vector writers map the results
-with. rasterio is imported here, lazily (``pip install 'medial-denoise[geo]'``).
+with. A GeoTIFF in longitude and latitude is not computed on its pixel grid but outlined and
+computed in metres on the command line (:func:`medial_denoise.geo.localize.localize`).
+rasterio is imported here, lazily (``pip install 'medial-denoise[geo]'``); pyproj names
+the CRS when it is installed, else GDAL does (through rasterio).
 """
 
 from __future__ import annotations
@@ -54,7 +57,10 @@ def read_geotiff(path):
     Raises
     ------
     ReadError
-        When rasterio cannot read the file or its pixels are not square and axis-aligned.
+        When rasterio cannot read the file, or its pixels are not square and axis-aligned
+        and its CRS is not longitude and latitude (a lon/lat raster is outlined and computed
+        in metres, :func:`medial_denoise.geo.localize.localize`, any affine then does: its
+        georef has ``square=False``).
     EmptyInputError
         When no pixel, or every pixel, is object.
     MissingDependencyError
@@ -71,10 +77,13 @@ def read_geotiff(path):
     except rasterio.errors.RasterioError as exc:
         raise ReadError(f"{path}: cannot read the GeoTIFF ({' '.join(str(exc).split())})") from exc
     crs = _crs_name(crs)
+    transform = tuple(float(v) for v in transform)
     try:
-        georef = Georef(crs, tuple(float(v) for v in transform))
+        georef = Georef(crs, transform)
     except ReadError as exc:
-        raise ReadError(f"{path}: {exc}") from None
+        if not _lonlat(crs):
+            raise ReadError(f"{path}: {exc}") from None
+        georef = Georef(crs, transform, square=False)  # outlined, computed in metres
     values = np.ma.getdata(band)
     mask = (values != 0) & ~np.ma.getmaskarray(band)
     if np.issubdtype(values.dtype, np.floating):
@@ -84,6 +93,17 @@ def read_geotiff(path):
     if mask.all():
         raise EmptyInputError(f"{path}: every pixel is object; nothing to outline")
     return mask, georef
+
+
+def _lonlat(crs):
+    """Whether `crs` is known to be longitude and latitude (False when it cannot be told)."""
+    from ..errors import MedialDenoiseError
+    from ..geo.localize import is_lonlat
+
+    try:
+        return crs is not None and is_lonlat(crs)
+    except MedialDenoiseError:  # no pyproj, or a CRS pyproj does not know
+        return False
 
 
 def geotiff_crs(path):
