@@ -375,3 +375,21 @@ def test_outline_gives_the_branches_of_the_pixel_path(name, noisy):
     assert metres.axis.boundary.polygons[0].area == pytest.approx(
         pixels.axis.boundary.polygons[0].area * PIXEL**2, rel=0.02
     )
+
+
+def test_raster_across_the_antimeridian_is_one_lake_cut_there(tmp_path):
+    mask, transform, footprint = lake_raster(10.0, lon=180.0)  # columns run on past 180°
+    path = write_geotiff(tmp_path / "am.tif", mask, transform)
+    out = tmp_path / "out"
+    res = invoke("denoise", path, "-o", out, "-f", "geojson,branches", "-t", "1%")
+    assert res.exit_code == 0, res.stderr
+    length, width = ground_size(footprint)
+    middle = main_branch(read_csv(out / "am.branches.csv"))
+    assert float(middle["width_mean_m"]) == pytest.approx(width, abs=2 * PIXEL)
+    assert float(middle["length_m"]) == pytest.approx(length - width, abs=2 * PIXEL)
+    doc = json.loads((out / "am.axis.geojson").read_text())
+    geoms = [shapely.geometry.shape(f["geometry"]) for f in doc["features"]]
+    assert all(-180 <= g.bounds[0] and g.bounds[2] <= 180 for g in geoms)
+    widest = max(doc["features"][:-1], key=lambda f: f["properties"]["width_mean_m"])
+    assert widest["geometry"]["type"] == "MultiLineString"  # cut at 180°
+    assert doc["features"][-1]["geometry"]["type"] == "MultiPolygon"

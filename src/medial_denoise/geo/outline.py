@@ -48,11 +48,16 @@ def mask_outline(mask, georef, *, connectivity=2):
     >>> outline.bounds, len(outline.exterior.coords) - 1    # 11 samples, one pixel apart
     ((10.5, 48.5, 12.5, 49.5), 11)
     """
+    import numpy as np
     import shapely
 
     from ..boundary import sample_boundary
 
     boundary = sample_boundary(mask, connectivity=connectivity)
-    polygons = [shapely.Polygon(loops[0], loops[1:]) for loops in boundary.loops]
-    geometry = polygons[0] if len(polygons) == 1 else shapely.MultiPolygon(polygons)
+    rings = [ring for loops in boundary.loops for ring in loops]  # each object's shell first
+    ring_of = np.repeat(np.arange(len(rings)), [len(r) for r in rings])
+    object_of = np.repeat(np.arange(boundary.n_objects), [len(o) for o in boundary.loops])
+    closed = shapely.linearrings(np.concatenate(rings), indices=ring_of)
+    polygons = shapely.polygons(closed, indices=object_of)
+    geometry = polygons[0] if len(polygons) == 1 else shapely.MultiPolygon(list(polygons))
     return georef.to_map(geometry)
