@@ -393,3 +393,17 @@ def test_raster_across_the_antimeridian_is_one_lake_cut_there(tmp_path):
     widest = max(doc["features"][:-1], key=lambda f: f["properties"]["width_mean_m"])
     assert widest["geometry"]["type"] == "MultiLineString"  # cut at 180°
     assert doc["features"][-1]["geometry"]["type"] == "MultiPolygon"
+
+
+def test_axis_json_round_trip_gives_the_same_bytes(tmp_path):
+    from medial_denoise.io import read_axis_json, write_outputs
+
+    mask, transform, _ = lake_raster(60.0)
+    path = write_geotiff(tmp_path / "lake.tif", mask, transform)
+    out, again = tmp_path / "out", tmp_path / "again"
+    assert invoke("denoise", path, "-o", out, "-f", "axis,geojson,mask").exit_code == 0
+    saved = read_axis_json(out / "lake.axis.json")
+    write_outputs(saved.result, saved.shape, again, formats="axis,geojson,mask",
+                  raster_transform=saved.raster_transform)  # fmt: skip
+    for name in ("lake.axis.json", "lake.axis.geojson", "lake.mask.png"):
+        assert (again / name).read_bytes() == (out / name).read_bytes(), name
