@@ -5,7 +5,10 @@ GeoTIFF tags (a pixel scale, tie points or a transformation matrix). Band 1 is t
 every non-zero pixel that is not the band's nodata value is object, as for a classification
 (water = 1, land = 0). The mask is in image coordinates like any image; its
 :class:`~.georef.Georef` holds the transform and CRS that the vector writers map the results
-with. rasterio is imported here, lazily (``pip install 'medial-denoise[geo]'``).
+with. A GeoTIFF in longitude and latitude is not computed on its pixel grid but outlined and
+computed in metres on the command line (:func:`medial_denoise.geo.localize.localize`).
+rasterio is imported here, lazily (``pip install 'medial-denoise[geo]'``); pyproj names
+the CRS when it is installed, else GDAL does (through rasterio).
 """
 
 from __future__ import annotations
@@ -15,7 +18,7 @@ import numpy as np
 from ..errors import EmptyInputError, ReadError
 from .georef import Georef
 
-__all__ = ["GEOTIFF_TAGS", "is_geotiff", "read_geotiff"]
+__all__ = ["GEOTIFF_TAGS", "geotiff_crs", "is_geotiff", "read_geotiff"]
 
 #: TIFF tags that make a TIFF a GeoTIFF: ModelPixelScale, ModelTiepoint, ModelTransformation.
 GEOTIFF_TAGS = (33550, 33922, 34264)
@@ -54,14 +57,16 @@ def read_geotiff(path):
     Raises
     ------
     ReadError
-        When rasterio cannot read the file or its pixels are not square and axis-aligned.
+        When rasterio cannot read the file, or its pixels are not square and axis-aligned
+        and its CRS is not longitude and latitude (a lon/lat raster is outlined and computed
+        in metres, :func:`medial_denoise.geo.localize.localize`, any affine then does: its
+        georef has ``square=False``).
     EmptyInputError
         When no pixel, or every pixel, is object.
     MissingDependencyError
         When rasterio is not installed.
     """
     from ..geo._deps import require
-    from .read_ogr import crs_string
 
     rasterio = require("rasterio", f"reading the GeoTIFF {path}")
     try:
@@ -71,14 +76,14 @@ def read_geotiff(path):
             crs = src.crs
     except rasterio.errors.RasterioError as exc:
         raise ReadError(f"{path}: cannot read the GeoTIFF ({' '.join(str(exc).split())})") from exc
-    if crs is not None:
-        from ..geo.crs import as_crs
-
-        crs = crs_string(as_crs(crs.to_wkt()))
+    crs = _crs_name(crs)
+    transform = tuple(float(v) for v in transform)
     try:
-        georef = Georef(crs, tuple(float(v) for v in transform))
+        georef = Georef(crs, transform)
     except ReadError as exc:
-        raise ReadError(f"{path}: {exc}") from None
+        if not _lonlat(crs):
+            raise ReadError(f"{path}: {exc}") from None
+        georef = Georef(crs, transform, square=False)  # outlined, computed in metres
     values = np.ma.getdata(band)
     mask = (values != 0) & ~np.ma.getmaskarray(band)
     if np.issubdtype(values.dtype, np.floating):
@@ -88,3 +93,58 @@ def read_geotiff(path):
     if mask.all():
         raise EmptyInputError(f"{path}: every pixel is object; nothing to outline")
     return mask, georef
+
+
+def _lonlat(crs):
+    """Whether `crs` is known to be longitude and latitude (False when it cannot be told)."""
+    from ..errors import MedialDenoiseError
+    from ..geo.localize import is_lonlat
+
+    try:
+        return crs is not None and is_lonlat(crs)
+    except MedialDenoiseError:  # no pyproj, or a CRS pyproj does not know
+        return False
+
+
+def geotiff_crs(path):
+    """The CRS of the GeoTIFF at `path`, named as :func:`read_geotiff` names it (or None).
+
+    Only the header is read, not the pixels: what ``batch`` needs to know, before any task
+    runs, whether the raster is in longitude and latitude.
+
+    Raises
+    ------
+    ReadError
+        When rasterio cannot open the file.
+    MissingDependencyError
+        When rasterio is not installed.
+    """
+    from ..geo._deps import require
+
+    rasterio = require("rasterio", f"reading the GeoTIFF {path}")
+    try:
+        with rasterio.open(path) as src:
+            crs = src.crs
+    except rasterio.errors.RasterioError as exc:
+        raise ReadError(f"{path}: cannot read the GeoTIFF ({' '.join(str(exc).split())})") from exc
+    return _crs_name(crs)
+
+
+def _crs_name(crs):
+    """A rasterio CRS as ``'AUTHORITY:CODE'`` or WKT (pyproj's reading); None stays None.
+
+    Without pyproj, GDAL's (through rasterio) names it instead, so that a GeoTIFF can be
+    read and told to be in longitude and latitude before anything needs pyproj
+    (:func:`medial_denoise.geo.localize.check_projection` then says what to do).
+    """
+    if crs is None:
+        return None
+    try:
+        import pyproj  # noqa: F401 - only checked
+    except ImportError:
+        authority = crs.to_authority()
+        return ":".join(authority) if authority else crs.to_wkt()
+    from ..geo.crs import as_crs
+    from .read_ogr import crs_string
+
+    return crs_string(as_crs(crs.to_wkt()))
