@@ -305,8 +305,8 @@ def denoise_command(
     result per feature), a GeoPackage, Shapefile or FlatGeobuf layer, or a WKT file. For
     each shape STEM the outputs are STEM.mask.png, STEM.axis.json, STEM.axis.geojson,
     STEM.svg and STEM.figure.png in --out-dir. Longitude and latitude (GeoJSON, WKT with
-    SRID=4326;, layers in a geographic CRS) are computed in metres per feature unless
-    --planar is given.
+    SRID=4326;, layers and GeoTIFFs in a geographic CRS) are computed in metres per feature
+    unless --planar is given.
 
     \b
     Examples:

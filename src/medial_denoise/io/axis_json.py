@@ -50,7 +50,8 @@ noise before the axis was built.
 
 ``coordinates`` is ``"image"`` for a mask input: ``x`` is the column and ``y`` the row, pixel
 centres at integers, origin at the top-left pixel, ``y`` pointing down. It is ``"geometry"``
-for a polygon input: the input's own coordinates, ``y`` pointing up; for a longitude and
+for a polygon input: the input's own coordinates, ``y`` pointing up (down for an SVG
+input, as in its drawing); for a longitude and
 latitude input computed in metres (:mod:`medial_denoise.geo.localize`), metres in the local
 azimuthal equidistant projection described by ``local_projection`` (``crs``, the input's
 CRS; ``center``, ``[lon, lat]``; ``proj``, the PROJ string, on that CRS's ellipsoid;
