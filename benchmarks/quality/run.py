@@ -717,7 +717,7 @@ Why, as far as we can tell:
   three in four hang from a pruned side branch off a kept branch, not from an end node (83
   of the 106 unreached corners of the first silhouette of each class:
   `python benchmarks/quality/unreached.py`).
-- **What the previous default changed (2026-12-14, session 3).** `chains='departure'`
+- **What the 2026-12-14 default changed (session 3).** `chains='departure'`
   regrows side chains but
   tests each on the slope of its first stretch against `gmax` scaled by the angle at which
   it leaves the kept axis (the paper's branch-node scaling, applied at the departure: a
@@ -729,7 +729,7 @@ Why, as far as we can tell:
   tolerance is 0.15. They were the first rule off the curve in the right direction on
   MPEG-7: 58.1 % of corners at 12.9 % noise, against 53.4 % at 15.3 % for the 2026-12-13
   default.
-- **What the default changes (2026-12-14, session 4): the spread test at every link.**
+- **What the previous default changed (2026-12-14, session 4): the spread test at every link.**
   With `spread_at='links'` the chain stops before the first node whose chord (the triangle
   edge it shares with its parent) spreads by less than `min_spread` seen from its parent's
   centre: a rounded end is still regrown (seen from circles inside it, its chords span the
@@ -743,13 +743,31 @@ Why, as far as we can tell:
   figures), and a larger tolerance buys corners back only with synthetic noise above
   prune-only's (tolerance 0.25: 58.9 % of MPEG-7 corners at 12.2 % noise, but 15.2 % of
   synthetic noise against 14.8 %).
+- **What the default changes (2026-12-19, session 5): the limb test.** The tests above
+  judge a chain by its slope and by how its base looks from the circle it hangs from, so
+  they also reject a thin prong, toe or antenna leaving a wide body through a narrow base
+  (the deer's antler prongs, the butterflies' antennae and tails). With `limb_length=1` a
+  pruned branch whose whole chain (to where its circles grow again, no other test) reaches
+  farther beyond its anchor's circle than sqrt(threshold area) is restored whole: it is
+  smaller than the threshold but longer than it is wide. Against the previous default on
+  MPEG-7: 58.9 % of corners against 57.3 % (84.8 % against 80.8 % of the corners larger
+  than any protrusion), the same noise (11.4 %), 0.1 point more protrusions, median IoU
+  0.9893 against 0.9889, p90 tip shortfall 6.54 against 6.96 px; the synthetic set is
+  unchanged, and so is the count of growing chains (0: a limb's chain stops where its
+  circles grow). `limbs 0.75` shows the rule's edge: at 0.75 sqrt(t A) = 0.053 sqrt(A) the
+  limb length meets the injected heights (up to 0.05 sqrt(A)) and noise comes back (12.7 %);
+  a thin spur of real noise longer than sqrt(t A) is a limb by this rule.
 - **The goal is still far, and why.** The issue asks for 80 % of MPEG-7 corners with no more
-  noise than prune-only (6.9 %) and at most 2 % of protrusions: the default is 22.7 points
-  of corners, 4.5 points of noise and 2.1 points of protrusions away.
+  noise than prune-only (6.9 %) and at most 2 % of protrusions: the default is 21.1 points
+  of corners, 4.5 points of noise and 2.2 points of protrusions away. By size it is met for
+  the features larger than the noise (84.8 % of the 198 corners that stand farther outside
+  the clean shape pruned alone than the largest protrusion can be high), and far for the
+  418 noise-sized ones (46.7 %).
   `python benchmarks/quality/oracle.py` shows where the gap is. Restoring exactly the
   candidate chains (every pruned subtree under a kept node, followed to its end) that reach a
   corner would reach 91.9 % of the corners and add no noise pixel: the chains are there, the
-  test cannot tell them from the noise. Of the 263 corners the default misses, 118 are the
+  test cannot tell them from the noise. Of the 263 corners the 2026-12-14 default misses
+  (before the limb test), 118 are the
   saw teeth along the petals of the three serrated classes device0-2 (every tooth is a
   corner), and 85 % of the missed corners' chains stand out of their anchor's circle by no
   more than 0.05 sqrt(A), the height of the largest injected protrusion. Feature by feature
@@ -757,12 +775,14 @@ Why, as far as we can tell:
   separates corner chains from noise chains better than 0.86, and gradient boosting on all
   of them, cross-validated by class, needs 10 % added noise for 80 % of the corners
   (`benchmarks/quality/separability.py`, "Restoration research: separability").
-- **IoU.** The median MPEG-7 IoU (0.9889) is 0.0007 below that of 0.1.0's default (segment
-  test, tolerance 0.2: 0.9896), and lower on 103 of the 209 shapes (higher on 84). The
-  largest losses (butterfly-3, frog-2, pocket-1 to -3, fish-3: 0.004-0.010) are the rims
-  of round parts, which 0.1.0 filled with long chains across the round region (the 9
-  growing chains of its row, the radial stars of the issue; the defaults grow none), and a
-  few thin tips (butterfly-3's tails, fish-3's fin) whose chains the defaults stop short.
+- **IoU.** The median MPEG-7 IoU (0.9893) is 0.0002 below that of 0.1.0's default (segment
+  test, tolerance 0.2: 0.9896), and lower on 102 of the 209 shapes (higher on 85, equal on
+  22). The largest losses (frog-2, pocket-1 to -3, children-3, truck-01: 0.004-0.006) are
+  the rims of round parts, which 0.1.0 filled with long chains across the round region (the
+  9 growing chains of its row, the radial stars of the issue; the defaults grow none). The
+  thin tips the previous default stopped short of win most of it back with the limb test:
+  butterfly-3 0.9693 -> 0.9786 (tails, antennae), fish-3 0.9798 -> 0.9838 (fin), against
+  0.9791 and 0.9852 for 0.1.0.
 - **Shapes without corners keep restored noise** (heart, brick, bell in `per_class.md`):
   a protrusion on the continuation of a rounded or blunt end has the end's own taper, so it
   passes the gradient test. The paper's rule (tolerance 0) re-adds less there, and stops short
