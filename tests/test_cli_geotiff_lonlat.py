@@ -8,7 +8,6 @@ vector path (local projection, metres, results back in lon/lat). Projected GeoTI
 
 import csv
 import json
-import sys
 
 import numpy as np
 import pytest
@@ -329,21 +328,13 @@ def test_batch_reruns_a_lonlat_geotiff_with_planar(tmp_path):
 
 @pytest.mark.parametrize("command", ["denoise", "batch"])
 def test_without_pyproj_fails_in_one_line_naming_the_fix(tmp_path, monkeypatch, command):
+    from test_cli_lonlat import check_fails_without_pyproj
+
     mask, transform, _ = lake_raster(60.0)
     path = write_geotiff(tmp_path / "lake.tif", mask, transform)
-    out = tmp_path / "out"
-    monkeypatch.setitem(sys.modules, "pyproj", None)  # import pyproj raises ImportError
-    extra = ("-j", "1") if command == "batch" else ()
-    res = invoke(command, path, "-o", out, "-f", "axis", *extra)
-    assert res.exit_code == 1
-    errors = [line for line in res.stderr.splitlines() if line]
-    assert len(errors) == 1
-    assert str(path) in errors[0] and "pyproj" in errors[0]
-    assert "medial-denoise[geo]" in errors[0] and "--planar" in errors[0]
-    assert [f for f in files(out) if f.endswith(".json")] == []
-    res = invoke(command, path, "-o", out, "-f", "axis", "--planar", *extra)
-    assert res.exit_code == 0, res.stderr
-    assert json.loads((out / "lake.axis.json").read_text())["coordinates"] == "image"
+    check_fails_without_pyproj(command, path, tmp_path / "out", monkeypatch)
+    doc = json.loads((tmp_path / "out" / "lake.axis.json").read_text())
+    assert doc["coordinates"] == "image"
 
 
 # --- the outline is as noisy as the pixel path's boundary, no more ------------------------

@@ -180,10 +180,9 @@ def test_planar_gives_degrees(tmp_path):
     assert "length" in read_csv(out / "s.f0.branches.csv")[0]
 
 
-@pytest.mark.parametrize("command", ["denoise", "batch"])
-def test_without_pyproj_lonlat_fails_in_one_line_naming_the_fix(tmp_path, monkeypatch, command):
-    path = write_collection(tmp_path / "s.geojson", [strip_lonlat(10.0, 50.0)] * 2)
-    out = tmp_path / "out"
+def check_fails_without_pyproj(command, path, out, monkeypatch):
+    """Without pyproj, a lon/lat `path` fails in one line naming it and the two ways out,
+    writing no axis JSON; with ``--planar`` the same command then succeeds."""
     monkeypatch.setitem(sys.modules, "pyproj", None)  # import pyproj raises ImportError
     extra = ("-j", "1") if command == "batch" else ()
     res = invoke(command, path, "-o", out, "-f", "axis", *extra)
@@ -195,7 +194,13 @@ def test_without_pyproj_lonlat_fails_in_one_line_naming_the_fix(tmp_path, monkey
     assert [f for f in files(out) if f.endswith(".json")] == []
     res = invoke(command, path, "-o", out, "-f", "axis", "--planar", *extra)
     assert res.exit_code == 0, res.stderr
-    assert "s.f0.axis.json" in files(out)
+
+
+@pytest.mark.parametrize("command", ["denoise", "batch"])
+def test_without_pyproj_lonlat_fails_in_one_line_naming_the_fix(tmp_path, monkeypatch, command):
+    path = write_collection(tmp_path / "s.geojson", [strip_lonlat(10.0, 50.0)] * 2)
+    check_fails_without_pyproj(command, path, tmp_path / "out", monkeypatch)
+    assert "s.f0.axis.json" in files(tmp_path / "out")
 
 
 def test_without_pyproj_images_and_wkt_still_work(tmp_path, monkeypatch):

@@ -7,13 +7,12 @@ name ``--planar`` exactly when it was given, and compute the same result.
 
 import json
 import shlex
-import signal
-import subprocess
 import sys
-import urllib.request
 
 import pytest
 from click.testing import CliRunner
+
+from _view_process import view_get
 
 pytest.importorskip("pyproj")  # metres need the geo extra
 
@@ -36,27 +35,7 @@ def lake(tmp_path_factory):
 
 def view_result(path, *flags):
     """The full ``/api/result`` document of input 0 of ``medial-denoise view PATH FLAGS``."""
-    code = "from medial_denoise.cli import main; main()"
-    args = [sys.executable, "-c", code, "view", str(path), *flags, "--no-browser", "--port", "0"]
-    with subprocess.Popen(
-        args,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        # a child of a background job inherits SIGINT ignored; give it Ctrl-C's default
-        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
-    ) as proc:
-        try:
-            url = proc.stdout.readline().strip()
-            assert url.startswith("http://127.0.0.1:"), proc.stderr.read()
-            with urllib.request.urlopen(url + "api/result?input=0", timeout=60) as resp:
-                doc = json.loads(resp.read())
-            proc.send_signal(signal.SIGINT)
-            assert proc.wait(timeout=30) == 0
-            assert "Traceback" not in proc.stderr.read()
-        finally:
-            proc.kill()
-    return doc
+    return view_get(path, "api/result?input=0", *flags)
 
 
 @pytest.mark.parametrize("planar", [True, False])

@@ -224,35 +224,15 @@ def test_a_library_error_is_a_422_without_traceback():
 
 
 def test_cli_prints_the_url_first_and_exits_0_on_ctrl_c(tmp_path):
-    import signal
-    import subprocess
-    import sys
-
     from PIL import Image
+
+    from _view_process import view_get
 
     path = tmp_path / "box.png"
     mask = np.zeros((40, 60), dtype=np.uint8)
     mask[10:30, 10:50] = 255
     Image.fromarray(mask).save(path)
-    code = "from medial_denoise.cli import main; main()"
-    with subprocess.Popen(
-        [sys.executable, "-c", code, "view", str(path), "--no-browser", "--port", "0"],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        # a child of a background job inherits SIGINT ignored; give it Ctrl-C's default
-        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
-    ) as proc:
-        try:
-            url = proc.stdout.readline().strip()
-            assert url.startswith("http://127.0.0.1:") and url.endswith("/")
-            with urllib.request.urlopen(url + "api/inputs", timeout=30) as resp:
-                assert json.loads(resp.read())[0]["name"] == "box"
-            proc.send_signal(signal.SIGINT)
-            assert proc.wait(timeout=30) == 0
-            assert "Traceback" not in proc.stderr.read()
-        finally:
-            proc.kill()
+    assert view_get(path, "api/inputs", timeout=30)[0]["name"] == "box"
 
 
 def test_cli_with_no_readable_input_exits_1(tmp_path):
