@@ -1,14 +1,15 @@
 """Make the gallery of the paper's experiments: ``docs/gallery/*.png`` and ``docs/gallery.md``.
 
 Each example is denoised twice at the threshold the paper used for it (Table 1 of Tam and
-Heidrich, ECCV 2002): with the package defaults, and with the paper's restoration rule
-(``restoration="paper"``: the per-segment test, ``direction="segment"``, ``tolerance=0``;
+Heidrich, ECCV 2002): with ``md.denoise``'s current defaults (the page lists them, read from
+:class:`medial_denoise.DenoiseOptions` when it is written), and with the paper's restoration
+rule (``restoration="paper"``: the settings of ``medial_denoise.options.PAPER_RULE``;
 everything else, speck and pinhole removal included, at the defaults, so only the
 restoration rule differs). One figure per example shows the unpruned and the pruned axis
 (shared by both runs), then the restored axis and the final shape of each run. The page lists
 the counts of both runs, and for the synthetic shapes the scores against their ground truth.
 
-Run from the repository root (15 to 30 s; the MPEG-7 examples are skipped with a
+Run from the repository root (about 10 s; the MPEG-7 examples are skipped with a
 message when ``../shared/data/mpeg7`` is absent)::
 
     python docs/make_gallery.py                 # every example, page rewritten
@@ -22,6 +23,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import textwrap
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -35,12 +37,13 @@ if str(ROOT / "benchmarks") not in sys.path:  # data, ground truth and metrics: 
 import medial_denoise as md  # noqa: E402
 from medial_bench.data import MPEG7, load_gif  # noqa: E402
 
-__all__ = ["EXAMPLES", "Example", "main", "make_figure", "run_example", "write_page"]
+__all__ = ["EXAMPLES", "Example", "intro", "main", "make_figure", "run_example", "write_page"]
 
 OUT = ROOT / "docs" / "gallery"
 PAGE = ROOT / "docs" / "gallery.md"
 
-#: The two runs of every example: label -> extra keyword arguments of ``md.denoise``.
+#: The two runs of every example: label -> extra keyword arguments of ``md.denoise``
+#: ("defaults" is whatever ``md.denoise`` defaults to when the script runs).
 RULES = {"defaults": {}, "paper's rule": {"restoration": "paper"}}
 
 
@@ -388,18 +391,49 @@ def _table(rows):
     return "\n".join(lines)
 
 
+def _settings(options, names):
+    """Return ``"`name=value`, ..."`` for the `names` of a ``DenoiseOptions``."""
+    return ", ".join(f"`{name}={getattr(options, name)!r}`" for name in names)
+
+
+def intro():
+    """Return the page's introduction, naming the current defaults and the paper's rule.
+
+    The restoration settings are read from :class:`medial_denoise.DenoiseOptions` and
+    ``PAPER_RULE`` now, so the page says what the "defaults" run really used.
+    """
+    from medial_denoise.options import PAPER_RULE
+
+    names = (*PAPER_RULE, "spread_at")
+    defaults = _settings(md.DenoiseOptions(), names)
+    paper = _settings(md.DenoiseOptions(restoration="paper"), PAPER_RULE)
+    runs = (
+        f"- with `md.denoise`'s **defaults** when this page was written: {defaults};",
+        '- with the **paper\'s rule**, `md.denoise(mask, threshold=t, restoration="paper")`, '
+        f"which stands for {paper}: the per-segment gradient test, chains from end nodes only, "
+        "no slope ceiling, no spread test, no limb test.",
+    )
+    runs = "\n".join(textwrap.fill(run, width=95, subsequent_indent="  ") for run in runs)
+    return INTRO.format(runs=runs)
+
+
 INTRO = """\
 # Gallery: the paper's experiments
 
 The shapes of Tam and Heidrich's experiments (ECCV 2002), or the closest we have, each denoised
 at the threshold of the paper's Table 1 (leaf 0.3 %, goat 0.4 %, lizard 2.0 %, brain 0.1 %,
-rectangle 2.0 %), twice: with the package's **defaults** (those of 2026-12-14:
-`restoration="average"`, `tolerance=0.15`, `chains="departure"`, `max_slope=0.9`,
-`min_spread=50` tested at every link of a chain, `spread_at="links"`) and with the **paper's
-rule** (`md.denoise(mask, threshold=t, restoration="paper")`: the per-segment gradient test,
-`direction="segment"`, `tolerance=0`, chains from end nodes only, no slope ceiling, no spread
-test; speck and pinhole removal stay on in both runs, so only the restoration rule differs).
-The tables also list prune-only (`restore=False`).
+rectangle 2.0 %), twice:
+
+{runs}
+
+Speck and pinhole removal stay on in both runs, so only the restoration rule differs. The
+tables also list prune-only (`restore=False`).
+
+The limb test (`limb_length=1.0`, the default since 90b81c8) restores whole a pruned branch
+that reaches farther beyond its anchor's circle than the square root of the object's
+threshold area. It changes five of these examples (the two lizards, the leaf, the bull, the
+coins); their captions give the difference against `limb_length=None`, the previous default.
+On the other six the statuses are the same with and without it.
 
 Each figure: (1) the unpruned axis over the input (grey), (2) the axis pruned at the
 threshold (the same for both runs), then for each run (3) the pruned axis with the restored
@@ -416,7 +450,7 @@ Regenerate the figures and this page from the repository root with
 python docs/make_gallery.py
 ```
 
-(15 to 30 s; the MPEG-7 figures need `../shared/data/mpeg7` beside the repository
+(about 10 s; the MPEG-7 figures need `../shared/data/mpeg7` beside the repository
 and are skipped with a message without it). The MPEG-7 CE-Shape-1 silhouettes are from
 Latecki, Lakämper and Eckhardt (CVPR 2000); cite them with the paper (README, "Citing") when
 you reuse these figures. The coins photograph and the Shepp-Logan phantom ship with
@@ -427,7 +461,7 @@ scikit-image.
 def write_page(entries, path=PAGE, captions=None):
     """Write the gallery page for ``[(Example, counts), ...]``."""
     captions = captions or CAPTIONS
-    parts = [INTRO]
+    parts = [intro()]
     for ex, info in entries:
         rel = info["path"].relative_to(path.parent).as_posix()
         parts.append(

@@ -38,6 +38,7 @@ def test_figure_compares_defaults_with_the_paper_rule(figure):
     assert results["defaults"] == md.denoise(mask, threshold=0.02)
     paper = results["paper's rule"].options
     assert (paper.restoration, paper.direction, paper.tolerance) == ("segment", "segment", 0.0)
+    assert paper.limb_length is None
     # same axis and pruning; only restoration differs
     a, b = results.values()
     np.testing.assert_array_equal(a.status == 1, b.status == 1)
@@ -60,15 +61,31 @@ def test_missing_mpeg7_is_skipped(tmp_path, monkeypatch, capsys):
     assert not list(tmp_path.glob("*.png"))
 
 
-def test_page_lists_counts(tmp_path, figure):
-    path = tmp_path / "gallery" / "rect.png"
+@pytest.fixture(scope="module")
+def page(tmp_path_factory, figure):
+    folder = tmp_path_factory.mktemp("page")
+    path = folder / "gallery" / "rect.png"
     path.parent.mkdir()
     path.write_bytes(figure[0].read_bytes())
     ex = next(ex for ex in make_gallery.EXAMPLES if ex.name == "noisy-rectangle")
     rows = {"defaults": dict.fromkeys(("nodes", "kept", "restored", "pruned"), 7)}
     rows["defaults"].update(specks=1, holes_filled=2, holes_left=3)
-    page = tmp_path / "gallery.md"
-    make_gallery.write_page([(ex, {"path": path, "rows": rows})], path=page)
-    text = page.read_text(encoding="utf-8")
-    assert "| defaults | 7 | 7 | 7 | 7 | 1 | 2 | 3 |" in text
-    assert "python docs/make_gallery.py" in text
+    make_gallery.write_page([(ex, {"path": path, "rows": rows})], path=folder / "gallery.md")
+    return (folder / "gallery.md").read_text(encoding="utf-8")
+
+
+@pytest.mark.parametrize(
+    "name", ["restoration", "tolerance", "chains", "max_slope", "min_spread", "limb_length"]
+)
+@pytest.mark.parametrize("run", ["defaults", "paper"])
+def test_page_names_the_settings_each_run_used(page, name, run):
+    # "defaults" means md.denoise's defaults now, not those of the day the page was written
+    kw = {"restoration": "paper"} if run == "paper" else {}
+    value = getattr(md.DenoiseOptions(**kw), name)
+    intro = page.split("## ", 1)[0]
+    assert f"`{name}={value!r}`" in intro
+
+
+def test_page_lists_counts(page):
+    assert "| defaults | 7 | 7 | 7 | 7 | 1 | 2 | 3 |" in page
+    assert "python docs/make_gallery.py" in page
