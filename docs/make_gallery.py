@@ -477,9 +477,12 @@ def write_page(entries, path=PAGE, captions=None):
 #: What each figure shows (written looking at the figures; rerun and reread after changes).
 #: "N px" compares two runs' final masks: ``np.count_nonzero(a.mask & ~b.mask)``, ``a`` and
 #: ``b`` being ``md.denoise(mask, threshold=ex.threshold, **options)`` with the options named
-#: (``spread_at='head'``, ``min_spread=0``, ``tolerance=0.1``, or ``restoration='paper'``);
-#: node counts are ``np.count_nonzero(res.status == 2)``. Last measured after b100dd2
-#: (``spread_at='links'`` the default).
+#: (``limb_length=None``, ``spread_at='head'``, ``min_spread=0``, ``tolerance=0.1``, or
+#: ``restoration='paper'``); node counts are ``np.count_nonzero(res.status == 2)``; "N px
+#: short of its tip" is the largest distance (``scipy.ndimage.distance_transform_edt`` of
+#: ``~res.mask``) from the input pixels of that toe to the final shape; the length a limb must
+#: reach is ``sqrt(res.object_thresholds)`` of its object. Last measured after b52c009
+#: (``limb_length=1.0`` the default).
 CAPTIONS = {
     "pencil-2": """
 Both rules keep the one long axis and regrow a short chain into the tip. At the back the
@@ -487,7 +490,9 @@ defaults regrow a chain into each of the two back corners (24 nodes; with `sprea
 both run 3 to 4 nodes further: 31 nodes, 4 px more shape), the paper's rule only into the lower
 one (13), so its final shape misses a few pixels of the upper back corner (11 px fewer than the
 defaults', 6 of them at that corner). The tip of this MPEG-7 pencil ends in a small round
-point, so there is little to restore there, and the final shapes are nearly the same.
+point, so there is little to restore there, and the final shapes are nearly the same. The
+limb test (a limb must reach 7.3 px beyond its anchor's circle here) restores nothing more:
+the statuses are those of `limb_length=None`.
 """,
     "pencil-sample": """
 The defaults reach all 3 true corners within 2 px (the tip and both back corners); the
@@ -496,45 +501,61 @@ prune-only none. The price is visible in the table: restoration brings noise bac
 the noise pixels left against 32.3 % for prune-only), the same for both rules, through the
 red chain both regrow into the bump below the middle of the pencil. At 0.5 % of this small
 (256 px) shape the larger bumps survive pruning anyway (the bumps along the top edge in
-panel 4).
+panel 4). The limb test restores nothing more: the statuses are those of
+`limb_length=None`.
 """,
     "lizzard-9": """
 At 2 % the toes are pruned. The paper's rule regrows one short chain from each end node (125
 restored nodes): into the tail tip, the head and three of the four feet, none into the upper
-left foot. The defaults (180 nodes; 199 with `spread_at='head'`, 3 px more shape) regrow the
+left foot. The defaults (182 nodes; 199 with `spread_at='head'`, 3 px more shape) regrow the
 head to its tip and, with side chains (`chains='departure'`), a second chain on the top, right
 and bottom feet, so each of these gets two toes back (panel 4); on the upper left foot they
 regrow one chain, into its lower toe (the spread test, `min_spread=50`, drops the chain into
 its upper toe: 235 px fewer there than with `min_spread=0`). The other toes are lost with both
-rules and those feet end as rounded lobes.
+rules and those feet end as rounded lobes. The limb test (a limb must reach 24 px beyond its
+anchor's circle at 2 % of this lizard) brings back none of them: it adds 2 nodes at the very
+end of the tail and no pixel of shape against `limb_length=None`.
 """,
     "lizzard-19": """
 Mixed. On the lower right hind foot the defaults regrow chains into both toes, neither to
 its end (the long lower toe through a side chain); the paper's rule regrows only the short
 upper toe, but to its tip.
-On the left hind foot (middle left) the defaults regrow a long chain into the outer toe
-(`tolerance=0.15`; 849 px more than at 0.1), stopping about 13 px short of its tip; the
-paper's rule regrows none there and ends that foot as a round stub.
+On the left hind foot (middle left) the defaults regrow two long chains. One runs into the
+outer toe (pointing up and left) and stops about 12 px short of its tip. The other, new with
+the limb test, runs into the toe that points down and restores it to its end (panel 4): 76
+nodes and 965 px more than with `limb_length=None`, which does not regrow that toe. Here a
+limb must reach 41.6 px beyond its anchor's circle (2 % of 86 600 px). With the limb test the
+outer toe no longer depends on the tolerance: `tolerance=0.1` gives the same shape, where
+with `limb_length=None` it loses 849 px of that toe. The paper's rule regrows neither toe
+and ends that foot as a round stub.
 On the front leg at the top left the paper's rule regrows a chain to the end of the middle
 toe and the defaults none, so their final shape ends that leg as a round stub: there the
-defaults do worse. The defaults restore 282 nodes, the paper's rule 215; the other toes are
-lost at 2 % with both rules.
+defaults do worse. The defaults restore 358 nodes (282 with `limb_length=None`), the paper's
+rule 215; the other toes are lost at 2 % with both rules.
 """,
     "leaf": """
 At the paper's 0.3 % of this small leaf (a 12 px threshold on 4014 px) most bumps are larger
 than the threshold and survive pruning (60.5 % of the noise pixels left even by prune-only).
-The paper's rule regrows more of them (75.6 % left), including a chain into the bump on the
-upper edge that the defaults' slope ceiling (`max_slope=0.9`) refuses (72.7 % left). The
-defaults reach all 3 true corners (the far lens tip and both corners of the stem's end);
-the paper's rule stops 2.0 px short of the lens tip (2 of 3), as does prune-only. The thin
-stem survives pruning at this threshold.
+Here a limb need only reach 3.5 px beyond its anchor's circle, so the limb test takes three
+thin spikes of noise for limbs and regrows them whole: one under the stem, one on the upper
+edge of the lens near the stem, one on its lower edge near the stem (29 nodes and 19 px more
+than with `limb_length=None`; noise left 72.7 % -> 83.7 %, IoU 0.9645 -> 0.9599). On this
+leaf the limb test makes the result worse. The defaults now leave more noise than the paper's
+rule (75.6 %). Only 9 px of the paper's rule's final shape are missing from the defaults': a
+bump on the upper edge that the defaults regrow only with both `max_slope=None` and
+`min_spread=0` (either alone is not enough). The defaults reach all 3 true corners (the far
+lens tip and both corners of the stem's end), with or without the limb test; the paper's rule
+stops 2.0 px short of the lens tip (2 of 3), and prune-only 2.5 px. The thin stem survives
+pruning at this threshold.
 """,
     "cattle-4": """
-Both rules restore the horns to their tips and the end of the tail. The defaults regrow 293
+Both rules restore the horns to their tips and the end of the tail. The defaults regrow 295
 nodes against 249 (321 with `spread_at='head'`, whose longer chains add 13 px, 7 of them at
 the rump's corner): their final shape keeps the top corner of the rump and a front hoof
 that the paper's rule rounds off. Where the bull touches the image border (hooves, snout)
-the outline follows the frame.
+the outline follows the frame. The limb test (a limb must reach 21.5 px beyond its anchor's
+circle here) adds one node at the tip of each horn and no pixel of shape against
+`limb_length=None`.
 """,
     "animal": """
 Both rules restore the ears and the snout, and regrow one chain from each leg's end node,
@@ -542,39 +563,50 @@ so with the paper's rule each square foot gets one of its two corners back (7 of
 corners reached). The defaults also regrow the other corner of each foot as a side chain
 (`chains='departure'`): 11 of 12 corners, IoU 0.9892 against 0.9868. The tail's chain stops
 3.2 px short of its tip in every run; prune-only reaches no corner. The bumps on the legs
-are above the threshold and stay in every run (32.8 % of the noise left).
+are above the threshold and stay in every run (32.8 % of the noise left). The limb test
+restores nothing more: the statuses are those of `limb_length=None`.
 """,
     "noisy-rectangle": """
 The paper's Fig. 15 point: noise on one side only must not stop the far corners from being
 restored. With the defaults all 4 corners are reached (IoU 0.9945). The paper's rule, as
 implemented here with single-segment gradients on pixel data, reaches only the bottom left:
 its top left chain stops 3.8 px short, on the right one chain stops halfway and the other
-is not regrown, so the final shape has rounded right corners (9 and 11 px short).
+is not regrown, so the final shape has rounded right corners (9 and 11 px short). The limb
+test restores nothing more: the statuses are those of `limb_length=None`.
 """,
     "neck": """
 The paper's Fig. 16 warns that a narrow neck inflates `gmax` on its far side and lets
 branches over-extend there; this does not show here with either rule (noise left is the same
 8.4 % as prune-only). Instead the paper's rule stops short on all four corners of the far
-(right) box, rounding two of them off by about 10 px and missing the other two by 2.5 px
-(4 of 8 corners reached, those of the left box); the defaults reach all 8. The bumps on the
-neck survive pruning at 2 % in every run.
+(right) box, rounding two of them off by about 10 px and missing the other two by 2.4 and
+2.5 px (4 of 8 corners reached, those of the left box); the defaults reach all 8. The bumps
+on the neck survive pruning at 2 % in every run. The limb test restores nothing more: the
+statuses are those of `limb_length=None`.
 """,
     "phantom": """
 At the brain's 0.1 % the bumps on the head and on the ventricles are pruned (1.1 % of the
 noise pixels left) and the two holes are kept as protected cycles. No chain is restored, by
-either rule, from an end node or from the side: the outline is smooth, so there is no
-corner to bring back, and the three runs are the same.
+either rule, from an end node or from the side, nor by the limb test: the outline is smooth,
+so there is no corner to bring back, and the three runs are the same.
 """,
     "coins": """
 Speck and pinhole removal cleans most of this mask: 72 specks dropped and 509 pinholes filled;
-the 24 holes at or above 0.5 % of their coin keep their cycles. The defaults restore 159 nodes
-(176 with `spread_at='head'`, 13 px more shape), the paper's rule 173, but not in the same
-places: the defaults' red chains are mostly short stubs at the ends of the pruned axes, in the
-top band and on a few coins (the slope ceiling and the spread test stop the radial spokes of
-issue 8 inside the round coins: 294 nodes at `min_spread=0`); the paper's rule regrows longer
-spokes into about ten coins. The final shapes differ little (24 px only in the defaults', 43 px
-only in the paper's rule's), since the chains run inside round regions the kept circles already
-cover.
+the 24 holes at or above 0.5 % of their coin keep their cycles. The defaults restore 221 nodes
+(238 with `spread_at='head'`, 13 px more shape), the paper's rule 173, but not in the same
+places. The limb test accounts for 62 of the defaults' nodes (159 with `limb_length=None`)
+and 32 px of shape: on a coin of 1100 to 1700 px a limb need only reach 2.4 to 2.9 px beyond
+its anchor's circle, so it regrows three radial spokes to a coin's edge, in the second and
+third coins of the top row and the rightmost coin of the second row (3 to 5 px of shape
+each), and a short chain on the upper edge of the top band (20 px). Without the limb test
+the first two spokes come back only with both `max_slope=None` and `min_spread=0`, the other
+two chains not even then (nor with `chains='all'` as well).
+The other red chains of the defaults are short stubs at the ends of the pruned axes, in the
+top band and on a few coins (the slope ceiling and the spread test stop most radial spokes
+inside the round coins: 354 nodes at `min_spread=0`, 294 at `min_spread=0` without the limb
+test). The paper's rule regrows chains in 16 of the 24 objects, the defaults in 10 (9
+without the limb test). The final shapes differ little (56 px only in the defaults', 43 px
+only in the paper's rule's), since the chains run inside round regions the kept circles
+already cover.
 """,
 }
 
