@@ -24,8 +24,9 @@ format        file                   content
 A GeoTIFF input in a projected CRS (or any GeoTIFF with ``--planar``) has its ``geojson``
 and ``gpkg`` in map coordinates (:func:`~.georef.georeference_geojson`) and the others on its
 pixel grid; one in longitude and latitude is outlined and computed in metres like a vector
-input (:mod:`medial_denoise.geo.outline`). A longitude and latitude input computed in metres (:func:`medial_denoise.geo.localize.localize`) has its
-``geojson`` and ``gpkg`` back in its CRS, lengths and widths in metres with ``_m`` in their
+input (:mod:`medial_denoise.geo.outline`). A longitude and latitude input computed in
+metres (:func:`medial_denoise.geo.localize.localize`) has its ``geojson`` and ``gpkg`` back
+in its CRS, lengths and widths in metres with ``_m`` in their
 names (``radius_m``, ``width_mean_m``, ``area_m2``, ``length_m``...; ``length_m``... in
 ``STEM.branches.csv`` too); ``STEM.axis.json`` is in the local projection's metres and
 says which (``local_projection``); mask, skeleton, SVG and figure are drawn in it.
