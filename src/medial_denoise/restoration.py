@@ -264,12 +264,17 @@ def restore_features(
         threshold=threshold,
         threshold_area=threshold_area,
     )
-    thresholds = _object_thresholds(axis, opts.threshold, opts.threshold_area)
+    thresholds = None  # only the limb test needs them ('auto' has a cost)
+    if opts.limb_length is not None:
+        thresholds = _object_thresholds(axis, opts.threshold, opts.threshold_area)
     return _restore(axis, kept, opts, thresholds)
 
 
 def _restore(axis, kept, options, thresholds):
-    """Kernel of :func:`restore_features`: checked `options`, per-object threshold areas."""
+    """Kernel of :func:`restore_features`: checked `options`, per-object threshold areas.
+
+    `thresholds` is needed only when ``options.limb_length`` is set (else it may be None).
+    """
     g = _axial_gradients(axis, options.gradient)
     gmax = _gmax(axis, kept, options.direction, g)
     limbs = None
