@@ -160,16 +160,7 @@ def restore_chains(
         anchor_ok = kept & (axis.children_counts(kept) == 0) & (total_kids > 0)
     else:
         anchor_ok = kept & (total_kids > axis.children_counts(kept))
-    # Links: a pruned node links to its parent when it is the parent's chosen child; the
-    # first pruned node under a kept anchor links to it if the anchor allows a chain there.
-    link = np.arange(n)
-    under_kept = pruned & has_par & kept[safe_par]
-    if starts == "ends":
-        first = under_kept & (chosen[safe_par] == np.arange(n))
-    else:
-        first = under_kept
-    deep = pruned & has_par & pruned[safe_par] & (chosen[safe_par] == np.arange(n))
-    link[first | deep] = par[first | deep]
+    link, first = _links(par, kept, chosen, starts)
     top, _ = chain_tops(link, np.zeros(n))
     on = pruned & kept[top] & anchor_ok[top] & (top != np.arange(n))
     spacing = axis.boundary.spacings[axis.objects]
@@ -233,22 +224,56 @@ def restore_chains(
         if starts == "departure":
             restored &= ~side_head[head] | (best[head] > _SIDE_MIN_GAIN)
     if limbs is not None:
-        restored |= _limb_chains(axis, kept, gmax, g, chain, limbs)
+        # chains from every kept node: the links above unless they were end chains only
+        shared = (link, first, top) if starts != "ends" else None
+        restored |= _limb_chains(axis, kept, chosen, limbs, shared)
     return restored
 
 
-def _limb_chains(axis, kept, gmax, g, chain, limbs):
-    """The whole chains, from every kept node, that reach farther than ``limbs`` (per object)."""
-    whole = restore_chains(axis, kept, gmax, g, chain=chain, starts="all", tolerance=np.inf)
-    if not whole.any():
-        return whole
-    par = axis.parents
-    link = np.where(whole & whole[np.maximum(par, 0)] & (par >= 0), par, np.arange(len(par)))
-    head, _ = chain_tops(link, np.zeros(len(par)))
+def _links(par, kept, chosen, starts):
+    """The chain links of every node, and which nodes head a chain.
+
+    A pruned node links to its parent when it is the parent's chosen child; the first pruned
+    node under a kept node links to it (with ``starts='ends'`` only when it is that kept
+    node's chosen child). Every other node links to itself.
+    """
+    n = len(par)
+    pruned = ~kept
+    has_par = par >= 0
+    safe_par = np.maximum(par, 0)
+    is_chosen = chosen[safe_par] == np.arange(n)
+    under_kept = pruned & has_par & kept[safe_par]
+    first = under_kept & is_chosen if starts == "ends" else under_kept
+    deep = pruned & has_par & pruned[safe_par] & is_chosen
+    link = np.arange(n)
+    link[first | deep] = par[first | deep]
+    return link, first
+
+
+def _limb_chains(axis, kept, chosen, limbs, shared=None):
+    """The whole chains, from every kept node, that reach farther than ``limbs`` (per object).
+
+    A whole chain runs from its first pruned node down the chosen children to where the
+    circles grow again (the growth test of ``'average'``, no other). `shared` is
+    ``(link, first, top)`` of :func:`restore_chains` when it chained from every kept node.
+    """
+    n = axis.n_nodes
+    if shared is None:
+        link, first = _links(axis.parents, kept, chosen, "all")
+        top, _ = chain_tops(link, np.zeros(n))
+    else:
+        link, first, top = shared
+    on = ~kept & kept[top]  # below a kept node (the top of an unanchored run is pruned)
+    if not on.any():
+        return on
     c, r = axis.centers, axis.radii
-    e = par[head]
+    spacing = axis.boundary.spacings[axis.objects]
+    _, neg_min = chain_tops(link, -r)  # smallest radius from the anchor down to the node
+    _, worst = chain_tops(link, np.where(on, r > spacing - neg_min, False).astype(np.float64))
+    whole = on & (worst == 0)
+    head = _heads(link, first)
+    gain = np.hypot(*(c - c[top]).T) + r - r[top]
+    best = np.full(n, -np.inf)
     ids = np.flatnonzero(whole)
-    gain = np.hypot(*(c[ids] - c[e[ids]]).T) + r[ids] - r[e[ids]]
-    best = np.full(len(par), -np.inf)
-    np.maximum.at(best, head[ids], gain)
+    np.maximum.at(best, head[ids], gain[ids])
     return whole & (best[head] > np.asarray(limbs, dtype=np.float64)[axis.objects])

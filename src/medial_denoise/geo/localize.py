@@ -191,12 +191,17 @@ def geotiff_is_lonlat(path):
     ReadError
         When rasterio cannot open the GeoTIFF.
     """
+    return _geotiff_lonlat_crs(path) is not None
+
+
+def _geotiff_lonlat_crs(path):
+    """The CRS of the GeoTIFF at `path` when it is longitude and latitude, else None."""
     from ..io.read_geotiff import geotiff_crs
 
     if not _maybe_geotiff(path):
-        return False
+        return None
     crs = geotiff_crs(path)
-    return crs is not None and is_lonlat(crs)
+    return crs if crs is not None and is_lonlat(crs) else None
 
 
 def check_geotiff(path, *, planar=False, fix=_FIX):
@@ -210,18 +215,16 @@ def check_geotiff(path, *, planar=False, fix=_FIX):
         When the GeoTIFF is in longitude and latitude and pyproj is not installed.
     """
     from ..errors import ReadError
-    from ..io.read_geotiff import geotiff_crs
 
-    if planar or not _maybe_geotiff(path):
+    if planar:
         return
     try:
-        crs = geotiff_crs(path)
-        lonlat = crs is not None and is_lonlat(crs)
+        crs = _geotiff_lonlat_crs(path)
     except MissingDependencyError as exc:
         raise MissingDependencyError(f"{path}: {exc}") from exc
     except (ReadError, GeometryError):
         return
-    if lonlat:
+    if crs is not None:
         _need_pyproj(path, crs, fix)
 
 
