@@ -190,3 +190,35 @@ def test_viewer_downloads_of_an_svg_input_are_the_files_denoise_writes(tmp_path,
     assert body == path.read_bytes()
     if fmt == "mask":  # and so the right way up
         assert iou(normalised(png(io.BytesIO(body))), drawing(SHAPES["ell"])) > 0.9
+
+
+@pytest.mark.parametrize("name", sorted(SHAPES))
+def test_skeleton_image_y_down_from_python_is_the_svg_inputs_skeleton_png(tmp_path, name):
+    # A result made in Python does not know its geometry came from an SVG: y_down=True asks
+    # for the grid write_outputs uses for one, so the picture is the way up it is drawn.
+    _, result, paths = write(tmp_path, name, SHAPES[name], "svg", "skeleton,mask")
+    written = png(paths["skeleton.png"])
+    np.testing.assert_array_equal(result.skeleton_image(y_down=True), written)
+    north_up = result.skeleton_image()
+    assert north_up.shape == written.shape and not np.array_equal(north_up, written)
+    assert not (written & ~png(paths["mask.png"])).any()
+
+
+@pytest.mark.parametrize(
+    "kwargs", [{"y_down": True}, {"grid": "default"}, {"grid": "default", "y_down": True}]
+)
+def test_skeleton_image_rejects_grid_options_it_cannot_use(kwargs):
+    from medial_denoise.errors import InputError
+    from medial_denoise.io import raster_grid
+
+    geom = shapely.Polygon(SHAPES["ell"])
+    grid = raster_grid(geom.bounds)
+    kw = {k: (grid if v == "default" else v) for k, v in kwargs.items()}
+    if len(kw) == 1:  # an image input has its own grid: neither option applies
+        mask = np.zeros((20, 30), dtype=bool)
+        mask[4:16, 5:25] = True
+        with pytest.raises(InputError, match="only for geometry inputs"):
+            md.denoise(mask).skeleton_image(**kw)
+    else:
+        with pytest.raises(InputError, match="not both"):
+            md.denoise(geom).skeleton_image(**kw)

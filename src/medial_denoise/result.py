@@ -362,15 +362,17 @@ class DenoiseResult:
 
         return axis_lines(self)
 
-    def skeleton_image(self):
+    def skeleton_image(self, *, grid=None, y_down=False):
         """Return the kept axis as a 1-pixel-wide, 8-connected (H, W) bool skeleton image.
 
         On the input grid (the grid of ``STEM.mask.png`` for a geometry); the skeleton has
-        the axis's topology. See :mod:`medial_denoise.skeleton`.
+        the axis's topology. For a geometry, `grid` draws it on another raster transform,
+        and ``y_down=True`` puts row 0 at the smallest ``y``, as for an SVG input's outputs.
+        See :func:`medial_denoise.skeleton.skeleton_image`.
         """
         from .skeleton import skeleton_image
 
-        return skeleton_image(self)
+        return skeleton_image(self, grid=grid, y_down=y_down)
 
     @property
     def removed(self):

@@ -117,7 +117,7 @@ def _fill_pockets(drawing, mask):
     return (pad | ~open_[labels])[1:-1, 1:-1]
 
 
-def skeleton_image(result, *, grid=None):
+def skeleton_image(result, *, grid=None, y_down=False):
     """Draw the kept axis as a one-pixel-wide, 8-connected skeleton image.
 
     Parameters
@@ -129,6 +129,11 @@ def skeleton_image(result, *, grid=None):
         row 0 at the largest ``y``; :func:`~medial_denoise.io.write_outputs` passes that of
         ``STEM.mask.png``, row 0 at the smallest ``y`` for an SVG input). Not allowed for an
         image input, which uses its own grid.
+    y_down : bool, optional
+        For a geometry input without `grid`: fit the default grid with row 0 at the
+        smallest ``y``, as :func:`~medial_denoise.io.write_outputs` does for an SVG input
+        (whose ``y`` points down), so the image shows the drawing the way up it is drawn.
+        Not allowed with `grid` (whose affine already says it) or for an image input.
 
     Returns
     -------
@@ -138,7 +143,7 @@ def skeleton_image(result, *, grid=None):
     Raises
     ------
     InputError
-        When `grid` is given for an image input.
+        When `grid` or `y_down` is given for an image input, or both are given.
 
     Examples
     --------
@@ -154,14 +159,16 @@ def skeleton_image(result, *, grid=None):
     from .errors import InputError
 
     if result.mask is not None:
-        if grid is not None:
-            raise InputError("skeleton_image: grid= is only for geometry inputs")
+        if grid is not None or y_down:
+            raise InputError("skeleton_image: grid= and y_down= are only for geometry inputs")
         mask = np.asarray(result.mask)
     else:
         from .io.raster import rasterize_geometry
 
+        if grid is not None and y_down:
+            raise InputError("skeleton_image: give grid= or y_down=, not both")
         if grid is None:
-            grid = _default_grid(result)
+            grid = _default_grid(result, y_down=bool(y_down))
         mask = rasterize_geometry(result.geometry, grid)
     h, w = mask.shape
     edges = result.edges()
@@ -177,8 +184,8 @@ def skeleton_image(result, *, grid=None):
     return skeletonize(_fill_pockets(drawing, mask))
 
 
-def _default_grid(result):
+def _default_grid(result, *, y_down=False):
     from .io.raster import raster_grid
 
     xy = np.concatenate([np.reshape(r, (-1, 2)) for obj in result.loops for r in obj])
-    return raster_grid((*xy.min(axis=0), *xy.max(axis=0)))
+    return raster_grid((*xy.min(axis=0), *xy.max(axis=0)), y_down=y_down)
