@@ -98,14 +98,18 @@ OURS = {
     "departure max_slope=0.9 tol=0.2 spread=50": {**_HEAD, "tolerance": 0.2},
     # the spread test at every link of a chain (session 4): spread_at='links'
     "links spread=40": {"min_spread": 40.0, **_OLD},
-    "links spread=50 (previous default)": {**_OLD},
+    "links spread=50 (2026-12-19 morning default)": {**_OLD},
     "links spread=60": {"min_spread": 60.0, **_OLD},
     "links spread=50 tol=0.25": {"tolerance": 0.25, **_OLD},
     "links spread=50 max_slope=none": {"max_slope": None, **_OLD},
-    # whole chains that reach beyond limb_length * sqrt(threshold area) (2026-12-19)
-    "limbs 0.75": {"limb_length": 0.75},
-    "limbs 1 (default)": {},
-    "limbs 1.5": {"limb_length": 1.5},
+    # whole chains that reach beyond limb_length * sqrt(threshold area) (2026-12-19), and
+    # (session 6) beyond limb_ratio times their anchor's radius
+    "limbs 0.75 ratio=0": {"limb_length": 0.75, "limb_ratio": 0.0},
+    "limbs 1 ratio=0 (previous default)": {"limb_ratio": 0.0},
+    "limbs 1.5 ratio=0": {"limb_length": 1.5, "limb_ratio": 0.0},
+    "limbs 1 ratio=0.25": {"limb_ratio": 0.25},
+    "limbs 1 ratio=0.5 (default)": {},
+    "limbs 0.75 ratio=0.5": {"limb_length": 0.75},
     "segment stretch-gradient tol=0.2": {
         **_ENDS,
         "restoration": "segment",
@@ -115,8 +119,8 @@ OURS = {
 }
 PEERS = ("skan skeletonize", "skan medial_axis")
 # what md.denoise does (checked in main())
-DEFAULT = "limbs 1 (default)"
-PREVIOUS = "links spread=50 (previous default)"
+DEFAULT = "limbs 1 ratio=0.5 (default)"
+PREVIOUS = "limbs 1 ratio=0 (previous default)"
 SWEPT = ("prune-only", DEFAULT, PREVIOUS, "paper", "segment tol=0.2 (0.1.0 default)", *PEERS)
 
 

@@ -39,7 +39,9 @@ aside) reaches farther than that beyond its anchor's circle (``|c_v - c_e| + r_v
 is a *limb*, and that whole chain is restored whatever the other tests say. The length is a
 multiple of ``sqrt`` of the object's threshold area: a pruned part smaller than the threshold
 area that stands out farther than its square root is longer than it is wide, a limb (an
-antler's prong, a toe) and not a bump.
+antler's prong, a toe) and not a bump. With ``limb_ratio`` it must also stand out farther
+than that many times its anchor's radius (``r_e``): the threshold area alone sets no scale
+when it is small, the anchor's circle, the width of what the limb hangs from, does.
 
 ``starts='ends'`` regrows chains only from the end nodes of the pruned axis (the paper);
 ``'all'`` from every kept node, so pruned side branches (claws, toes, the second corner
@@ -115,6 +117,7 @@ def restore_chains(
     spread_at="head",
     turn_scale=1.0,
     limbs=None,
+    limb_ratio=0.0,
 ):
     """Select the pruned nodes restored by the chain rule (module docstring); vectorised.
 
@@ -141,6 +144,9 @@ def restore_chains(
     limbs : (K,) ndarray of float or None
         Per object, how far beyond its anchor's circle a whole chain must reach to be
         restored as a limb (module docstring); None restores no chain that way.
+    limb_ratio : float, optional
+        A limb must also reach farther than this many times its anchor's radius
+        (module docstring); 0 sets no such floor.
 
     Returns
     -------
@@ -226,7 +232,7 @@ def restore_chains(
     if limbs is not None:
         # chains from every kept node: the links above unless they were end chains only
         shared = (link, first, top) if starts != "ends" else None
-        restored |= _limb_chains(axis, kept, chosen, limbs, shared)
+        restored |= _limb_chains(axis, kept, chosen, limbs, limb_ratio, shared)
     return restored
 
 
@@ -250,10 +256,11 @@ def _links(par, kept, chosen, starts):
     return link, first
 
 
-def _limb_chains(axis, kept, chosen, limbs, shared=None):
-    """The whole chains, from every kept node, that reach farther than ``limbs`` (per object).
+def _limb_chains(axis, kept, chosen, limbs, ratio, shared=None):
+    """The whole chains, from every kept node, that reach farther than `limbs` and `ratio`.
 
-    A whole chain runs from its first pruned node down the chosen children to where the
+    `limbs` is a length per object, `ratio` a multiple of the chain's anchor's radius. A whole
+    chain runs from its first pruned node down the chosen children to where the
     circles grow again (the growth test of ``'average'``, no other). `shared` is
     ``(link, first, top)`` of :func:`restore_chains` when it chained from every kept node.
     """
@@ -276,4 +283,5 @@ def _limb_chains(axis, kept, chosen, limbs, shared=None):
     best = np.full(n, -np.inf)
     ids = np.flatnonzero(whole)
     np.maximum.at(best, head[ids], gain[ids])
-    return whole & (best[head] > np.asarray(limbs, dtype=np.float64)[axis.objects])
+    floor = np.maximum(np.asarray(limbs, dtype=np.float64)[axis.objects], ratio * r[top])
+    return whole & (best[head] > floor)

@@ -34,6 +34,7 @@ def denoise(
     min_spread=_D.min_spread,
     spread_at=_D.spread_at,
     limb_length=_D.limb_length,
+    limb_ratio=_D.limb_ratio,
     circle_tolerance=_D.circle_tolerance,
     remove_specks=_D.remove_specks,
     fill_holes=_D.fill_holes,
@@ -118,6 +119,11 @@ def denoise(
         root of the object's threshold area, whatever the other tests say: it is smaller
         than the threshold but longer than it is wide, a limb (an antler's prong, a toe, a
         thin tip) and not a bump. Default 1.0; None restores no branch this way.
+    limb_ratio : float, optional
+        A limb must also reach farther than this times the radius of the kept circle it
+        hangs from (default 0.5): below the noise's scale the threshold sets too short a
+        length, and a spike of noise off a wide body is short beside the body's circle.
+        0: no such floor.
     circle_tolerance : float, optional
         Largest distance between a circle and its polygon in ``result.geometry``; default a
         tenth of the spacing.
@@ -179,6 +185,7 @@ def denoise(
         min_spread=min_spread,
         spread_at=spread_at,
         limb_length=limb_length,
+        limb_ratio=limb_ratio,
         circle_tolerance=circle_tolerance,
         remove_specks=remove_specks,
         fill_holes=fill_holes,

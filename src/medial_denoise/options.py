@@ -140,6 +140,11 @@ class DenoiseOptions:
         times the square root of the object's threshold area is a limb (a prong, a toe, a
         thin tip): it is smaller than the threshold but longer than it is wide, and is
         restored whole (default 1.0). None restores no chain this way.
+    limb_ratio : float
+        A limb must also reach farther beyond its anchor's circle than `limb_ratio` times
+        the anchor's radius (default 0.5): at a threshold below the noise's scale the
+        threshold area's square root is shorter than the noise's spikes, but a spike off a
+        wide body stays short beside the body's circle. 0: no such floor.
     circle_tolerance : float or None
         Largest distance between a circle and its polygon in the output geometry; None means
         ``spacing / 10``.
@@ -176,6 +181,7 @@ class DenoiseOptions:
     min_spread: float = 50.0
     spread_at: str = "links"
     limb_length: float | None = 1.0
+    limb_ratio: float = 0.5
     circle_tolerance: float | None = None
     remove_specks: bool = True
     fill_holes: bool = True
@@ -209,6 +215,7 @@ class DenoiseOptions:
             "min_gain": check_nonnegative("min_gain", self.min_gain),
             "min_turn": check_nonnegative("min_turn", self.min_turn),
             "min_spread": check_nonnegative("min_spread", self.min_spread),
+            "limb_ratio": check_nonnegative("limb_ratio", self.limb_ratio),
         }
         for name in ("spacing", "circle_tolerance", "ligature", "max_slope", "limb_length"):
             value = getattr(self, name)

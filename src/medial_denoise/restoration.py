@@ -163,6 +163,7 @@ def restore_features(
     min_spread=DenoiseOptions.min_spread,
     spread_at=DenoiseOptions.spread_at,
     limb_length=DenoiseOptions.limb_length,
+    limb_ratio=DenoiseOptions.limb_ratio,
     threshold=None,
     threshold_area=None,
 ):
@@ -218,6 +219,9 @@ def restore_features(
         Restore whole every pruned branch whose chain reaches farther beyond its anchor's
         circle than this times the square root of the object's threshold area (a limb:
         smaller than the threshold, longer than it is wide); default 1.0, None: none.
+    limb_ratio : float, optional
+        A limb must also reach farther beyond its anchor's circle than this times the
+        anchor's radius (default 0.5; 0: no such floor).
     threshold, threshold_area : float or 'auto', optional
         The pruning threshold `kept` comes from, as given to :func:`~medial_denoise.prune`:
         the limb test is measured against it. When neither is given it is
@@ -261,6 +265,7 @@ def restore_features(
         min_spread=min_spread,
         spread_at=spread_at,
         limb_length=limb_length,
+        limb_ratio=limb_ratio,
         threshold=threshold,
         threshold_area=threshold_area,
     )
@@ -296,4 +301,5 @@ def _restore(axis, kept, options, thresholds):
         min_spread=options.min_spread,
         spread_at=options.spread_at,
         limbs=limbs,
+        limb_ratio=options.limb_ratio,
     )

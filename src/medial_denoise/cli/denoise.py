@@ -179,6 +179,16 @@ logger = logging.getLogger("medial_denoise.cli")
     ),
 )
 @click.option(
+    "--limb-ratio",
+    type=PositiveFloatType(allow_zero=True),
+    default=DenoiseOptions.limb_ratio,
+    show_default=True,
+    help=(
+        "A limb (--limb-length) must also reach farther than this times the radius of the "
+        "kept circle it hangs from (0: no such floor)."
+    ),
+)
+@click.option(
     "--keep-specks",
     "remove_specks",
     flag_value=False,
@@ -283,6 +293,7 @@ def denoise_command(
     min_spread,
     spread_at,
     limb_length,
+    limb_ratio,
     remove_specks,
     fill_holes,
     connectivity,
@@ -335,6 +346,7 @@ def denoise_command(
         min_spread=min_spread,
         spread_at=spread_at,
         limb_length=limb_length,
+        limb_ratio=limb_ratio,
         remove_specks=remove_specks,
         fill_holes=fill_holes,
         connectivity=int(connectivity),

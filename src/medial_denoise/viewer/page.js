@@ -10,7 +10,7 @@ const MIN_LOG = -2, MAX_LOG = 1;  // slider: 10^-2 % .. 10^1 %
 // The controls of a view's options; their initial values come from api/options (the
 // library's defaults), never from this file.
 const TEXTS = ["threshold", "tolerance", "min_gain", "max_slope", "ligature", "min_turn",
-  "min_spread", "limb_length"];
+  "min_spread", "limb_length", "limb_ratio"];
 const CHOICES = ["restoration", "chains", "follow", "spread_at"];
 const LABELS = {
   ends: "end nodes", all: "every kept node", departure: "every kept node, departure test",

@@ -18,6 +18,7 @@ may be left out, and then takes :class:`~medial_denoise.DenoiseOptions`'s defaul
 - ``min_turn``, ``min_spread``: degrees in ``[0, 360]`` (0 is off);
 - ``limb_length``: a number in ``(0, 10]`` (times ``sqrt`` of the threshold area), or
   ``none`` (off);
+- ``limb_ratio``: a number in ``[0, 10]`` (times the anchor's radius; 0 is off);
 - ``compact``: ``1`` to answer only the statuses (:func:`.session.compact_document`).
 
 A bad query raises :class:`ViewerRequestError`, whose message is shown to the client.
@@ -64,6 +65,7 @@ _NUMBERS = (
     ("min_turn", MAX_DEGREES, False),
     ("min_spread", MAX_DEGREES, False),
     ("limb_length", MAX_SLOPE, True),
+    ("limb_ratio", MAX_SLOPE, False),
 )
 #: The choices of a view, with their valid values.
 _CHOICES = (

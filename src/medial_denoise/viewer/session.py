@@ -38,6 +38,7 @@ RESTORATION_OPTIONS = (
     "min_spread",
     "spread_at",
     "limb_length",
+    "limb_ratio",
 )
 
 
@@ -79,6 +80,8 @@ class ViewOptions:
     limb_length : float or None
         Whole chains reaching farther than this times ``sqrt`` of the threshold area are
         restored (None: off).
+    limb_ratio : float
+        A limb must also reach farther than this times its anchor's radius (0: off).
     """
 
     threshold: float | str | None = DenoiseOptions().threshold
@@ -95,6 +98,7 @@ class ViewOptions:
     min_spread: float = DenoiseOptions.min_spread
     spread_at: str = DenoiseOptions.spread_at
     limb_length: float | None = DenoiseOptions.limb_length
+    limb_ratio: float = DenoiseOptions.limb_ratio
 
     def restoration_kwargs(self):
         """The restoration options of this view (keywords of ``restore_features``)."""
