@@ -175,6 +175,24 @@ class LocalProjection:
         """Return a shapely geometry (or array of them) from the local projection back."""
         return self._apply(self._inverse, geometry)
 
+    def inverse_points(self, xy):
+        """Return points ``(x, y)`` of the local projection back in `crs`'s coordinates.
+
+        Parameters
+        ----------
+        xy : (N, 2) array_like of float
+            Metres in the projection.
+
+        Returns
+        -------
+        (N, 2) ndarray of float
+            Longitude and latitude (`crs`'s ``x`` and ``y``), longitudes within 180 degrees
+            of the centre's (not wrapped to [-180, 180]), as :meth:`inverse` gives them.
+        """
+        xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
+        x, y = self._inverse(xy[:, 0], xy[:, 1])
+        return np.column_stack([x, y]).astype(np.float64, copy=False)
+
 
 #: Mean Earth radius (IUGG), metres: the angular distance of a point from the centre.
 EARTH_RADIUS = 6371008.8

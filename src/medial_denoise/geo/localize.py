@@ -40,6 +40,7 @@ __all__ = [
     "is_lonlat",
     "localize",
     "shape_crs",
+    "to_lonlat",
 ]
 
 #: CRS names known to be longitude and latitude without asking pyproj.
@@ -274,7 +275,9 @@ def localize(shape, *, planar=False, connectivity=2):
         projection centred on the middle of its (antimeridian-unwrapped) bounding box, and
         ``georef`` a :class:`~medial_denoise.io.georef.Georef` with that ``center``; for a
         GeoTIFF mask in longitude and latitude the same, of its outline, with ``kind``
-        ``'geometry'`` (``reader`` stays ``'geotiff'``); else `shape` unchanged.
+        ``'geometry'`` (``reader`` stays ``'geotiff'``) and the raster's shape and affine
+        in ``georef.pixel_grid`` (its mask and skeleton are drawn on that grid); else
+        `shape` unchanged.
 
     Raises
     ------
@@ -315,7 +318,10 @@ def localize(shape, *, planar=False, connectivity=2):
     projection = local_projection(geom, _pyproj_crs(crs))
     local = projection.forward(geom)
     check_scale(local)
-    georef = Georef(crs, center=(projection.lon, projection.lat))
+    grid = None
+    if _is_raster(shape):  # its mask and skeleton are drawn back on its own pixel grid
+        grid = (tuple(int(n) for n in shape.data.shape), tuple(shape.georef.transform))
+    georef = Georef(crs, center=(projection.lon, projection.lat), pixel_grid=grid)
     return dataclasses.replace(shape, data=local, kind="geometry", georef=georef)
 
 
@@ -413,3 +419,29 @@ def from_local(geometry, crs, center):
     if isinstance(back, np.ndarray):
         return np.array([cut_at_antimeridian(g) for g in back], dtype=object)
     return cut_at_antimeridian(back)
+
+
+def to_lonlat(xy, crs, center):
+    """Map points from the local projection at `center` back to `crs`, not cut at ±180.
+
+    Parameters
+    ----------
+    xy : (N, 2) array_like of float
+        Metres in the projection of :func:`localize`.
+    crs : str
+        The geographic CRS.
+    center : sequence of 2 float
+        ``(lon, lat)`` of the projection.
+
+    Returns
+    -------
+    (N, 2) ndarray of float
+        `crs`'s longitude and latitude (its ``x`` and ``y``); longitudes stay within 180
+        degrees of the centre's, so points beyond the antimeridian keep going past ±180.
+
+    Examples
+    --------
+    >>> to_lonlat([[0.0, 0.0], [0.0, 1000.0]], "EPSG:4326", (10.0, 60.0)).round(5).tolist()
+    [[10.0, 60.0], [10.0, 60.00898]]
+    """
+    return _projection(crs, tuple(float(v) for v in center)).inverse_points(xy)

@@ -82,12 +82,18 @@ class Georef:
         GeoTIFF in longitude and latitude, which is outlined and computed in metres
         (:func:`medial_denoise.geo.localize.localize`), never on its grid: any affine
         then does (pixels of 1" x 2" above 50° N, a rotated grid).
+    pixel_grid : tuple or None
+        For a GeoTIFF in longitude and latitude computed in metres (a `center`): its pixel
+        grid, ``((H, W), (a, b, c, d, e, f))``, the raster's shape and affine (as
+        `transform`), on which its mask and skeleton are drawn
+        (:func:`medial_denoise.io.raster.lonlat_grid`). None otherwise.
     """
 
     crs: str | None = None
     transform: tuple | None = None
     center: tuple | None = None
     square: bool = True
+    pixel_grid: tuple | None = None
 
     def __post_init__(self):
         if self.transform is not None and self.square:

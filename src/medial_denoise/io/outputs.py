@@ -238,13 +238,21 @@ def _y_down(shape, grid):
 
 
 def _grid(result, shape):
-    """The raster transform of a geometry input (None for a mask input)."""
+    """The raster transform of a geometry input (None for a mask input).
+
+    A GeoTIFF in longitude and latitude computed in metres is drawn on its own pixel grid
+    (:func:`~.raster.lonlat_grid`); any other geometry on a grid fitted to its bounds.
+    """
     import numpy as np
 
-    from .raster import raster_grid
+    from .raster import lonlat_grid, raster_grid
 
     if result.mask is not None:
         return None
+    georef = getattr(shape, "georef", None)
+    if georef is not None and georef.local and georef.pixel_grid is not None:
+        size, affine = georef.pixel_grid
+        return lonlat_grid(size, affine, georef.crs, georef.center)
     y_down = _y_down(shape, None)
     data = getattr(shape, "data", None)
     if hasattr(data, "bounds") and not isinstance(data, np.ndarray):

@@ -16,6 +16,24 @@ and its origin at ``(xmin, ymin)`` less the margin: pixel ``(row, col)`` has its
 ``y = y0 + (row + 0.5) * s``, row 0 at the smallest ``y``, so the image shows the drawing
 the way up it is drawn. The sign of ``e`` tells the two apart; :func:`pixel_coordinates`
 reads either.
+
+A *lon/lat GeoTIFF grid* (:func:`lonlat_grid`) is the pixel grid of a GeoTIFF in longitude
+and latitude whose result is in metres in a local projection
+(:func:`medial_denoise.geo.localize.localize`)::
+
+    {"shape": [H, W], "affine": [a, b, c, d, e, f], "crs": "EPSG:4326",
+     "center": [lon, lat]}
+
+``affine`` is the GeoTIFF's own (pixel corners to its CRS's longitude ``x`` and latitude
+``y``, any affine: pixels not square in degrees, a rotated grid), ``crs`` its CRS and
+``center`` the centre of the local azimuthal equidistant projection the result's
+coordinates are in. No single affine maps metres to these pixels, so there is no
+``pixel_size`` nor ``origin``: a point ``(x, y)`` in metres is projected back to longitude
+and latitude (:func:`medial_denoise.geo.localize.to_lonlat`) and then to pixel coordinates
+by the inverse of ``affine``. Mapping the vertices of a geometry this way and joining them
+with straight segments on the pixel grid is exact up to the curvature of that map over a
+segment, a vanishing fraction of a pixel for vertices a pixel or so apart (pyproj is
+needed, as for the result itself).
 """
 
 from __future__ import annotations
@@ -29,6 +47,7 @@ from ..errors import InputError
 __all__ = [
     "LONGEST_SIDE",
     "MARGIN",
+    "lonlat_grid",
     "mask_png_bytes",
     "pixel_coordinates",
     "raster_grid",
@@ -136,10 +155,71 @@ def raster_grid(bounds, *, longest_side=LONGEST_SIDE, margin=MARGIN, y_down=Fals
     }
 
 
+def lonlat_grid(shape, affine, crs, center):
+    """Return the raster transform of a GeoTIFF's pixel grid for a result in metres.
+
+    Parameters
+    ----------
+    shape : tuple of 2 int
+        The GeoTIFF's ``(H, W)``.
+    affine : tuple of 6 float
+        Its affine ``(a, b, c, d, e, f)`` (GDAL / rasterio order) to longitude and latitude.
+    crs : str
+        Its geographic CRS.
+    center : tuple of 2 float
+        ``(lon, lat)`` of the local projection the result is in.
+
+    Returns
+    -------
+    dict
+        A lon/lat GeoTIFF grid (see the module docstring).
+
+    Examples
+    --------
+    >>> g = lonlat_grid((2, 3), (0.5, 0.0, 10.0, 0.0, -0.5, 61.0), "EPSG:4326", (10.75, 60.5))
+    >>> g["shape"], g["affine"][2], g["center"]
+    ([2, 3], 10.0, [10.75, 60.5])
+    """
+    h, w = (int(n) for n in shape)
+    return {
+        "shape": [h, w],
+        "affine": [float(v) for v in affine],
+        "crs": str(crs),
+        "center": [float(v) for v in center],
+    }
+
+
+def _is_lonlat_grid(transform):
+    """Whether `transform` is a lon/lat GeoTIFF grid (its coordinates are metres)."""
+    return "center" in transform
+
+
 def _is_y_down(transform):
-    """Whether a raster transform's rows run towards larger ``y`` (its affine's ``e > 0``)."""
+    """Whether a raster transform's rows run towards larger ``y`` (its affine's ``e > 0``).
+
+    Never for a lon/lat GeoTIFF grid: its result's coordinates (metres) point up whatever
+    way the GeoTIFF's rows run.
+    """
     affine = transform.get("affine")
-    return affine is not None and float(affine[4]) > 0
+    return affine is not None and not _is_lonlat_grid(transform) and float(affine[4]) > 0
+
+
+def _lonlat_pixels(xy, transform):
+    """``(col, row)`` of points in metres on a lon/lat GeoTIFF grid (pixel centres at integers)."""
+    from ..geo.localize import to_lonlat
+
+    a, b, c, d, e, f = (float(v) for v in transform["affine"])
+    h, w = transform["shape"]
+    lonlat = to_lonlat(xy, transform["crs"], transform["center"])
+    x, y = lonlat[:, 0], lonlat[:, 1]
+    # Longitudes within 180 degrees of the grid's middle, however the two are numbered
+    # (a raster running past 180 degrees, or on 0 to 360).
+    middle = a * w / 2 + b * h / 2 + c
+    x = x - 360.0 * np.round((x - middle) / 360.0)
+    det = a * e - b * d
+    col = (e * (x - c) - b * (y - f)) / det
+    row = (a * (y - f) - d * (x - c)) / det
+    return np.column_stack([col - 0.5, row - 0.5])
 
 
 def pixel_coordinates(xy, transform):
@@ -151,7 +231,8 @@ def pixel_coordinates(xy, transform):
         Points in the transform's coordinates.
     transform : dict
         A raster transform (module docstring), either orientation (the sign of its
-        affine's ``e``; a transform without ``affine`` has row 0 at the largest ``y``).
+        affine's ``e``; a transform without ``affine`` has row 0 at the largest ``y``), or
+        a lon/lat GeoTIFF grid (:func:`lonlat_grid`).
 
     Returns
     -------
@@ -169,6 +250,8 @@ def pixel_coordinates(xy, transform):
     [[2.0, 2.0]]
     """
     xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
+    if _is_lonlat_grid(transform):
+        return _lonlat_pixels(xy, transform)
     s = transform["pixel_size"]
     x0, y0 = transform["origin"]
     u = (xy[:, 0] - x0) / s - 0.5  # column coordinate: pixel c has its centre at u = c
@@ -187,7 +270,9 @@ def rasterize_geometry(geometry, transform):
     geometry : shapely.Polygon or shapely.MultiPolygon
         A valid polygonal geometry (rings must not cross).
     transform : dict
-        A raster transform from :func:`raster_grid` (either orientation).
+        A raster transform from :func:`raster_grid` (either orientation), or a lon/lat
+        GeoTIFF grid (:func:`lonlat_grid`: the vertices are mapped to its pixels, the
+        edges between them drawn straight there).
 
     Returns
     -------
