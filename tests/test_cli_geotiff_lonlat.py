@@ -274,23 +274,173 @@ def test_lonlat_path_differs_from_the_pixel_path(tmp_path, monkeypatch):
     assert "length" in read_csv(before / "lake.branches.csv")[0]
 
 
-def test_mask_and_drawings_are_on_the_fitted_grid_in_metres(tmp_path):
-    mask, transform, _ = lake_raster(60.0)
-    path = write_geotiff(tmp_path / "lake.tif", mask, transform)
-    out = tmp_path / "out"
-    assert (
-        invoke("denoise", path, "-o", out, "-f", "mask,axis,skeleton", "-t", "1%").exit_code == 0
-    )
-    grid = json.loads((out / "lake.axis.json").read_text())["raster_transform"]
-    assert max(grid["shape"]) == 1024
-    for name in ("lake.mask.png", "lake.skeleton.png"):
-        with Image.open(out / name) as im:
-            assert [im.height, im.width] == grid["shape"]
-    # Square pixels in metres: the 10 km x 2 km lake is 5:1 there (it is 10:1 in pixels).
-    drawn = np.asarray(Image.open(out / "lake.mask.png")) > 0
-    rows, cols = np.flatnonzero(drawn.any(axis=1)), np.flatnonzero(drawn.any(axis=0))
-    aspect = (cols[-1] - cols[0] + 1) / (rows[-1] - rows[0] + 1)
-    assert aspect == pytest.approx(L / W, rel=0.05)
+# --- mask and skeleton on the GeoTIFF's own pixel grid ------------------------------------
+
+
+def ground_shape(lat, kind, lon=10.0, *, size=(80, 160)):
+    """A clean rectangle or disc drawn on the ground at `lat`, on a grid of degree-square pixels.
+
+    Pixels are PIXEL m tall; at 60° they are half as wide on the ground, so the disc is
+    twice as wide as tall in pixels. Returns the mask and its affine.
+    """
+    north, east = metres_per_degree(lat)
+    d = PIXEL / north
+    h, w = size
+    cols, rows = np.meshgrid(np.arange(w) + 0.5, np.arange(h) + 0.5)
+    x, y = (cols - w / 2) * d * east, (h / 2 - rows) * d * north  # metres from the middle
+    if kind == "rect":
+        mask = (np.abs(x) < 3000) & (np.abs(y) < 1200)
+    else:
+        mask = np.hypot(x, y) < 1500
+    return mask, Affine(d, 0.0, lon - w / 2 * d, 0.0, -d, lat + h / 2 * d)
+
+
+def iou(a, b):
+    return (a & b).sum() / (a | b).sum()
+
+
+def near_boundary(mask):
+    """Pixels at most one pixel (8-neighbourhood) from the boundary of `mask`."""
+    from scipy import ndimage
+
+    box = np.ones((3, 3), dtype=bool)
+    return ndimage.binary_dilation(mask, box) & ~ndimage.binary_erosion(mask, box)
+
+
+def read_png(path):
+    with Image.open(path) as im:
+        return np.asarray(im) > 0
+
+
+def run_drawings(tmp_path, mask, transform, *extra, name="x"):
+    path = write_geotiff(tmp_path / f"{name}.tif", mask, transform)
+    out = tmp_path / ("planar" if "--planar" in extra else "metres")
+    res = invoke("denoise", path, "-o", out, "-f", "mask,axis,skeleton", *extra)
+    assert res.exit_code == 0, res.stderr
+    axis = json.loads((out / f"{name}.axis.json").read_text())
+    return read_png(out / f"{name}.mask.png"), read_png(out / f"{name}.skeleton.png"), axis
+
+
+@pytest.mark.parametrize("kind", ["rect", "disc"])
+@pytest.mark.parametrize("lat", [0.0, 60.0])
+def test_mask_is_on_the_geotiff_grid(tmp_path, lat, kind):
+    mask, transform = ground_shape(lat, kind)
+    drawn, skel, axis = run_drawings(tmp_path, mask, transform)
+    assert drawn.shape == skel.shape == mask.shape
+    grid = axis["raster_transform"]
+    assert grid == {
+        "shape": list(mask.shape),
+        "affine": list(transform)[:6],
+        "crs": "EPSG:4326",
+        "center": axis["local_projection"]["center"],
+    }
+    # Pixel for pixel the input: only pixels on its boundary may differ (the denoised
+    # outline goes through the boundary pixels' edge midpoints, then is rasterised back by
+    # pixel centres), and about as many as on the pixel path (--planar). The 0.02 is not
+    # the mapping's error (test_vertex_mapping_is_exact_on_the_pixels: none) but the
+    # denoising's in metres: the disc at 60° is one circle on the ground and an ellipse of
+    # many circles on the 2:1 pixels (measured IoU 0.980 against 0.989 with --planar;
+    # 0.972 and 0.972 at the equator; 1 for the rectangles).
+    planar, _, _ = run_drawings(tmp_path, mask, transform, "--planar")
+    assert not ((drawn ^ mask) & ~near_boundary(mask)).any()
+    assert iou(drawn, mask) >= iou(planar, mask) - 0.02
+    assert iou(drawn, mask) >= (0.999 if kind == "rect" else 0.97)
+
+
+@pytest.mark.parametrize("case", ["rect-0", "disc-60", "lake-60", "antimeridian", "rotated"])
+def test_vertex_mapping_is_exact_on_the_pixels(case):
+    """Mapping the shape's vertices to pixels and joining them straight there gives the
+    pixels whose centres, projected to metres one by one, are inside the shape."""
+    import medial_denoise as md
+    from medial_denoise.io import InputShape
+    from medial_denoise.io.georef import Georef
+    from medial_denoise.io.outputs import _grid
+    from medial_denoise.io.raster import rasterize_geometry
+
+    if case == "rect-0":
+        mask, transform = ground_shape(0.0, "rect")
+    elif case == "disc-60":
+        mask, transform = ground_shape(60.0, "disc")
+    elif case == "lake-60":
+        mask, transform, _ = lake_raster(60.0)
+    elif case == "antimeridian":
+        mask, transform, _ = lake_raster(10.0, lon=180.0)
+    else:
+        d = 0.0005
+        mask, _ = several_objects()
+        c, s = np.cos(np.radians(20)), np.sin(np.radians(20))
+        transform = Affine(d * c, d * s, 10.0, d * s, -d * c, 45.0)
+    tif = InputShape("x", mask, "mask", reader="geotiff",
+                     georef=Georef("EPSG:4326", tuple(transform)[:6], square=False))  # fmt: skip
+    local = localize_module.localize(tif)
+    res = md.denoise(local.data)
+    grid = _grid(res, local)
+    fast = rasterize_geometry(res.geometry, grid)
+    h, w = mask.shape
+    cols, rows = np.meshgrid(np.arange(w) + 0.5, np.arange(h) + 0.5)
+    a, b, c, d, e, f = tuple(transform)[:6]
+    lon, lat = (a * cols + b * rows + c).ravel(), (d * cols + e * rows + f).ravel()
+    proj = localize_module._projection("EPSG:4326", tuple(local.georef.center))
+    forward = proj.forward(shapely.points(lon, lat))
+    exact = shapely.contains(res.geometry, forward).reshape(h, w)
+    assert fast.any() and np.array_equal(fast, exact)
+
+
+@pytest.mark.parametrize("case", ["rotated", "antimeridian", "ground-square", "south-up"])
+def test_mask_is_on_any_lonlat_grid(tmp_path, case):
+    """The inverse of the whole affine, longitudes past 180°, rows running north."""
+    if case == "rotated":  # the 200 x 40 px lake on a grid turned by 30°
+        d = PIXEL / metres_per_degree(0.0)[0]
+        mask = np.zeros((40 + 2 * PAD, 200 + 2 * PAD), dtype=bool)
+        mask[PAD:-PAD, PAD:-PAD] = True
+        c, s = np.cos(np.radians(30)), np.sin(np.radians(30))
+        transform = Affine(d * c, d * s, 10.0, d * s, -d * c, 0.1)
+    elif case == "antimeridian":  # columns run on past 180°
+        mask, transform, _ = lake_raster(10.0, lon=180.0)
+    elif case == "ground-square":  # pixels 2:1 in degrees at 60°
+        mask, transform, _ = lake_raster(60.0, ground_square=True)
+    else:  # row 0 at the southern edge: affine e > 0, still drawn y up in metres
+        mask, transform = ground_shape(45.0, "disc")
+        transform = transform @ Affine.translation(0, mask.shape[0]) @ Affine.scale(1, -1)
+        mask = mask[::-1]
+    drawn, skel, axis = run_drawings(tmp_path, mask, transform)
+    assert drawn.shape == skel.shape == mask.shape
+    assert axis["raster_transform"]["affine"] == list(transform)[:6]
+    assert not ((drawn ^ mask) & ~near_boundary(mask)).any()
+    assert iou(drawn, mask) >= 0.97
+    assert not (skel & ~drawn).any()
+
+
+def several_objects():
+    """A ring lake (one hole), a square, and a C around a bay (no hole), at 60° north."""
+    mask = np.zeros((70, 140), dtype=bool)
+    mask[5:55, 5:55] = True
+    mask[20:40, 20:40] = False  # the hole
+    mask[10:30, 70:90] = True
+    mask[35:65, 100:135] = True
+    mask[42:58, 100:125] = False  # a bay open to the west
+    return mask, Affine(0.001, 0, 10.0, 0, -0.001, 60.0)
+
+
+@pytest.mark.parametrize("case", ["lake", "disc-60", "several"])
+def test_skeleton_on_the_geotiff_grid_is_thin_connected_with_the_axis_topology(tmp_path, case):
+    from skimage.measure import euler_number, label
+    from skimage.morphology import skeletonize
+
+    if case == "lake":
+        mask, transform, _ = lake_raster(60.0)
+    elif case == "disc-60":
+        mask, transform = ground_shape(60.0, "disc")
+    else:
+        mask, transform = several_objects()
+    drawn, skel, axis = run_drawings(tmp_path, mask, transform)
+    assert skel.shape == mask.shape and skel.any()
+    assert not (skel & ~drawn).any()  # inside the mask
+    assert np.array_equal(skeletonize(skel.copy()), skel)  # one pixel wide
+    components = label(skel, connectivity=2).max()
+    assert components == len(axis["objects"]) == label(mask, connectivity=2).max()
+    holes = components - euler_number(skel, connectivity=2)
+    assert holes == len(axis["cycle_edges"]) == (1 if case == "several" else 0)
 
 
 # --- batch, no pyproj ---------------------------------------------------------------------
@@ -386,15 +536,36 @@ def test_raster_across_the_antimeridian_is_one_lake_cut_there(tmp_path):
     assert doc["features"][-1]["geometry"]["type"] == "MultiPolygon"
 
 
-def test_axis_json_round_trip_gives_the_same_bytes(tmp_path):
+@pytest.mark.parametrize("pass_grid", [True, False])
+def test_axis_json_round_trip_gives_the_same_bytes(tmp_path, pass_grid):
+    """Reloaded, the result is drawn on the GeoTIFF's grid again, passed its grid or not."""
     from medial_denoise.io import read_axis_json, write_outputs
 
     mask, transform, _ = lake_raster(60.0)
     path = write_geotiff(tmp_path / "lake.tif", mask, transform)
     out, again = tmp_path / "out", tmp_path / "again"
-    assert invoke("denoise", path, "-o", out, "-f", "axis,geojson,mask").exit_code == 0
+    fmt = "axis,geojson,mask,skeleton"
+    assert invoke("denoise", path, "-o", out, "-f", fmt).exit_code == 0
     saved = read_axis_json(out / "lake.axis.json")
-    write_outputs(saved.result, saved.shape, again, formats="axis,geojson,mask",
-                  raster_transform=saved.raster_transform)  # fmt: skip
-    for name in ("lake.axis.json", "lake.axis.geojson", "lake.mask.png"):
+    assert saved.shape.georef.pixel_grid == (mask.shape, tuple(transform)[:6])
+    grid = saved.raster_transform if pass_grid else None
+    write_outputs(saved.result, saved.shape, again, formats=fmt, raster_transform=grid)
+    for name in ("lake.axis.json", "lake.axis.geojson", "lake.mask.png", "lake.skeleton.png"):
         assert (again / name).read_bytes() == (out / name).read_bytes(), name
+    assert read_png(again / "lake.mask.png").shape == mask.shape
+
+
+def test_axis_json_with_a_malformed_geotiff_grid_fails_in_one_line(tmp_path):
+    from medial_denoise.errors import ReadError
+    from medial_denoise.io import read_axis_json
+
+    mask, transform, _ = lake_raster(60.0)
+    path = write_geotiff(tmp_path / "lake.tif", mask, transform)
+    assert invoke("denoise", path, "-o", tmp_path, "-f", "axis").exit_code == 0
+    doc = json.loads((tmp_path / "lake.axis.json").read_text())
+    doc["raster_transform"]["affine"] = [1.0, 0.0]
+    bad = tmp_path / "bad.axis.json"
+    bad.write_text(json.dumps(doc))
+    with pytest.raises(ReadError, match="raster_transform") as info:
+        read_axis_json(bad)
+    assert str(bad) in str(info.value) and "\n" not in str(info.value)

@@ -42,7 +42,10 @@ class SavedAxis:
         ``'axis-json'``.
     raster_transform : dict or None
         The saved grid of ``STEM.mask.png`` for a geometry input; pass it to
-        :func:`~medial_denoise.io.write_outputs` to write on the same grid.
+        :func:`~medial_denoise.io.write_outputs` to write on the same grid. For a GeoTIFF
+        in longitude and latitude it is the GeoTIFF's own pixel grid
+        (:func:`~.raster.lonlat_grid`), which ``shape.georef.pixel_grid`` holds too, so
+        the mask is drawn on it even when it is not passed.
     """
 
     result: object
@@ -239,6 +242,21 @@ def read_axis_json(path):
     return SavedAxis(result=result, shape=shape, raster_transform=grid)
 
 
+def _pixel_grid(doc, path):
+    """``((H, W), affine)`` of a saved lon/lat GeoTIFF grid (:func:`~.raster.lonlat_grid`)."""
+    grid = doc.get("raster_transform")
+    if not isinstance(grid, dict) or "center" not in grid:
+        return None
+    try:
+        h, w = (int(v) for v in grid["shape"])
+        affine = tuple(float(v) for v in grid["affine"])
+    except (TypeError, ValueError, KeyError) as exc:
+        raise _fail(path, f"malformed raster_transform: {exc!r}") from None
+    if len(affine) != 6 or h < 1 or w < 1:
+        raise _fail(path, "malformed raster_transform: shape [H, W] and 6 affine numbers")
+    return (h, w), affine
+
+
 def _all_edges(axis):
     from .._graph import axis_edges
 
@@ -252,8 +270,9 @@ def _local_georef(doc, path):
     member = doc.get("local_projection")
     if member is None:
         return None
+    grid = _pixel_grid(doc, path)
     try:
         lon, lat = (float(v) for v in member["center"])
-        return Georef(str(member["crs"]), center=(lon, lat))
+        return Georef(str(member["crs"]), center=(lon, lat), pixel_grid=grid)
     except (TypeError, ValueError, KeyError) as exc:
         raise _fail(path, f"malformed local_projection: {exc!r}") from None
