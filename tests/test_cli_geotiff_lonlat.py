@@ -451,7 +451,7 @@ def test_batch_writes_the_bytes_of_denoise(tmp_path):
     mask[PAD + 5 : PAD + 9, PAD + 50 : PAD + 54] = False  # a hole, and with
     mask[PAD + 20, PAD + 100] = False  # connectivity 1 a pixel that splits nothing
     path = write_geotiff(tmp_path / "lake.tif", mask, transform)
-    fmt = "axis,geojson,branches,gpkg,mask"
+    fmt = "axis,geojson,branches,gpkg,mask,skeleton"
     for connectivity in ("1", "2"):
         a, b = tmp_path / f"a{connectivity}", tmp_path / f"b{connectivity}"
         opts = ("-f", fmt, "--connectivity", connectivity)
@@ -462,6 +462,8 @@ def test_batch_writes_the_bytes_of_denoise(tmp_path):
         for name in files(a):
             assert (a / name).read_bytes() == (b / name).read_bytes(), name
     assert "length_m" in read_csv(tmp_path / "b2" / "lake.branches.csv")[0]
+    for name in ("lake.mask.png", "lake.skeleton.png"):  # on the GeoTIFF's grid, as denoise
+        assert read_png(tmp_path / "b2" / name).shape == mask.shape
 
 
 def test_batch_reruns_a_lonlat_geotiff_with_planar(tmp_path):

@@ -56,7 +56,10 @@ latitude input computed in metres (:mod:`medial_denoise.geo.localize`), metres i
 azimuthal equidistant projection described by ``local_projection`` (``crs``, the input's
 CRS; ``center``, ``[lon, lat]``; ``proj``, the PROJ string, on that CRS's ellipsoid;
 ``unit``, ``"m"``), so ``radius``, areas and spacings are metres. ``raster_transform`` is
-described in :mod:`medial_denoise.io.raster`. Numbers that are not finite are written as null.
+described in :mod:`medial_denoise.io.raster`: a grid fitted to the shape, or for a GeoTIFF
+in longitude and latitude the GeoTIFF's own pixel grid (its affine, CRS and the local
+projection's ``center``, :func:`~medial_denoise.io.raster.lonlat_grid`). Numbers that are
+not finite are written as null.
 """
 
 from __future__ import annotations
@@ -108,7 +111,8 @@ def axis_to_json(
     source : str or os.PathLike, optional
         The input's path, written as ``source``.
     raster_transform : dict, optional
-        The grid a geometry input was rasterised on (:func:`~.raster.raster_grid`).
+        The grid a geometry input was rasterised on (:func:`~.raster.raster_grid`, or
+        :func:`~.raster.lonlat_grid` for a GeoTIFF in longitude and latitude).
     crs : dict, optional
         The input's legacy GeoJSON ``crs`` member, written as ``crs`` (left out when None).
     local_projection : dict, optional

@@ -6,10 +6,12 @@ For an input named ``STEM`` (:attr:`InputShape.name`) the files are
 format        file                   content
 ============  =====================  ==================================================
 ``mask``      ``STEM.mask.png``      the denoised shape, 8-bit greyscale, object = 255:
-                                     the input's grid for an image input; for a geometry,
-                                     the grid of :func:`~.raster.raster_grid` (longest side
-                                     1024 px; y down for an SVG input, as drawn), described
-                                     in ``raster_transform``
+                                     the input's grid for an image input (a GeoTIFF in
+                                     longitude and latitude too, :func:`~.raster.
+                                     lonlat_grid`); for a geometry, the grid of
+                                     :func:`~.raster.raster_grid` (longest side 1024 px; y
+                                     down for an SVG input, as drawn); either described in
+                                     ``raster_transform``
 ``axis``      ``STEM.axis.json``     the axis (:mod:`~medial_denoise.io.axis_json`)
 ``geojson``   ``STEM.axis.geojson``  kept axis and shape (:mod:`~.axis_geojson`)
 ``svg``       ``STEM.svg``           outlines and axis by status (:mod:`~.svg`)
@@ -29,7 +31,10 @@ metres (:func:`medial_denoise.geo.localize.localize`) has its ``geojson`` and ``
 in its CRS, lengths and widths in metres with ``_m`` in their
 names (``radius_m``, ``width_mean_m``, ``area_m2``, ``length_m``...; ``length_m``... in
 ``STEM.branches.csv`` too); ``STEM.axis.json`` is in the local projection's metres and
-says which (``local_projection``); mask, skeleton, SVG and figure are drawn in it.
+says which (``local_projection``); SVG and figure are drawn in it, and so are mask and
+skeleton, on a grid fitted to the shape, except for a GeoTIFF: its mask and skeleton are on
+its own pixel grid (``georef.pixel_grid``, :func:`~.raster.lonlat_grid`), the result's
+vertices and circle centres mapped there through longitude and latitude.
 
 An SVG input's coordinates point down (:mod:`~.read_svg`): its ``svg`` and ``figure`` are
 drawn ``y`` down and its ``mask`` and ``skeleton`` are on a grid whose row 0 is at the
@@ -278,7 +283,8 @@ def write_outputs(result, shape, out_dir, *, formats=DEFAULT_FORMATS, raster_tra
         ``gpkg``); a string is split at commas.
     raster_transform : dict, optional
         For a geometry input, the grid of ``STEM.mask.png`` (default: fitted to the input's
-        bounds, ``y`` down for an SVG input); a result reloaded with
+        bounds, ``y`` down for an SVG input; a GeoTIFF's own pixel grid for one in longitude
+        and latitude computed in metres, :func:`~.raster.lonlat_grid`); a result reloaded with
         :func:`~.read_axis.read_axis_json` passes its own, whose orientation (the sign of
         its affine's ``e``) also decides whether ``svg`` and ``figure`` are drawn ``y`` down.
 
