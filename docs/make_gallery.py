@@ -404,7 +404,7 @@ def intro():
     """
     from medial_denoise.options import PAPER_RULE
 
-    names = (*PAPER_RULE, "spread_at")
+    names = (*PAPER_RULE, "limb_ratio", "spread_at")
     defaults = _settings(md.DenoiseOptions(), names)
     paper = _settings(md.DenoiseOptions(restoration="paper"), PAPER_RULE)
     runs = (
@@ -431,9 +431,15 @@ tables also list prune-only (`restore=False`).
 
 The limb test (`limb_length=1.0`, the default since 90b81c8) restores whole a pruned branch
 that reaches farther beyond its anchor's circle than the square root of the object's
-threshold area. It changes five of these examples (the two lizards, the leaf, the bull, the
-coins); their captions give the difference against `limb_length=None`, the previous default.
-On the other six the statuses are the same with and without it.
+threshold area and, with `limb_ratio=0.5` (the default since 6c7b87d), than half its anchor's
+radius. It changes five of these examples (the two lizards, the leaf, the bull, the coins);
+their captions give the difference against `limb_length=None`, the previous default. On the
+other six the statuses are the same with and without it. The half-radius floor changes two
+of the five, where that square root is shorter than spikes of noise off a wide body: the
+leaf (3.5 px) and the coins (2.4 to 2.9 px on the coins concerned). At `limb_ratio=0` (the
+previous default) the limb test regrew two spikes on the leaf's lens and three radial spokes
+in the coins that it no longer regrows; their captions give the difference. On the other
+nine examples the statuses are those of `limb_ratio=0`.
 
 Each figure: (1) the unpruned axis over the input (grey), (2) the axis pruned at the
 threshold (the same for both runs), then for each run (3) the pruned axis with the restored
@@ -477,12 +483,16 @@ def write_page(entries, path=PAGE, captions=None):
 #: What each figure shows (written looking at the figures; rerun and reread after changes).
 #: "N px" compares two runs' final masks: ``np.count_nonzero(a.mask & ~b.mask)``, ``a`` and
 #: ``b`` being ``md.denoise(mask, threshold=ex.threshold, **options)`` with the options named
-#: (``limb_length=None``, ``spread_at='head'``, ``min_spread=0``, ``tolerance=0.1``, or
-#: ``restoration='paper'``); node counts are ``np.count_nonzero(res.status == 2)``; "N px
-#: short of its tip" is the largest distance (``scipy.ndimage.distance_transform_edt`` of
-#: ``~res.mask``) from the input pixels of that toe to the final shape; the length a limb must
-#: reach is ``sqrt(res.object_thresholds)`` of its object. Last measured after b52c009
-#: (``limb_length=1.0`` the default).
+#: (``limb_length=None``, ``limb_ratio=0``, ``spread_at='head'``, ``min_spread=0``,
+#: ``tolerance=0.1``, or ``restoration='paper'``); node counts are
+#: ``np.count_nonzero(res.status == 2)``; "N px short of its tip" is the largest distance
+#: (``scipy.ndimage.distance_transform_edt`` of ``~res.mask``) from the input pixels of that
+#: toe to the final shape; the length a limb must reach is the larger of
+#: ``sqrt(res.object_thresholds)`` of its object and ``limb_ratio`` times its anchor's radius
+#: (``res.radii`` of the kept node the chain hangs from), and a chain's reach is
+#: ``|c_v - c_e| + r_v - r_e`` at its farthest node (as in ``_chains._limb_chains``, read from
+#: a run at ``limb_ratio=0``). Last measured after 6c7b87d (``limb_length=1.0``,
+#: ``limb_ratio=0.5`` the defaults).
 CAPTIONS = {
     "pencil-2": """
 Both rules keep the one long axis and regrow a short chain into the tip. At the back the
@@ -491,8 +501,8 @@ both run 3 to 4 nodes further: 31 nodes, 4 px more shape), the paper's rule only
 one (13), so its final shape misses a few pixels of the upper back corner (11 px fewer than the
 defaults', 6 of them at that corner). The tip of this MPEG-7 pencil ends in a small round
 point, so there is little to restore there, and the final shapes are nearly the same. The
-limb test (a limb must reach 7.3 px beyond its anchor's circle here) restores nothing more:
-the statuses are those of `limb_length=None`.
+limb test (a limb must reach at least 7.3 px beyond its anchor's circle here) restores
+nothing more: the statuses are those of `limb_length=None`.
 """,
     "pencil-sample": """
 The defaults reach all 3 true corners within 2 px (the tip and both back corners); the
@@ -512,9 +522,9 @@ head to its tip and, with side chains (`chains='departure'`), a second chain on 
 and bottom feet, so each of these gets two toes back (panel 4); on the upper left foot they
 regrow one chain, into its lower toe (the spread test, `min_spread=50`, drops the chain into
 its upper toe: 235 px fewer there than with `min_spread=0`). The other toes are lost with both
-rules and those feet end as rounded lobes. The limb test (a limb must reach 24 px beyond its
-anchor's circle at 2 % of this lizard) brings back none of them: it adds 2 nodes at the very
-end of the tail and no pixel of shape against `limb_length=None`.
+rules and those feet end as rounded lobes. The limb test (a limb must reach at least 24 px
+beyond its anchor's circle at 2 % of this lizard) brings back none of them: it adds 2 nodes
+at the very end of the tail and no pixel of shape against `limb_length=None`.
 """,
     "lizzard-19": """
 Mixed. On the lower right hind foot the defaults regrow chains into both toes, neither to
@@ -523,11 +533,13 @@ upper toe, but to its tip.
 On the left hind foot (middle left) the defaults regrow two long chains. One runs into the
 outer toe (pointing up and left) and stops about 12 px short of its tip. The other, new with
 the limb test, runs into the toe that points down and restores it to its end (panel 4): 76
-nodes and 965 px more than with `limb_length=None`, which does not regrow that toe. Here a
-limb must reach 41.6 px beyond its anchor's circle (2 % of 86 600 px). With the limb test the
-outer toe no longer depends on the tolerance: `tolerance=0.1` gives the same shape, where
-with `limb_length=None` it loses 849 px of that toe. The paper's rule regrows neither toe
-and ends that foot as a round stub.
+nodes and 966 px (965 of them in that toe) more than with `limb_length=None`, which does not
+regrow that toe. Here a limb must reach at least 41.6 px beyond its anchor's circle (2 % of
+86 600 px); that toe's chain reaches 59.2 px, also beyond half its anchor's 31.0 px radius
+(15.5 px), so `limb_ratio=0.5` keeps it. With the limb test the outer toe no longer depends
+on the tolerance: `tolerance=0.1` gives the same shape, where with `limb_length=None` it
+loses 849 px of that toe. The paper's rule regrows neither toe and ends that foot as a round
+stub.
 On the front leg at the top left the paper's rule regrows a chain to the end of the middle
 toe and the defaults none, so their final shape ends that leg as a round stub: there the
 defaults do worse. The defaults restore 358 nodes (282 with `limb_length=None`), the paper's
@@ -536,25 +548,31 @@ rule 215; the other toes are lost at 2 % with both rules.
     "leaf": """
 At the paper's 0.3 % of this small leaf (a 12 px threshold on 4014 px) most bumps are larger
 than the threshold and survive pruning (60.5 % of the noise pixels left even by prune-only).
-Here a limb need only reach 3.5 px beyond its anchor's circle, so the limb test takes three
-thin spikes of noise for limbs and regrows them whole: one under the stem, one on the upper
-edge of the lens near the stem, one on its lower edge near the stem (29 nodes and 19 px more
-than with `limb_length=None`; noise left 72.7 % -> 83.7 %, IoU 0.9645 -> 0.9599). On this
-leaf the limb test makes the result worse. The defaults now leave more noise than the paper's
-rule (75.6 %). Only 9 px of the paper's rule's final shape are missing from the defaults': a
-bump on the upper edge that the defaults regrow only with both `max_slope=None` and
-`min_spread=0` (either alone is not enough). The defaults reach all 3 true corners (the far
-lens tip and both corners of the stem's end), with or without the limb test; the paper's rule
-stops 2.0 px short of the lens tip (2 of 3), and prune-only 2.5 px. The thin stem survives
-pruning at this threshold.
+The square root of that area is only 3.5 px, shorter than the thin spikes of noise: at
+`limb_ratio=0` (the previous default) the limb test took three of them for limbs and regrew
+them whole, one under the stem and one on each edge of the lens near the stem (63 nodes,
+noise left 83.7 %, IoU 0.9599). A limb must now also reach beyond half its anchor's radius.
+The two spikes on the lens hang from circles of 9.5 px (upper edge) and 14.9 px (lower edge)
+and reach 3.6 and 3.8 px beyond them, short of 4.8 and 7.5 px, so they are no longer
+regrown: 19 nodes and 14 px fewer. The spike under the stem hangs from the stem's 3.2 px
+circle and reaches 4.4 px beyond it, farther than both 3.5 and 1.6 px, so it is still
+regrown whole: 10 nodes and 5 px (all noise) more than with `limb_length=None` (noise left
+72.7 % -> 75.6 %, IoU 0.9645 -> 0.9632). On this leaf the limb test still makes the result
+a little worse, but the defaults now leave the same share of noise as the paper's rule
+(75.6 %) at a higher IoU (0.9632 against 0.9627). Only 9 px of the paper's rule's final
+shape are missing from the defaults': a bump on the upper edge that the defaults regrow only
+with both `max_slope=None` and `min_spread=0` (either alone is not enough). The defaults
+reach all 3 true corners (the far lens tip and both corners of the stem's end), with or
+without the limb test; the paper's rule stops 2.0 px short of the lens tip (2 of 3), and
+prune-only 2.5 px. The thin stem survives pruning at this threshold.
 """,
     "cattle-4": """
 Both rules restore the horns to their tips and the end of the tail. The defaults regrow 295
 nodes against 249 (321 with `spread_at='head'`, whose longer chains add 13 px, 7 of them at
 the rump's corner): their final shape keeps the top corner of the rump and a front hoof
 that the paper's rule rounds off. Where the bull touches the image border (hooves, snout)
-the outline follows the frame. The limb test (a limb must reach 21.5 px beyond its anchor's
-circle here) adds one node at the tip of each horn and no pixel of shape against
+the outline follows the frame. The limb test (a limb must reach at least 21.5 px beyond its
+anchor's circle here) adds one node at the tip of each horn and no pixel of shape against
 `limb_length=None`.
 """,
     "animal": """
@@ -591,20 +609,24 @@ so there is no corner to bring back, and the three runs are the same.
 """,
     "coins": """
 Speck and pinhole removal cleans most of this mask: 72 specks dropped and 509 pinholes filled;
-the 24 holes at or above 0.5 % of their coin keep their cycles. The defaults restore 221 nodes
-(238 with `spread_at='head'`, 13 px more shape), the paper's rule 173, but not in the same
-places. The limb test accounts for 62 of the defaults' nodes (159 with `limb_length=None`)
-and 32 px of shape: on a coin of 1100 to 1700 px a limb need only reach 2.4 to 2.9 px beyond
-its anchor's circle, so it regrows three radial spokes to a coin's edge, in the second and
-third coins of the top row and the rightmost coin of the second row (3 to 5 px of shape
-each), and a short chain on the upper edge of the top band (20 px). Without the limb test
-the first two spokes come back only with both `max_slope=None` and `min_spread=0`, the other
-two chains not even then (nor with `chains='all'` as well).
+the 24 holes at or above 0.5 % of their coin keep their cycles. The defaults restore 190 nodes
+(207 with `spread_at='head'`, 13 px more shape), the paper's rule 173, but not in the same
+places. The limb test accounts for 31 of the defaults' nodes (159 with `limb_length=None`)
+and 20 px of shape, all in one short chain on the upper edge of the top band: it reaches
+12.5 px beyond its anchor's circle, farther than both the square root of the band's threshold
+area (6.7 px) and half its anchor's radius (2.1 px). Without the limb test that chain does
+not come back even with both `max_slope=None` and `min_spread=0` (18 of its 20 px are still
+missing with `chains='all'` as well). On a coin of 1100 to 1700 px the square root is only
+2.4 to 2.9 px, and at `limb_ratio=0` (the previous default) the limb test also regrew three
+radial spokes to a coin's edge, in the second and third coins of the top row and the
+rightmost coin of the second row (31 nodes, 3 to 5 px of shape each). They hang from the
+coins' wide circles (12.2 to 13.6 px radius) and reach only 2.7 to 3.7 px beyond them, short
+of half that radius (6.1 to 6.8 px), so they are no longer regrown.
 The other red chains of the defaults are short stubs at the ends of the pruned axes, in the
 top band and on a few coins (the slope ceiling and the spread test stop most radial spokes
-inside the round coins: 354 nodes at `min_spread=0`, 294 at `min_spread=0` without the limb
-test). The paper's rule regrows chains in 16 of the 24 objects, the defaults in 10 (9
-without the limb test). The final shapes differ little (56 px only in the defaults', 43 px
+inside the round coins: 325 nodes at `min_spread=0`, 294 at `min_spread=0` without the limb
+test). The paper's rule regrows chains in 16 of the 24 objects, the defaults in 9 (the same 9
+without the limb test). The final shapes differ little (44 px only in the defaults', 43 px
 only in the paper's rule's), since the chains run inside round regions the kept circles
 already cover.
 """,
