@@ -761,6 +761,15 @@ Why, as far as we can tell:
   circles grow). `limbs 0.75` shows the rule's edge: at 0.75 sqrt(t A) = 0.053 sqrt(A) the
   limb length meets the injected heights (up to 0.05 sqrt(A)) and noise comes back (12.7 %);
   a thin spur of real noise longer than sqrt(t A) is a limb by this rule.
+- **What the default changes (2026-12-19, session 6): the limb ratio.** Below the noise's
+  scale sqrt(t A) is shorter than the injected spikes and the limb test regrew them (at
+  0.1 %: 80.0 % of the MPEG-7 noise left against 62.9 % without it). With
+  `limb_ratio=0.5` a limb must also reach farther than half its anchor's radius: a spike off
+  a wide body is short beside the body's circle. Against the previous default every figure
+  at 0.5 % is the same on both sets; over the sweep the MPEG-7 noise left falls from 80.0 to
+  66.7 % at 0.1 % and from 35.9 to 33.5 % at 0.2 % (synthetic 82.7 to 73.8 % at 0.1 %), at
+  0.4 points fewer corners there and one corner fewer at 1 % (BENCHMARKS.md, "Restoration
+  research: limb ratio").
 - **The goal is still far, and why.** The issue asks for 80 % of MPEG-7 corners with no more
   noise than prune-only (6.9 %) and at most 2 % of protrusions: the default is 21.1 points
   of corners, 4.5 points of noise and 2.2 points of protrusions away. By size it is met for
