@@ -355,21 +355,21 @@ def collect_tasks(
 
 
 def _read_label_array(path):
-    """The label image at `path` (ndarray of int64) and its detected format."""
+    """The label image at `path` (ndarray of int64), its detected format and its georef."""
     from ..io._sniff import decide_kind, read_head
-    from ..io.read_labels import read_label_array
+    from ..io.read_labels import read_labels
 
     # read_inputs(path, labels=True) reports a missing or empty file the same way
     path = pathlib.Path(path)
     kind = decide_kind(path, read_head(path))
-    return read_label_array(path, kind), kind
+    return (*read_labels(path, kind), kind)
 
 
 def _label_values(path):
     """The distinct non-zero labels of a label image (list of int, increasing)."""
     import numpy as np
 
-    lab, _ = _read_label_array(path)
+    lab, _, _ = _read_label_array(path)
     return [int(v) for v in np.unique(lab[lab != 0]).tolist()]
 
 
@@ -378,14 +378,14 @@ def _label_shape(task):
     from ..io import InputShape
 
     value = int(task.shape_id.removeprefix("label-"))
-    lab, kind = _read_label_array(task.input)
+    lab, georef, kind = _read_label_array(task.input)
     mask = lab == value
     if not mask.any():
         raise ReadError(f"{task.input}: no label {value} (the file changed)")
     mask.flags.writeable = False
     stem, source = pathlib.Path(task.input).stem, str(pathlib.Path(task.input))
     return InputShape(f"{stem}.label-{value}", mask, "mask", {"label": value}, "labels",
-                      source, kind)  # fmt: skip
+                      source, kind, georef=georef)  # fmt: skip
 
 
 def _read_shape(task, options):

@@ -55,7 +55,8 @@ class InputShape:
         is then None); else None.
     georef : Georef or None
         The CRS (and a GeoTIFF's pixel-to-map transform) for inputs read by the ``ogr``
-        and ``geotiff`` readers (:mod:`.georef`); None for the others.
+        and ``geotiff`` readers, and label GeoTIFFs read by ``labels`` (:mod:`.georef`);
+        None for the others.
     """
 
     name: str
@@ -150,11 +151,13 @@ def read_inputs(
     kind = decide_kind(path, read_head(path))
     stem, source = path.stem, str(path)
     if labels:
-        from .read_labels import read_label_array, split_labels
+        from .read_labels import read_labels, split_labels
 
-        lab = read_label_array(path, kind)
+        lab, georef = read_labels(path, kind)  # a GeoTIFF's keep its georeferencing
         return [
-            InputShape(f"{stem}.label-{v}", m, "mask", {"label": v}, "labels", source, kind)
+            InputShape(
+                f"{stem}.label-{v}", m, "mask", {"label": v}, "labels", source, kind, georef=georef
+            )
             for v, m in split_labels(lab)
         ]
     if kind == "tiff" and is_geotiff(path):

@@ -7,8 +7,10 @@ every non-zero pixel that is not the band's nodata value is object, as for a cla
 :class:`~.georef.Georef` holds the transform and CRS that the vector writers map the results
 with. A GeoTIFF in longitude and latitude is not computed on its pixel grid but outlined and
 computed in metres on the command line (:func:`medial_denoise.geo.localize.localize`).
-rasterio is imported here, lazily (``pip install 'medial-denoise[geo]'``); pyproj names
-the CRS when it is installed, else GDAL does (through rasterio).
+With ``--labels`` (:func:`read_geotiff_labels`) band 1 holds integer labels instead, each
+non-zero value one object, with the same georeferencing. rasterio is imported here, lazily
+(``pip install 'medial-denoise[geo]'``); pyproj names the CRS when it is installed, else
+GDAL does (through rasterio).
 """
 
 from __future__ import annotations
@@ -18,7 +20,7 @@ import numpy as np
 from ..errors import EmptyInputError, ReadError
 from .georef import Georef
 
-__all__ = ["GEOTIFF_TAGS", "geotiff_crs", "is_geotiff", "read_geotiff"]
+__all__ = ["GEOTIFF_TAGS", "geotiff_crs", "is_geotiff", "read_geotiff", "read_geotiff_labels"]
 
 #: TIFF tags that make a TIFF a GeoTIFF: ModelPixelScale, ModelTiepoint, ModelTransformation.
 GEOTIFF_TAGS = (33550, 33922, 34264)
@@ -66,6 +68,55 @@ def read_geotiff(path):
     MissingDependencyError
         When rasterio is not installed.
     """
+    values, valid, georef = _read_band(path)
+    mask = (values != 0) & valid
+    if np.issubdtype(values.dtype, np.floating):
+        mask &= np.isfinite(values)
+    if not mask.any():
+        raise EmptyInputError(f"{path}: no object (band 1 is zero or nodata everywhere)")
+    if mask.all():
+        raise EmptyInputError(f"{path}: every pixel is object; nothing to outline")
+    return mask, georef
+
+
+def read_geotiff_labels(path):
+    """Read band 1 of a GeoTIFF as integer labels (0 and nodata: background), georeferenced.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        The GeoTIFF.
+
+    Returns
+    -------
+    labels : (H, W) ndarray of int64
+        Band 1, nodata pixels set to 0.
+    georef : Georef
+        As :func:`read_geotiff` gives it.
+
+    Raises
+    ------
+    ReadError
+        As :func:`read_geotiff`, and when band 1 is not of an integer type or holds
+        negative labels.
+    EmptyInputError
+        When every pixel is 0 or nodata.
+    MissingDependencyError
+        When rasterio is not installed.
+    """
+    values, valid, georef = _read_band(path)
+    if values.dtype != bool and not np.issubdtype(values.dtype, np.integer):
+        raise ReadError(f"{path}: labels must be integers, got band 1 of type {values.dtype}")
+    labels = np.where(valid, values, 0).astype(np.int64)
+    if labels.min() < 0:
+        raise ReadError(f"{path}: labels must be 0 or more, found {int(labels.min())}")
+    if not labels.any():
+        raise EmptyInputError(f"{path}: no object (every label is 0 or nodata)")
+    return labels, georef
+
+
+def _read_band(path):
+    """Band 1 of the GeoTIFF at `path`: its values, where they are not nodata, its Georef."""
     from ..geo._deps import require
 
     rasterio = require("rasterio", f"reading the GeoTIFF {path}")
@@ -84,15 +135,7 @@ def read_geotiff(path):
         if not _lonlat(crs):
             raise ReadError(f"{path}: {exc}") from None
         georef = Georef(crs, transform, square=False)  # outlined, computed in metres
-    values = np.ma.getdata(band)
-    mask = (values != 0) & ~np.ma.getmaskarray(band)
-    if np.issubdtype(values.dtype, np.floating):
-        mask &= np.isfinite(values)
-    if not mask.any():
-        raise EmptyInputError(f"{path}: no object (band 1 is zero or nodata everywhere)")
-    if mask.all():
-        raise EmptyInputError(f"{path}: every pixel is object; nothing to outline")
-    return mask, georef
+    return np.ma.getdata(band), ~np.ma.getmaskarray(band), georef
 
 
 def _lonlat(crs):

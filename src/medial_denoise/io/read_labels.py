@@ -9,6 +9,11 @@ Each label value becomes its own input, so that labels that touch stay apart (in
 mask they would merge into one object), and every output of it carries the label: the name
 ``STEM.label-N``, ``label`` in the properties of ``STEM.axis.json`` and of the shape feature
 of ``STEM.axis.geojson``, and a ``label`` column in ``STEM.branches.csv``.
+
+A GeoTIFF's labels are band 1 (nodata is background) and keep its georeferencing
+(:func:`read_labels`, :func:`~.read_geotiff.read_geotiff_labels`): each label is then in map
+coordinates, or computed in metres for a GeoTIFF in longitude and latitude, as a GeoTIFF
+mask is.
 """
 
 from __future__ import annotations
@@ -17,9 +22,38 @@ import numpy as np
 
 from ..errors import EmptyInputError, ReadError
 
-__all__ = ["read_label_array", "split_labels"]
+__all__ = ["read_label_array", "read_labels", "split_labels"]
 
 _MODES = ("L", "P", "I;16", "I;16B", "I;16L", "I", "1")
+
+
+def read_labels(path, kind):
+    """Read the labels of `path` and, for a GeoTIFF, its georeferencing.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+    kind : str
+        The detected file format (``'tiff'`` is read as a GeoTIFF when it has GeoTIFF tags).
+
+    Returns
+    -------
+    labels : (H, W) ndarray of int64
+    georef : Georef or None
+        The GeoTIFF's CRS and transform; None for other files.
+
+    Raises
+    ------
+    ReadError, EmptyInputError
+        As :func:`read_label_array` or :func:`~.read_geotiff.read_geotiff_labels`.
+    """
+    from .read_geotiff import is_geotiff
+
+    if kind == "tiff" and is_geotiff(path):
+        from .read_geotiff import read_geotiff_labels
+
+        return read_geotiff_labels(path)
+    return read_label_array(path, kind), None
 
 
 def read_label_array(path, kind):
