@@ -69,7 +69,7 @@ def option_text(value):
     return number_text(value)
 
 
-def command_line(view, source, *, planar=False):
+def command_line(view, source, *, planar=False, read_args=()):
     """Return the ``medial-denoise denoise`` command that computes `view` (a shell line).
 
     Parameters
@@ -80,6 +80,9 @@ def command_line(view, source, *, planar=False):
     planar : bool, optional
         The viewer computes longitude and latitude as plain degrees (``view --planar``):
         the command says ``--planar`` too.
+    read_args : sequence of str, optional
+        The options the viewer read its inputs with (``--labels``, ``--layer NAME``,
+        ``--foreground black``, ``--level 100``...), repeated after the input.
 
     Returns
     -------
@@ -94,9 +97,11 @@ def command_line(view, source, *, planar=False):
     'medial-denoise denoise INPUT -t 1% --chains all --max-slope 0.8'
     >>> command_line(ViewOptions(restoration="paper", chains="all", follow="heavy"), "a.png")
     'medial-denoise denoise a.png --restoration paper --follow heavy'
+    >>> command_line(ViewOptions(), "cells.tif", read_args=("--labels",))
+    'medial-denoise denoise cells.tif --labels'
     """
     defaults = DenoiseOptions()
-    args = ["medial-denoise", "denoise", source or "INPUT"]
+    args = ["medial-denoise", "denoise", source or "INPUT", *read_args]
     if (view.threshold, view.threshold_area) != (defaults.threshold, defaults.threshold_area):
         args += ["-t", threshold_text(view.threshold, view.threshold_area)]
     if not view.restore:

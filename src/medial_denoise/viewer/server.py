@@ -151,7 +151,9 @@ class _Handler(BaseHTTPRequestHandler):
         index, view, compact = parse_result_query(query, len(session.shapes))
         result, axis_id = session.result(index, view)
         shape = session.shapes[index]
-        command = command_line(view, shape.source, planar=self.server.planar)
+        command = command_line(
+            view, shape.source, planar=self.server.planar, read_args=self.server.read_args
+        )
         if compact:
             self._json(200, {**compact_document(result, axis_id), "command": command})
             return
@@ -179,13 +181,14 @@ class _Handler(BaseHTTPRequestHandler):
 class _Server(ThreadingHTTPServer):
     daemon_threads = True
 
-    def __init__(self, address, session, planar):
+    def __init__(self, address, session, planar, read_args):
         self.session = session
         self.planar = planar
+        self.read_args = read_args
         super().__init__(address, _Handler)
 
 
-def make_server(shapes, *, host="127.0.0.1", port=0, planar=False):
+def make_server(shapes, *, host="127.0.0.1", port=0, planar=False, read_args=()):
     """Make (without starting) a viewer server for some input shapes.
 
     Parameters
@@ -201,6 +204,9 @@ def make_server(shapes, *, host="127.0.0.1", port=0, planar=False):
     planar : bool, optional
         The shapes' longitude and latitude were left as plain degrees (``view --planar``):
         the command lines shown say ``--planar``.
+    read_args : sequence of str, optional
+        The command-line options the shapes were read with (``view --labels``, ``--layer``,
+        ``--foreground``, ``--level``...): the command lines shown repeat them.
 
     Returns
     -------
@@ -218,4 +224,4 @@ def make_server(shapes, *, host="127.0.0.1", port=0, planar=False):
     '127.0.0.1'
     >>> server.server_close()
     """
-    return _Server((host, port), Session(shapes), bool(planar))
+    return _Server((host, port), Session(shapes), bool(planar), tuple(map(str, read_args)))
