@@ -1,12 +1,14 @@
 """Readers: every format, the foreground rule, content sniffing and each bad input."""
 
 import json
+import pathlib
 
 import numpy as np
 import pytest
 import shapely
 from PIL import Image
 
+import medial_denoise.io
 from medial_denoise.errors import EmptyInputError, InputError, ReadError
 from medial_denoise.io import InputShape, read_inputs
 
@@ -429,3 +431,30 @@ def test_lakes_one_shape_per_feature_with_names(lakes_path):
     assert sum(len(s.data.interiors) for s in shapes if s.data.geom_type == "Polygon") > 0
     for s, f in zip(shapes[:25], raw[:25], strict=True):
         assert s.data.equals(shapely.geometry.shape(f["geometry"]))
+
+
+# --- the public readers take a path as a str too --------------------------------------------
+
+_SQUARE_GEOJSON = '{"type": "Polygon", "coordinates": [[[0, 0], [4, 0], [4, 4], [0, 4], [0, 0]]]}'
+_SQUARE_SVG = '<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 10 10"><rect width="4" height="4"/></svg>'
+
+
+@pytest.mark.parametrize(
+    ("reader", "name", "text", "geometry"),
+    [
+        ("read_geojson", "sq.geojson", _SQUARE_GEOJSON, lambda r: r[0][1]),
+        ("read_wkt", "sq.wkt", "POLYGON ((0 0, 4 0, 4 4, 0 4, 0 0))", lambda r: r),
+        ("read_ewkt", "sq.wkt", "SRID=0;POLYGON ((0 0, 4 0, 4 4, 0 4, 0 0))", lambda r: r[0]),
+        ("read_svg", "sq.svg", _SQUARE_SVG, lambda r: r),
+    ],
+    ids=["geojson", "wkt", "ewkt", "svg"],
+)
+@pytest.mark.parametrize("as_type", [str, pathlib.Path], ids=["str", "Path"])
+def test_public_readers_take_a_str_path(tmp_path, reader, name, text, geometry, as_type):
+    # read_svg("drawing.svg") raised AttributeError: 'str' object has no attribute 'read_bytes'
+    if reader == "read_svg":
+        pytest.importorskip("svgelements")
+    path = tmp_path / name
+    path.write_text(text, encoding="utf-8")
+    geom = geometry(getattr(medial_denoise.io, reader)(as_type(path)))
+    assert geom.equals(shapely.box(0, 0, 4, 4))

@@ -44,6 +44,7 @@ from __future__ import annotations
 
 import io
 import math
+import pathlib
 import warnings
 
 import numpy as np
@@ -85,7 +86,7 @@ def read_svg(
 
     Parameters
     ----------
-    path : pathlib.Path
+    path : str or os.PathLike
         The file.
     tolerance : float, optional
         Flattening tolerance of curves, relative to the diagonal of the bounding box of the
@@ -121,6 +122,7 @@ def read_svg(
     """
     if not (isinstance(tolerance, int | float) and 0 < tolerance < 1):
         raise InputError(f"tolerance must be a number in (0, 1), got {tolerance!r}")
+    path = pathlib.Path(path)
     where = str(path)
     try:
         data = path.read_bytes()

@@ -18,6 +18,7 @@ here (coordinates are used as they are).
 from __future__ import annotations
 
 import json
+import pathlib
 import re
 import warnings
 from dataclasses import dataclass
@@ -44,6 +45,7 @@ POLYGON_TYPES = ("Polygon", "MultiPolygon", "GeometryCollection")
 
 
 def _read_text(path):
+    path = pathlib.Path(path)
     try:
         return path.read_text(encoding="utf-8-sig")
     except UnicodeDecodeError as exc:
@@ -166,7 +168,7 @@ def read_geojson_items(path):
 
     Parameters
     ----------
-    path : pathlib.Path
+    path : str or os.PathLike
         The file.
 
     Returns
@@ -225,7 +227,7 @@ def read_geojson(path):
 
     Parameters
     ----------
-    path : pathlib.Path
+    path : str or os.PathLike
         The file.
 
     Returns
@@ -319,7 +321,7 @@ def read_ewkt(path):
 
     Parameters
     ----------
-    path : pathlib.Path
+    path : str or os.PathLike
         The file.
 
     Returns
@@ -368,7 +370,7 @@ def read_wkt(path):
 
     Parameters
     ----------
-    path : pathlib.Path
+    path : str or os.PathLike
         The file.
 
     Returns
