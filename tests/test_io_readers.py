@@ -436,7 +436,10 @@ def test_lakes_one_shape_per_feature_with_names(lakes_path):
 # --- the public readers take a path as a str too --------------------------------------------
 
 _SQUARE_GEOJSON = '{"type": "Polygon", "coordinates": [[[0, 0], [4, 0], [4, 4], [0, 4], [0, 0]]]}'
-_SQUARE_SVG = '<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 10 10"><rect width="4" height="4"/></svg>'
+_SQUARE_SVG = (
+    '<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 10 10">'
+    '<rect width="4" height="4"/></svg>'
+)
 
 
 @pytest.mark.parametrize(
