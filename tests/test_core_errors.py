@@ -66,3 +66,40 @@ def test_denoise_passes_the_sample_cap_on():
         md.denoise(shapely.box(0, 0, 1000, 1), spacing=0.001, max_samples=1000)
     res = md.denoise(shapely.box(0, 0, 10, 1), spacing=0.1, max_samples=1000)
     assert "max_samples" not in res.options.as_dict()
+
+
+# --- (x, y) points where a mask or a sequence of loops is expected -------------------------
+
+_T = np.linspace(0, 2 * np.pi, 60, endpoint=False)
+STAR = np.c_[np.cos(_T), np.sin(_T)] * (40 + 12 * np.cos(5 * _T))[:, None]
+
+
+@pytest.mark.parametrize(
+    "points",
+    [STAR, STAR + 100, np.rint(STAR + 100).astype(np.int64), STAR.astype(np.float32)],
+    ids=["float", "float-positive", "int", "float32"],
+)
+def test_a_points_array_is_not_denoised_as_a_two_pixel_wide_mask(points):
+    # md.denoise(coords) silently returned the axis of a (60, 2) image
+    with pytest.raises(md.InputError, match=r"\(60, 2\).*points.*shapely\.Polygon"):
+        md.denoise(points)
+
+
+@pytest.mark.parametrize(
+    "points",
+    [STAR.tolist(), [tuple(p) for p in STAR], (STAR[:, 0], STAR[:, 1])],
+    ids=["lists", "tuples", "xs-ys"],
+)
+def test_a_flat_sequence_of_points_names_the_way_to_pass_one_loop(points):
+    # the message was "loops[0] must have shape (M, 2), got (2,)"
+    with pytest.raises(md.InputError, match=r"\[points\].*shapely\.Polygon\(points\)"):
+        md.denoise(points)
+
+
+@pytest.mark.parametrize("mask", [np.ones((6, 2), bool), np.ones((6, 2)), np.eye(6)[:, :2]])
+def test_a_binary_two_column_mask_is_still_a_mask(mask):
+    assert md.denoise(mask, threshold=0).mask.shape == mask.shape
+
+
+def test_the_suggested_forms_of_points_give_the_polygons_result():
+    assert md.denoise([STAR]) == md.denoise(shapely.Polygon(STAR))

@@ -186,7 +186,9 @@ def sample_boundary(shape, *, spacing=None, connectivity=2, max_samples=DEFAULT_
         A mask (any dtype, non-zero is object), a Polygon, MultiPolygon or GeometryCollection
         (its polygons are used, see :func:`polygonal_parts`), a Boundary (returned
         unchanged), or a sequence of loops, each an (M, 2) array of ``(x, y)`` points; loops
-        nested inside an odd number of others are holes.
+        nested inside an odd number of others are holes. An (M, 2) array of values other
+        than 0 and 1 is refused as (x, y) points (pass ``[points]``), and so is a sequence
+        of points where a sequence of loops is expected.
     spacing : float, optional
         Sample spacing in input units. Default: 1 pixel for masks; for geometries
         ``sqrt(area) / 100`` of each object (so that lon/lat and projected data both work),
@@ -235,7 +237,9 @@ def sample_boundary(shape, *, spacing=None, connectivity=2, max_samples=DEFAULT_
     if isinstance(shape, shapely.Geometry):
         return _from_geometry(shape, spacing, max_samples)
     if isinstance(shape, np.ndarray) or _looks_like_image(shape):
-        return _from_mask(np.asarray(shape), spacing, connectivity)
+        mask = np.asarray(shape)
+        _refuse_points_array(mask)
+        return _from_mask(mask, spacing, connectivity)
     if isinstance(shape, (list, tuple)):
         return _from_geometry(_nest_loops(shape), spacing, max_samples)
     raise InputTypeError(
@@ -252,6 +256,23 @@ def _check_max_samples(value):
 
 def _looks_like_image(obj):
     return hasattr(obj, "__array__") and not isinstance(obj, (list, tuple))
+
+
+#: How to pass (x, y) points, repeated by the errors that catch them passed otherwise.
+_POINTS_HINT = "pass [points] (a list of loops) or shapely.Polygon(points)"
+
+
+def _refuse_points_array(arr):
+    """Refuse an (M, 2) array of values other than 0 and 1: (x, y) points, not a mask."""
+    if arr.ndim != 2 or arr.shape[1] != 2 or arr.shape[0] < 3 or arr.dtype.kind not in "iuf":
+        return
+    if np.isin(arr, (0, 1)).all():
+        return
+    raise InputError(
+        f"shape is a {arr.shape} array of {arr.dtype} values other than 0 and 1, which looks "
+        f"like (x, y) points, but an array is a mask (here 2 pixels wide): for a polygon "
+        f"{_POINTS_HINT}; for a 2-pixel-wide mask pass it as bool"
+    )
 
 
 def _from_mask(mask, spacing, connectivity, trace=None):
@@ -673,6 +694,15 @@ def _nest_loops(loops):
     """Assemble loops into a MultiPolygon: a loop inside an odd number of others is a hole."""
     if len(loops) == 0:
         raise EmptyInputError("no loop given")
+    try:
+        first = np.asarray(loops[0], dtype=np.float64)
+    except (TypeError, ValueError):
+        first = None  # not numbers: check_points names it below
+    if first is not None and first.ndim == 1:
+        raise InputError(
+            f"shape is a sequence of loops, each an (M, 2) array of (x, y) points, but its "
+            f"first item has shape {first.shape}: for one loop of points {_POINTS_HINT}"
+        )
     rings = []
     for i, loop in enumerate(loops):
         pts = _open_ring(check_points(f"loops[{i}]", loop))
