@@ -82,3 +82,24 @@ def test_input_is_not_modified():
     wkt = poly.wkt
     md.denoise(poly, threshold=0.01)
     assert poly.wkt == wkt
+
+
+_FRAME = shapely.Polygon([(0, 0), (40, 0), (40, 30), (0, 30)], [[(10, 10), (20, 10), (20, 20)]])
+
+
+@pytest.mark.parametrize(
+    "geometry",
+    [
+        _FRAME,
+        shapely.MultiPolygon([_FRAME, shapely.box(50, 0, 60, 35)]),
+        shapely.GeometryCollection([_FRAME, shapely.box(50, 0, 60, 35)]),
+    ],
+    ids=["Polygon", "MultiPolygon", "GeometryCollection"],
+)
+@pytest.mark.parametrize("z", [0.0, 12.5])
+def test_z_coordinates_are_dropped(geometry, z):
+    # a PolygonZ (from a 3D shapefile or GeoPackage read by geopandas) raised
+    # "ValueError: operands could not be broadcast together with shapes (0,3) (0,2)"
+    flat = md.denoise(geometry, threshold=0.01)
+    assert md.denoise(shapely.force_3d(geometry, z), threshold=0.01) == flat
+    assert not md.sample_boundary(shapely.force_3d(geometry, z)).polygons[0].has_z

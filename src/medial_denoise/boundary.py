@@ -186,9 +186,9 @@ def sample_boundary(shape, *, spacing=None, connectivity=2, max_samples=DEFAULT_
         A mask (any dtype, non-zero is object), a Polygon, MultiPolygon or GeometryCollection
         (its polygons are used, see :func:`polygonal_parts`), a Boundary (returned
         unchanged), or a sequence of loops, each an (M, 2) array of ``(x, y)`` points; loops
-        nested inside an odd number of others are holes. An (M, 2) array of values other
-        than 0 and 1 is refused as (x, y) points (pass ``[points]``), and so is a sequence
-        of points where a sequence of loops is expected.
+        nested inside an odd number of others are holes. Z coordinates are dropped. An
+        (M, 2) array of values other than 0 and 1 is refused as (x, y) points (pass
+        ``[points]``), and so is a sequence of points where a sequence of loops is expected.
     spacing : float, optional
         Sample spacing in input units. Default: 1 pixel for masks; for geometries
         ``sqrt(area) / 100`` of each object (so that lon/lat and projected data both work),
@@ -631,7 +631,7 @@ def _from_geometry(geom, spacing, max_samples=DEFAULT_MAX_SAMPLES):
         )
     if geom.is_empty:
         raise EmptyInputError(f"geometry is empty ({geom.geom_type} EMPTY)")
-    geom = polygonal_parts(geom)
+    geom = polygonal_parts(shapely.force_2d(geom))  # Z is not part of a plane shape
     coords = shapely.get_coordinates(geom)
     if not np.isfinite(coords).all():
         raise InputError("geometry has a NaN or infinite coordinate")
