@@ -72,13 +72,7 @@ def test_readme_python_examples_run_as_written(scratch, section, needs):
     namespace = {}
     for i, code in enumerate(blocks):
         exec(compile(code, f"README.md, {section!r} block {i}", "exec"), namespace)
-
-
-def test_the_python_api_example_writes_what_it_says(scratch):
-    for code in python_blocks("Python API"):
-        exec(compile(code, "README.md", "exec"), {})
-    # write_outputs(saved.result, saved.shape, "again", ...) and the lakes loop into "out"
-    assert (scratch / "again" / "pencil.axis.json").is_file()
-    assert {f"lakes.{i}.axis.json" for i in range(3)} <= {
-        p.name for p in (scratch / "out").iterdir()
-    }
+    if section == "Python API":  # what write_outputs wrote: "again" and the lakes into "out"
+        assert (scratch / "again" / "pencil.axis.json").is_file()
+        written = {p.name for p in (scratch / "out").iterdir()}
+        assert {f"lakes.{i}.axis.json" for i in range(3)} <= written
