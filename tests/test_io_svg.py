@@ -251,6 +251,46 @@ def test_outputs_are_in_the_root_view_box_coordinates_y_down(tmp_path):
     np.testing.assert_allclose(parts[1].bounds, (10, 5, 20, 10), atol=1e-12)
 
 
+@pytest.mark.parametrize(
+    ("body", "bounds"),
+    [
+        # x and y default to 0 (SVG 1.1, 9.2 and 5.6): an element without them is at the
+        # origin of its nested viewport, not at the viewport's own x, y (svgelements passes
+        # a nested <svg>'s x, y on to its children, so these were drawn at 280 and 80)
+        (
+            '<svg x="70" y="0" width="30" height="30" viewBox="0 0 10 10">'
+            '<rect width="10" height="10"/></svg>',
+            (70, 0, 100, 30),
+        ),
+        (
+            '<svg x="0" y="20" width="30" height="30" viewBox="0 0 10 10">'
+            '<rect x="0" width="10" height="10"/></svg>',
+            (0, 20, 30, 50),
+        ),
+        (
+            '<svg x="50" y="0" width="50" height="50" viewBox="0 0 10 10">'
+            '<svg width="5" height="5" viewBox="0 0 1 1"><rect x="0" y="0" width="1" '
+            'height="1"/></svg></svg>',
+            (50, 0, 75, 25),
+        ),
+        (
+            '<defs><rect id="r" width="2" height="2"/></defs>'
+            '<svg x="50" y="10" width="50" height="50" viewBox="0 0 10 10"><use href="#r"/></svg>',
+            (50, 10, 60, 20),
+        ),
+        (
+            '<svg x="70" y="10" width="30" height="30" viewBox="0 0 10 10">'
+            '<rect x="1" y="2" width="3" height="4"/></svg>',
+            (73, 16, 82, 28),
+        ),
+    ],
+    ids=["rect-without-x-y", "rect-without-y", "svg-in-svg", "use-in-svg", "explicit-x-y"],
+)
+def test_positions_in_a_nested_viewport_default_to_its_origin(tmp_path, body, bounds):
+    g = read(tmp_path, svg(body, view="0 0 100 50"))
+    np.testing.assert_allclose(g.bounds, bounds, atol=1e-9)
+
+
 def test_without_a_view_box_user_units_are_kept(tmp_path):
     text = f'<svg {NS} width="5in" height="5in"><rect x="1" y="2" width="3" height="4"/></svg>'
     np.testing.assert_allclose(read(tmp_path, text).bounds, (1, 2, 4, 6), atol=1e-12)

@@ -3,9 +3,10 @@
 *What is read.* Every filled shape element: ``<path>``, ``<polygon>``, ``<polyline>`` and
 open subpaths (closed by the fill, as SVG paints them), ``<rect>`` (rounded corners too),
 ``<circle>`` and ``<ellipse>``, including those that ``<use>`` brings in, with the transforms
-of their groups and nested ``<svg>`` viewports applied. Each element's subpaths become closed
-rings and its ``fill-rule`` (``nonzero``, the default, or ``evenodd``) decides which parts are
-filled (:func:`._fill_rule.fill_region`): holes come from the rule, so a glyph's counters
+of their groups and nested ``<svg>`` viewports applied (not a ``<symbol>``'s own ``viewBox``:
+its content is drawn unscaled in the ``<use>``'s coordinates). Each element's subpaths become
+closed rings and its ``fill-rule`` (``nonzero``, the default, or ``evenodd``) decides which
+parts are filled (:func:`._fill_rule.fill_region`): holes come from the rule, so a glyph's counters
 are holes under either rule when drawn as fonts draw them.
 
 *One geometry.* The filled regions of all elements are merged (their union) into one
@@ -174,8 +175,41 @@ def read_svg(
     return geom
 
 
+#: Elements whose ``x`` and ``y`` default to 0 (SVG 1.1, 5.6, 9.2, 5.1.2 and 5.7).
+_POSITIONED = frozenset({"rect", "use", "svg", "image"})
+
+
+def _local_name(tag):
+    return tag.rpartition("}")[2]
+
+
+def _explicit_positions(data):
+    """`data` with ``x="0"``, ``y="0"`` written out where an element leaves them out.
+
+    svgelements passes an ``<svg>`` element's ``x`` and ``y`` on to its descendants, so a
+    ``<rect>``, ``<use>`` or ``<svg>`` without them inside a nested viewport is placed at the
+    viewport's ``x``, ``y`` (scaled by its view box) instead of at its origin. Only documents
+    with such an ``<svg>`` are rewritten; the others are returned as they are.
+    """
+    import xml.etree.ElementTree as ET
+
+    try:
+        root = ET.fromstring(data)  # scan_svg has refused entities and malformed XML
+    except ET.ParseError:
+        return data  # svgelements reports it
+    svgs = [e for e in root.iter() if _local_name(e.tag) == "svg"]
+    if not any("x" in e.attrib or "y" in e.attrib for e in svgs):
+        return data
+    for element in root.iter():
+        if element is not root and _local_name(element.tag) in _POSITIONED:
+            element.attrib.setdefault("x", "0")
+            element.attrib.setdefault("y", "0")
+    return ET.tostring(root)
+
+
 def _filled_shapes(svgelements, data, where):
     """The filled Shape elements (user coordinates pending) and labels of skipped elements."""
+    data = _explicit_positions(data)
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # svgelements' own complaints about odd values
