@@ -77,6 +77,35 @@ def test_gpkg_round_trip(gpkg, tmp_path):
     assert len(gpd.read_file(again / "lakes.gpkg", layer="shapes")) == 2
 
 
+@pytest.mark.parametrize(
+    ("values", "read_back"),
+    [
+        ([2**70, 1], [str(2**70), "1"]),  # beyond GDAL's 64-bit integers: text, every digit
+        ([-(2**63) - 1, None], [str(-(2**63) - 1), None]),
+        ([2**63 - 1, -(2**63)], [2**63 - 1, -(2**63)]),  # the int64 range stays integer
+    ],
+    ids=["2**70", "below-int64", "int64-bounds"],
+)
+def test_gpkg_holds_integer_properties_beyond_64_bits(tmp_path, values, read_back):
+    # a GeoJSON property of 2**70 failed the whole input: "internal error (OverflowError:
+    # Python int too large to convert to C long)"
+    features = [
+        {"type": "Feature", "properties": {"code": v}, "geometry": shapely.geometry.mapping(g)}
+        for v, g in zip(values, lakes_frame().geometry, strict=True)
+    ]
+    path = tmp_path / "codes.geojson"
+    crs = {"type": "name", "properties": {"name": "urn:ogc:def:crs:EPSG::32633"}}
+    path.write_text(json.dumps({"type": "FeatureCollection", "crs": crs, "features": features}))
+    out = tmp_path / "out"
+    res = invoke("denoise", path, "-o", out, "-f", "gpkg,geojson")
+    assert res.exit_code == 0, res.stderr
+    shapes = gpd.read_file(out / "codes.gpkg", layer="shapes")
+    got = [None if v is None or v != v else v for v in shapes["code"].tolist()]
+    assert got == read_back
+    doc = json.loads((out / "codes.shapes.geojson").read_text())
+    assert [f["properties"]["code"] for f in doc["features"]] == values  # GeoJSON: exact
+
+
 def test_gpkg_output_is_deterministic(gpkg, tmp_path):
     for name in ("a", "b"):
         assert invoke("denoise", gpkg, "-o", tmp_path / name, "-f", "gpkg").exit_code == 0

@@ -77,13 +77,22 @@ def tables_geojson(tables, which, *, source=None):
     return doc
 
 
+#: The integers a GeoPackage column holds (GDAL's Integer64); larger ones are written as text.
+_INT64 = (-(2**63), 2**63 - 1)
+
+
 def _column(values):
     """Values of one property column in one type GDAL can hold: bool, int, float or text."""
     present = [v for v in values if v is not None]
     if all(isinstance(v, bool) for v in present):
         return values
-    if all(isinstance(v, numbers.Integral) and not isinstance(v, bool) for v in present):
+    if all(
+        isinstance(v, numbers.Integral) and not isinstance(v, bool) and _INT64[0] <= v <= _INT64[1]
+        for v in present
+    ):
         return values
+    if all(isinstance(v, numbers.Integral) and not isinstance(v, bool) for v in present):
+        return [None if v is None else str(v) for v in values]  # every digit, as text
     if all(isinstance(v, numbers.Real) and not isinstance(v, bool) for v in present):
         return [None if v is None else float(v) for v in values]
     return [
