@@ -63,7 +63,7 @@ def scratch(tmp_path, monkeypatch):
     return tmp_path
 
 
-@pytest.mark.parametrize(("section", "needs"), [("Python API", None), ("GIS", "geopandas")])
+@pytest.mark.parametrize(("section", "needs"), [("Python API", "pyproj"), ("GIS", "geopandas")])
 def test_readme_python_examples_run_as_written(scratch, section, needs):
     if needs:
         pytest.importorskip(needs)
@@ -76,3 +76,9 @@ def test_readme_python_examples_run_as_written(scratch, section, needs):
         assert (scratch / "again" / "pencil.axis.json").is_file()
         written = {p.name for p in (scratch / "out").iterdir()}
         assert {f"lakes.{i}.axis.json" for i in range(3)} <= written
+        # "as the command line does it": the same bytes as denoise --split
+        cli = scratch / "cli"
+        result = CliRunner().invoke(main, ["denoise", "lakes.geojson", "--split", "-o", cli])
+        assert result.exit_code == 0, result.output
+        for path in sorted(cli.iterdir()):
+            assert (scratch / "out" / path.name).read_bytes() == path.read_bytes(), path.name
