@@ -303,3 +303,41 @@ def test_batch_takes_quiet_after_the_subcommand(tmp_path):
     png = save_png(tmp_path / "r.png", spur_mask())
     result = invoke("batch", png, "-o", tmp_path / "out", "-j", "1", "-f", "axis", "-q")
     assert result.exit_code == 0 and result.stdout == ""
+
+
+# --- long feature names -------------------------------------------------------------------
+
+LONG_NAMES = {
+    "ascii": ["x" * 300 + "a", "x" * 300 + "b"],
+    "utf-8": ["é" * 200 + "a", "é" * 200 + "b"],
+    "mixed": ["Lake " * 60 + "one", "Lake " * 60 + "two"],
+}
+
+
+@pytest.mark.parametrize("how", ["id", "id-field"])
+@pytest.mark.parametrize("kind", sorted(LONG_NAMES))
+def test_long_feature_names_are_shortened_to_fit_a_file_name(tmp_path, kind, how):
+    # a feature id (or --id-field value) of 300 characters failed that feature with
+    # "[Errno 36] File name too long"
+    names = LONG_NAMES[kind]
+    features = [
+        {
+            "type": "Feature",
+            **({"id": name} if how == "id" else {}),
+            "properties": {"label": name},
+            "geometry": square(20 * i),
+        }
+        for i, name in enumerate(names)
+    ]
+    path = tmp_path / "in.geojson"
+    path.write_text(json.dumps({"type": "FeatureCollection", "crs": CRS, "features": features}))
+    out = tmp_path / "out"
+    extra = ["--id-field", "label"] if how == "id-field" else []
+    result = invoke("denoise", path, "-o", out, "-f", "axis,figure", *extra)
+    assert result.exit_code == 0, result.stderr
+    written = sorted(p.name for p in out.iterdir())
+    assert len(written) == 4 and len(set(written)) == 4  # two features, two formats, distinct
+    assert max(len(name.encode("utf-8")) for name in written) <= 160
+    stems = {name.rsplit(".", 2)[0] for name in written}
+    assert len(stems) == 2  # the two features keep apart, without a "-2" collision suffix
+    assert all("-2." not in name for name in written)

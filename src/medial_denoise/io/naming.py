@@ -3,7 +3,8 @@
 By default the features of a FeatureCollection or an OGR layer are written under
 ``STEM.ID`` (the feature's id, or its index). With an *id field* they are written under
 ``STEM.VALUE``, the feature's value of that property made file-name safe (characters other
-than letters, digits, ``_``, ``.`` and ``-`` become ``_``). A feature whose value is missing,
+than letters, digits, ``_``, ``.`` and ``-`` become ``_``; at most :data:`MAX_NAME_BYTES`
+bytes, see :func:`safe_name`). A feature whose value is missing,
 null or blank keeps its default name, with a warning; repeated names are made unique by the
 command line (``-2``, ``-3``...).
 """
@@ -11,25 +12,43 @@ command line (``-2``, ``-3``...).
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 import logging
 import re
 
 from ..errors import ReadError
 
-__all__ = ["name_by_field", "safe_name"]
+__all__ = ["MAX_NAME_BYTES", "name_by_field", "safe_name"]
 
 logger = logging.getLogger("medial_denoise.io")
+
+
+#: Longest name :func:`safe_name` returns, in UTF-8 bytes, so that with the input's stem and
+#: the longest output suffix the file name stays far below the usual 255-byte limit.
+MAX_NAME_BYTES = 100
 
 
 def safe_name(value):
     """Return `value` as a file-name safe string (possibly empty).
 
+    A name longer than :data:`MAX_NAME_BYTES` is cut there and ends in ``-`` and ten hex
+    digits of the SHA-256 of the whole value, so long names that differ only at the end
+    stay apart.
+
     Examples
     --------
     >>> safe_name("Lake Victoria / Nalubaale")
     'Lake_Victoria_Nalubaale'
+    >>> len(safe_name("x" * 300)), safe_name("x" * 300)[-11:]
+    (100, '-0d4e2ca9e9')
     """
-    return re.sub(r"[^\w.-]+", "_", str(value)).strip("._")
+    name = re.sub(r"[^\w.-]+", "_", str(value)).strip("._")
+    raw = name.encode("utf-8")
+    if len(raw) <= MAX_NAME_BYTES:
+        return name
+    digest = hashlib.sha256(str(value).encode("utf-8")).hexdigest()[:10]
+    head = raw[: MAX_NAME_BYTES - 11].decode("utf-8", "ignore").rstrip("._")
+    return f"{head}-{digest}"
 
 
 def name_by_field(shapes, field, *, stem, source):

@@ -26,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import EmptyInputError, GeometryError, MedialDenoiseError, ReadError
+from .naming import safe_name
 
 __all__ = [
     "POLYGON_TYPES",
@@ -133,10 +134,6 @@ def _feature_label(feature, index):
     return f"feature {index}" + (f" (id {fid!r})" if fid is not None else "")
 
 
-def _safe_name(value):
-    return re.sub(r"[^\w.-]+", "_", str(value)).strip("._")
-
-
 @dataclass(frozen=True)
 class GeoJSONItem:
     """One shape of a GeoJSON file, or the error that stopped it from being read.
@@ -205,7 +202,7 @@ def read_geojson_items(path):
         out, seen = [], set()
         for i, feature in enumerate(features):
             fid = feature.get("id") if isinstance(feature, dict) else None
-            suffix = (_safe_name(fid) if fid is not None else "") or str(i)
+            suffix = (safe_name(fid) if fid is not None else "") or str(i)
             if suffix in seen:
                 suffix = f"{suffix}.{i}"
             seen.add(suffix)
