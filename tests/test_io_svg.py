@@ -291,6 +291,48 @@ def test_positions_in_a_nested_viewport_default_to_its_origin(tmp_path, body, bo
     np.testing.assert_allclose(g.bounds, bounds, atol=1e-9)
 
 
+SYMBOL = '<symbol id="s" viewBox="0 0 10 10"><rect width="10" height="10"/></symbol>'
+
+
+@pytest.mark.parametrize(
+    ("body", "bounds"),
+    [
+        # a <symbol> is drawn only through a <use>, as a viewport of the use's width and
+        # height (default 100 %) onto the symbol's view box (SVG 1.1, 5.5 and 5.6); it was
+        # drawn where it stood, unscaled
+        (SYMBOL + '<rect x="50" y="0" width="5" height="5"/>', (50, 0, 55, 5)),
+        (
+            f"<defs>{SYMBOL}</defs>" + '<use href="#s" x="30" y="10" width="20" height="20"/>',
+            (30, 10, 50, 30),
+        ),
+        (SYMBOL + '<use href="#s" x="30" y="10" width="20" height="20"/>', (30, 10, 50, 30)),
+        (
+            SYMBOL + '<use href="#s" transform="translate(5 5)" width="4" height="4"/>',
+            (5, 5, 9, 9),
+        ),
+        # 100 % of the 100 x 50 view box, the 10 x 10 symbol fitted and centred (xMidYMid meet)
+        (f"<defs>{SYMBOL}</defs>" + '<use href="#s"/>', (25, 0, 75, 50)),
+        # no view box: nothing to scale
+        (
+            '<defs><symbol id="t"><rect width="10" height="10"/></symbol></defs>'
+            '<use href="#t" x="30" y="10" width="20" height="20"/>',
+            (30, 10, 40, 20),
+        ),
+    ],
+    ids=[
+        "not-drawn-alone",
+        "in-defs",
+        "top-level",
+        "use-transform",
+        "default-size",
+        "no-view-box",
+    ],
+)
+def test_symbols_are_drawn_through_use_as_viewports(tmp_path, body, bounds):
+    g = read(tmp_path, svg(body, view="0 0 100 50"))
+    np.testing.assert_allclose(g.bounds, bounds, atol=1e-9)
+
+
 def test_without_a_view_box_user_units_are_kept(tmp_path):
     text = f'<svg {NS} width="5in" height="5in"><rect x="1" y="2" width="3" height="4"/></svg>'
     np.testing.assert_allclose(read(tmp_path, text).bounds, (1, 2, 4, 6), atol=1e-12)

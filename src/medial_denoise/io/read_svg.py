@@ -3,11 +3,12 @@
 *What is read.* Every filled shape element: ``<path>``, ``<polygon>``, ``<polyline>`` and
 open subpaths (closed by the fill, as SVG paints them), ``<rect>`` (rounded corners too),
 ``<circle>`` and ``<ellipse>``, including those that ``<use>`` brings in, with the transforms
-of their groups and nested ``<svg>`` viewports applied (not a ``<symbol>``'s own ``viewBox``:
-its content is drawn unscaled in the ``<use>``'s coordinates). Each element's subpaths become
-closed rings and its ``fill-rule`` (``nonzero``, the default, or ``evenodd``) decides which
-parts are filled (:func:`._fill_rule.fill_region`): holes come from the rule, so a glyph's counters
-are holes under either rule when drawn as fonts draw them.
+of their groups and nested ``<svg>`` viewports applied (a ``<symbol>`` is drawn only through
+a ``<use>``, as a viewport of the use's ``width`` and ``height`` onto its ``viewBox``; see
+:func:`_normalized`). Each element's subpaths become closed rings and its ``fill-rule``
+(``nonzero``, the default, or ``evenodd``) decides which parts are filled
+(:func:`._fill_rule.fill_region`): holes come from the rule, so a glyph's counters are holes
+under either rule when drawn as fonts draw them.
 
 *One geometry.* The filled regions of all elements are merged (their union) into one
 Polygon or MultiPolygon: the drawing's silhouette, what a user skeletonising a glyph, an icon
@@ -183,13 +184,68 @@ def _local_name(tag):
     return tag.rpartition("}")[2]
 
 
-def _explicit_positions(data):
-    """`data` with ``x="0"``, ``y="0"`` written out where an element leaves them out.
+_HREFS = ("href", "{http://www.w3.org/1999/xlink}href")
+#: Attributes of a ``<use>`` that place its viewport instead of styling its content.
+_USE_GEOMETRY = frozenset({"x", "y", "width", "height", "transform", "id", *_HREFS})
 
-    svgelements passes an ``<svg>`` element's ``x`` and ``y`` on to its descendants, so a
-    ``<rect>``, ``<use>`` or ``<svg>`` without them inside a nested viewport is placed at the
-    viewport's ``x``, ``y`` (scaled by its view box) instead of at its origin. Only documents
-    with such an ``<svg>`` are rewritten; the others are returned as they are.
+
+def _symbol_instances(root, ET):
+    """Draw each ``<symbol>`` only through the ``<use>`` elements that reference it.
+
+    svgelements draws a ``<symbol>`` where it stands and, through a ``<use>``, ignores its
+    ``viewBox``. SVG draws it only through a ``<use>``, as a nested ``<svg>`` viewport of the
+    use's ``width`` and ``height`` (default ``100%``) at its ``x``, ``y`` (SVG 1.1, 5.5). So
+    every ``<symbol>`` is moved into a ``<defs>`` (its ids stay resolvable), and every
+    ``<use>`` of one is replaced by a ``<g>`` (the use's transform and style) holding that
+    ``<svg>`` with a copy of the symbol's content (ids left out).
+    """
+    import copy
+
+    parents = {child: parent for parent in root.iter() for child in parent}
+    symbols = [e for e in root.iter() if _local_name(e.tag) == "symbol"]
+    by_id = {e.get("id"): e for e in symbols if e.get("id") is not None}
+    ns = root.tag[: -len("svg")] if root.tag.endswith("}svg") else ""
+    for use in [e for e in root.iter() if _local_name(e.tag) == "use"]:
+        href = next((use.get(h) for h in _HREFS if use.get(h) is not None), "")
+        symbol = by_id.get(href[1:]) if href.startswith("#") else None
+        if symbol is None:
+            continue
+        group = ET.Element(
+            ns + "g", {k: v for k, v in use.attrib.items() if k not in _USE_GEOMETRY}
+        )
+        moves = [use.get("transform", ""), f"translate({use.get('x', '0')} {use.get('y', '0')})"]
+        group.set("transform", " ".join(m for m in moves if m))
+        viewport = {"x": "0", "y": "0"}
+        viewport["width"] = use.get("width", "100%")
+        viewport["height"] = use.get("height", "100%")
+        for key in ("viewBox", "preserveAspectRatio"):
+            if symbol.get(key) is not None:
+                viewport[key] = symbol.get(key)
+        inner = ET.SubElement(group, ns + "svg", viewport)
+        for child in symbol:
+            clone = copy.deepcopy(child)
+            for element in clone.iter():
+                element.attrib.pop("id", None)
+            inner.append(clone)
+        parent = parents[use]
+        parent[list(parent).index(use)] = group
+    if symbols:
+        defs = ET.SubElement(root, ns + "defs")
+        for symbol in symbols:
+            parents[symbol].remove(symbol)
+            defs.append(symbol)
+
+
+def _normalized(data):
+    """`data` rewritten where svgelements would draw it otherwise than SVG does.
+
+    Two rewrites, in :mod:`xml.etree.ElementTree`: ``<symbol>`` elements are drawn only
+    through ``<use>``, as viewports (:func:`_symbol_instances`); and ``x="0"``, ``y="0"`` are
+    written out where a ``<rect>``, ``<use>``, ``<svg>`` or ``<image>`` leaves them out, since
+    svgelements passes an ``<svg>`` element's ``x`` and ``y`` on to its descendants (so such an
+    element inside a nested viewport was placed at the viewport's ``x``, ``y``, scaled by its
+    view box, instead of at its origin). Documents with no ``<symbol>`` and no ``<svg>``
+    carrying ``x`` or ``y`` are returned as they are.
     """
     import xml.etree.ElementTree as ET
 
@@ -197,8 +253,11 @@ def _explicit_positions(data):
         root = ET.fromstring(data)  # scan_svg has refused entities and malformed XML
     except ET.ParseError:
         return data  # svgelements reports it
+    symbols = any(_local_name(e.tag) == "symbol" for e in root.iter())
+    if symbols:
+        _symbol_instances(root, ET)
     svgs = [e for e in root.iter() if _local_name(e.tag) == "svg"]
-    if not any("x" in e.attrib or "y" in e.attrib for e in svgs):
+    if not symbols and not any("x" in e.attrib or "y" in e.attrib for e in svgs):
         return data
     for element in root.iter():
         if element is not root and _local_name(element.tag) in _POSITIONED:
@@ -209,7 +268,7 @@ def _explicit_positions(data):
 
 def _filled_shapes(svgelements, data, where):
     """The filled Shape elements (user coordinates pending) and labels of skipped elements."""
-    data = _explicit_positions(data)
+    data = _normalized(data)
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # svgelements' own complaints about odd values
