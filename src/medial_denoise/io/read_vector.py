@@ -18,6 +18,7 @@ here (coordinates are used as they are).
 from __future__ import annotations
 
 import json
+import pathlib
 import re
 import warnings
 from dataclasses import dataclass
@@ -25,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import EmptyInputError, GeometryError, MedialDenoiseError, ReadError
+from .naming import safe_name
 
 __all__ = [
     "POLYGON_TYPES",
@@ -44,6 +46,7 @@ POLYGON_TYPES = ("Polygon", "MultiPolygon", "GeometryCollection")
 
 
 def _read_text(path):
+    path = pathlib.Path(path)
     try:
         return path.read_text(encoding="utf-8-sig")
     except UnicodeDecodeError as exc:
@@ -131,10 +134,6 @@ def _feature_label(feature, index):
     return f"feature {index}" + (f" (id {fid!r})" if fid is not None else "")
 
 
-def _safe_name(value):
-    return re.sub(r"[^\w.-]+", "_", str(value)).strip("._")
-
-
 @dataclass(frozen=True)
 class GeoJSONItem:
     """One shape of a GeoJSON file, or the error that stopped it from being read.
@@ -166,7 +165,7 @@ def read_geojson_items(path):
 
     Parameters
     ----------
-    path : pathlib.Path
+    path : str or os.PathLike
         The file.
 
     Returns
@@ -203,7 +202,7 @@ def read_geojson_items(path):
         out, seen = [], set()
         for i, feature in enumerate(features):
             fid = feature.get("id") if isinstance(feature, dict) else None
-            suffix = (_safe_name(fid) if fid is not None else "") or str(i)
+            suffix = (safe_name(fid) if fid is not None else "") or str(i)
             if suffix in seen:
                 suffix = f"{suffix}.{i}"
             seen.add(suffix)
@@ -225,7 +224,7 @@ def read_geojson(path):
 
     Parameters
     ----------
-    path : pathlib.Path
+    path : str or os.PathLike
         The file.
 
     Returns
@@ -319,7 +318,7 @@ def read_ewkt(path):
 
     Parameters
     ----------
-    path : pathlib.Path
+    path : str or os.PathLike
         The file.
 
     Returns
@@ -368,7 +367,7 @@ def read_wkt(path):
 
     Parameters
     ----------
-    path : pathlib.Path
+    path : str or os.PathLike
         The file.
 
     Returns
