@@ -119,8 +119,9 @@ def denoise_geodataframe(data, **options):
     """
     gpd = require("geopandas", "denoise_geodataframe")
     from ..denoise import denoise
-    from .antimeridian import cut_at_antimeridian, unwrap_longitudes
+    from .antimeridian import unwrap_longitudes
     from .crs import check_scale, local_projection, unit_suffix
+    from .localize import inverse_valid
     from .rows import branch_rows, shape_row
 
     if isinstance(data, gpd.GeoSeries):
@@ -155,9 +156,7 @@ def denoise_geodataframe(data, **options):
         shape, record = shape_row(result, unit=unit)
         geoms = np.array([g for g, _ in rows] + [shape], dtype=object)
         if geographic:
-            geoms = np.array(
-                [cut_at_antimeridian(g) for g in projection.inverse(geoms)], dtype=object
-            )
+            geoms = inverse_valid(projection, geoms)
         line_pos += [pos] * len(rows)
         line_geoms += list(geoms[:-1])
         line_records += [r for _, r in rows]

@@ -411,14 +411,55 @@ def from_local(geometry, crs, center):
     -------
     shapely geometry or (N,) ndarray of them
         In `crs`'s longitude and latitude; a geometry crossing the antimeridian is cut
-        there (:func:`~.antimeridian.cut_at_antimeridian`).
+        there (:func:`~.antimeridian.cut_at_antimeridian`), and a polygonal one is valid
+        (:func:`inverse_valid`).
     """
+    return inverse_valid(_projection(crs, tuple(center)), geometry)
+
+
+def inverse_valid(projection, geometry):
+    """Map `geometry` back through a local `projection`, cut at ±180, polygons kept valid.
+
+    A union of circles is valid in metres, but its rings come within rounding of
+    themselves where circles meet; mapped through the (non-linear) inverse projection, about
+    four in ten of the Natural Earth lakes' shapes came out self-intersecting by a few
+    1e-14 degrees, which GIS tools refuse in overlays. Such a polygon is made valid again
+    (``shapely.make_valid``, its polygonal parts: the area moves by rounding only).
+
+    Parameters
+    ----------
+    projection : medial_denoise.geo.crs.LocalProjection
+    geometry : shapely geometry or (N,) ndarray of them
+        In the projection's metres.
+
+    Returns
+    -------
+    shapely geometry or (N,) ndarray of them
+    """
+    back = projection.inverse(geometry)
+    if isinstance(back, np.ndarray):
+        return np.array([_valid_cut(g) for g in back], dtype=object)
+    return _valid_cut(back)
+
+
+def _valid_cut(geometry):
+    import shapely
+
     from .antimeridian import cut_at_antimeridian
 
-    back = _projection(crs, tuple(center)).inverse(geometry)
-    if isinstance(back, np.ndarray):
-        return np.array([cut_at_antimeridian(g) for g in back], dtype=object)
-    return cut_at_antimeridian(back)
+    geometry = cut_at_antimeridian(geometry)
+    if geometry is None or geometry.geom_type not in ("Polygon", "MultiPolygon"):
+        return geometry
+    if geometry.is_valid:
+        return geometry
+    fixed = shapely.make_valid(geometry)
+    parts = shapely.get_parts(fixed)
+    if fixed.geom_type == "GeometryCollection":  # polygons, and the lines where they touched
+        parts = [p for g in parts for p in shapely.get_parts(g)]
+    polygons = [p for p in parts if p.geom_type == "Polygon" and not p.is_empty]
+    if len(polygons) == 1:
+        return polygons[0]
+    return shapely.MultiPolygon(polygons)
 
 
 def to_lonlat(xy, crs, center):
