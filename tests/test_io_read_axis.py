@@ -39,6 +39,38 @@ def test_samples_round_trip_byte_identical(tmp_path, name):
         assert a.name == b.name and a.read_bytes() == b.read_bytes(), a.name
 
 
+def tiny_masks():
+    """Masks of one-pixel objects, alone and beside others (the audit's Otsu coin labels)."""
+    dot = np.zeros((7, 7), dtype=bool)
+    dot[3, 3] = True
+    two = np.zeros((9, 9), dtype=bool)
+    two[2, 4] = two[2, 6] = True  # two lone pixels, not touching
+    mixed = np.zeros((12, 12), dtype=bool)
+    mixed[2:9, 2:9] = True
+    mixed[10, 10] = True  # a lone pixel beside a square (kept: --keep-specks below)
+    rng = np.random.default_rng(0)
+    scatter = rng.random((10, 10)) < 0.15  # lone pixels and small clusters
+    return {"dot": dot, "two": two, "mixed": mixed, "scatter": scatter}
+
+
+@pytest.mark.parametrize("name", sorted(tiny_masks()))
+@pytest.mark.parametrize("remove_specks", [True, False])
+def test_one_pixel_objects_round_trip(tmp_path, name, remove_specks):
+    # A one-pixel object has 3 samples and its outline is the pixel's diamond; the axis is
+    # built (or the object kept as it is) by that outline, so the file must hold it.
+    mask = tiny_masks()[name]
+    res = md.denoise(mask, remove_specks=remove_specks)
+    pixels = res.axis.boundary.pixels
+    if not remove_specks:  # (with it, the square's lone pixel is dropped as a speck)
+        assert any(p is not None for p in pixels)
+    shape = InputShape(name, mask, "mask", {}, "npy", f"{name}.npy", "npy")
+    saved, first, again = write_and_reload(tmp_path, res, shape)
+    assert saved.result == res
+    assert np.array_equal(saved.result.mask, res.mask)
+    for a, b in zip(first, again, strict=True):
+        assert a.read_bytes() == b.read_bytes(), a.name
+
+
 @pytest.mark.parametrize(
     "geom",
     [

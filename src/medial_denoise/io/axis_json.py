@@ -45,8 +45,10 @@ again (so :func:`~medial_denoise.io.read_axis.read_axis_json` gives back the who
 ``loops``, per object its sampled loops (outer first, then holes), each a list of ``[x, y]``
 without a repeated closing point; ``kept_as_is``, one ``{"object", "polygon", "pixels"}``
 per object too small to triangulate (its outline as a GeoJSON geometry, and for an image its
-pixel ``[[rows], [cols]]`` or null); ``specks`` and ``speck_area``, the objects dropped as
-noise before the axis was built.
+pixel ``[[rows], [cols]]`` or null); ``lone_pixels``, the same for each other object of an
+image that is a single pixel (its outline, the pixel's diamond, decides how its axis is
+built, and its 3 samples do not hold it); ``specks`` and ``speck_area``, the objects dropped
+as noise before the axis was built.
 
 ``coordinates`` is ``"image"`` for a mask input: ``x`` is the column and ``y`` the row, pixel
 centres at integers, origin at the top-left pixel, ``y`` pointing down. It is ``"geometry"``
@@ -188,16 +190,20 @@ def boundary_to_json(boundary, unprocessed=()):
 
     pixels = boundary.pixels or (None,) * boundary.n_objects
     removed = boundary.removed
+
+    def outline(k):
+        return {
+            "object": int(k),
+            "polygon": geometry_to_geojson(boundary.polygons[k]),
+            "pixels": None if pixels[k] is None else np.asarray(pixels[k]).tolist(),
+        }
+
+    as_is = {int(k) for k in unprocessed}
+    lone = [k for k in range(boundary.n_objects) if pixels[k] is not None and k not in as_is]
     return {
         "loops": [[np.asarray(r).tolist() for r in obj] for obj in boundary.loops],
-        "kept_as_is": [
-            {
-                "object": int(k),
-                "polygon": geometry_to_geojson(boundary.polygons[k]),
-                "pixels": None if pixels[k] is None else np.asarray(pixels[k]).tolist(),
-            }
-            for k in unprocessed
-        ],
+        "kept_as_is": [outline(k) for k in unprocessed],
+        "lone_pixels": [outline(k) for k in lone],
         "specks": 0 if removed is None else int(removed.specks),
         "speck_area": 0.0 if removed is None else float(removed.speck_area),
     }

@@ -95,7 +95,8 @@ def _boundary(doc, path):
         spacings = np.array([float(o["spacing"]) for o in objects])
         holes = np.array([int(o["holes_filled"]) for o in objects], dtype=np.int64)
         hole_area = np.array([float(o["hole_area_filled"]) for o in objects])
-        as_is = {int(e["object"]): e for e in bnd.get("kept_as_is", [])}
+        outlines = [*bnd.get("kept_as_is", []), *bnd.get("lone_pixels", [])]
+        as_is = {int(e["object"]): e for e in outlines}
         specks, speck_area = int(bnd["specks"]), float(bnd["speck_area"])
     except (TypeError, ValueError, KeyError) as exc:
         raise _fail(path, f"malformed boundary or objects: {exc}") from None
