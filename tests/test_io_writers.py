@@ -510,3 +510,13 @@ def test_lake_writes_all_outputs(tmp_path, lakes_path):
     assert feature["properties"]["name"] == shape.properties["name"]
     recon = shapely.geometry.shape(feature["geometry"])
     assert recon.intersection(shape.data).area / recon.union(shape.data).area > 0.9
+
+
+@pytest.mark.parametrize("shape", [None, "name", shapely.box(0, 0, 4, 4)])
+def test_write_outputs_names_a_shape_that_is_not_an_input_shape(tmp_path, shape):
+    from medial_denoise.errors import InputTypeError
+
+    res = md.denoise(shapely.box(0, 0, 40, 20))
+    with pytest.raises(InputTypeError, match="must be a medial_denoise.io.InputShape"):
+        write_outputs(res, shape, tmp_path / "out")
+    assert not (tmp_path / "out").exists()  # nothing written

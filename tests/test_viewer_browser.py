@@ -95,7 +95,17 @@ def _counts(page):
 
 
 def _wait_redraw(page, before):
+    """Wait for a redraw after `before`, and for the answer to the latest request.
+
+    A text field that was filled also fires ``change`` when it loses focus (to the next
+    control changed), so one change can send two requests; the earlier answer may be drawn
+    first, and is not the view the test asked for.
+    """
     page.wait_for_function(f"Number(document.getElementById('view').dataset.drawn) > {before}")
+    page.wait_for_function(
+        "(d => d.answered !== undefined && d.answered === d.requested)"
+        "(document.getElementById('view').dataset)"
+    )
 
 
 def _set_threshold(page, value):

@@ -55,7 +55,7 @@ import json
 import os
 import pathlib
 
-from ..errors import InputError
+from ..errors import InputError, InputTypeError
 
 __all__ = [
     "DEFAULT_FORMATS",
@@ -298,9 +298,18 @@ def write_outputs(result, shape, out_dir, *, formats=DEFAULT_FORMATS, raster_tra
     InputError
         When a format is unknown, or an output would overwrite the input file (an SVG
         input's drawing ``STEM.svg`` in the input's own folder).
+    InputTypeError
+        When `shape` is not an :class:`~medial_denoise.io.InputShape`.
     OSError
         When the folder or a file cannot be written; nothing of this input is left.
     """
+    from .inputs import InputShape
+
+    if not isinstance(shape, InputShape):
+        raise InputTypeError(
+            f"write_outputs: shape must be a medial_denoise.io.InputShape (from read_inputs, "
+            f"or InputShape(name, data, kind)), got {type(shape).__name__}"
+        )
     paths = output_paths(shape.name, out_dir, formats=formats)
     clash = overwritten_input(paths.values(), shape.source)
     if clash is not None:

@@ -191,6 +191,7 @@ function downloadLink() {
 
 async function update() {
   const seq = ++state.seq;
+  canvas.dataset.requested = String(seq);  // the latest request; dataset.answered: drawn
   downloadLink();
   const t0 = performance.now();
   try {
@@ -212,6 +213,7 @@ async function update() {
     $("error").textContent = "";
     requestAnimationFrame(() => {
       draw();
+      canvas.dataset.answered = String(seq);
       $("latency").textContent = `${Math.round(performance.now() - t0)} ms`;
       // The next frame starts once this one is painted: input event to painted frame.
       const since = state.inputAt;
@@ -223,6 +225,7 @@ async function update() {
     if (seq === state.seq) {
       $("error").textContent = String(err.message || err);
       $("cli").value = "";  // no command for a view that could not be computed
+      canvas.dataset.answered = String(seq);
     }
   }
 }
