@@ -178,6 +178,30 @@ def test_threshold_reaches_the_library(png, tmp_path, arg, threshold, threshold_
     assert options["threshold_area"] == threshold_area
 
 
+@pytest.mark.parametrize("command", ["denoise", "batch"])
+@pytest.mark.parametrize(
+    ("args", "warned"),
+    [
+        (["-t", "0.005"], True),  # in Python a fraction; here an area below a pixel's
+        (["-t", "0.5"], True),
+        (["-t", "0.005", "-q"], False),  # -q: errors only
+        (["-t", "0.5%"], False),
+        (["-t", "0"], False),  # prune nothing, on purpose
+        (["-t", "1"], False),
+        (["-t", "12"], False),
+        (["-t", "auto"], False),
+    ],
+)
+def test_an_area_below_one_is_taken_but_warned_about(png, tmp_path, command, args, warned):
+    run = invoke(command, png, "-o", tmp_path / "out", "-f", "axis", *args)
+    assert run.exit_code == 0, run.stderr
+    said = "is an area (input units squared" in run.stderr
+    assert said is warned, run.stderr
+    if warned:  # the fix is named: the percentage the user probably meant
+        value = float(args[1])
+        assert f"write {100 * value:g}% for that" in run.stderr
+
+
 def test_default_threshold_is_half_a_percent(png, tmp_path):
     out = tmp_path / "out"
     assert invoke("denoise", png, "-o", out, "-f", "axis").exit_code == 0

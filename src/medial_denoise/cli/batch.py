@@ -22,7 +22,7 @@ import click
 
 from ._process import Failures, progress, show_progress, spare_input, unique_name
 from .denoise import denoise_command
-from .options import out_dir_option
+from .options import out_dir_option, warn_small_area
 from .options import verbosity as _verbosity
 
 __all__ = ["batch_command"]
@@ -110,6 +110,7 @@ def batch_command(obj, inputs, out_dir, jobs, scheduler, force, **params):
     if out_dir is None:
         raise click.UsageError("Missing option '--out-dir' / '-o'.", ctx)
     verbosity = _verbosity(obj, params.pop("sub_verbose"), params.pop("sub_quiet"))
+    warn_small_area(params["threshold"])
     show_bar = show_progress(verbosity)
     failures = Failures(verbosity=verbosity, clear_line=show_bar)
     formats, foreground = params.pop("formats"), params.pop("foreground")

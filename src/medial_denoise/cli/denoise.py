@@ -38,6 +38,7 @@ from .options import (
     threshold_option,
     verbosity,
     verbosity_options,
+    warn_small_area,
 )
 
 __all__ = ["denoise_command"]
@@ -329,6 +330,7 @@ def denoise_command(
     from ._collect import InputCollector, check_geo_formats
 
     level_of_detail = verbosity(obj, sub_verbose, sub_quiet)
+    warn_small_area(threshold)
     show_bar = show_progress(level_of_detail)
     failures = Failures(verbosity=level_of_detail, clear_line=show_bar)
     kwargs = dict(

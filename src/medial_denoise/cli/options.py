@@ -4,7 +4,9 @@ The parameter types turn what the user typed into library arguments and reject b
 click usage errors (exit status 2) whose message repeats the bad value:
 
 - :class:`ThresholdType`: ``0.5%`` is a fraction of each object's area, ``12`` an absolute
-  area in input units squared, ``auto`` a threshold chosen per object;
+  area in input units squared, ``auto`` a threshold chosen per object (an area between 0
+  and 1, such as ``0.005``, is taken as given with a warning: in Python
+  ``threshold=0.005`` is a fraction, here it is less than a pixel's area);
 - :class:`FormatsType`: a comma list of output format names;
 - :class:`PositiveFloatType`: a finite number greater than zero;
 - :class:`OptionalPositiveFloatType`: the same, or ``none`` (no value: the option is off);
@@ -17,6 +19,7 @@ click usage errors (exit status 2) whose message repeats the bad value:
 
 from __future__ import annotations
 
+import logging
 import math
 from dataclasses import dataclass
 
@@ -108,6 +111,22 @@ class ThresholdType(click.ParamType):
                 self.fail(f"{value!r} is negative; a threshold must be 0 or more", param, ctx)
             self.fail(f"{value!r} is not less than 100% of the object's area", param, ctx)
         return threshold
+
+
+def warn_small_area(threshold):
+    """Warn when `threshold` is an area between 0 and 1: likely meant as a fraction.
+
+    In Python ``threshold=0.005`` is 0.5 % of each object's area; on the command line
+    ``-t 0.005`` is an area of 0.005 input units squared, less than a pixel's, which prunes
+    next to nothing. Called by the commands once ``-q`` is known.
+    """
+    if threshold.relative or threshold.value == "auto" or not 0 < threshold.value < 1:
+        return
+    logging.getLogger("medial_denoise.cli").warning(
+        "--threshold %s is an area (input units squared: less than a pixel's), not a fraction "
+        "of each object's area; write %s%% for that",
+        f"{threshold.value:g}", f"{100 * threshold.value:g}",
+    )  # fmt: skip
 
 
 class PositiveFloatType(click.ParamType):
