@@ -76,6 +76,20 @@ def test_columns_index_and_crs_are_carried_over(crs):
     assert_geodataframe_equal(gdf, before)  # input not modified
 
 
+@pytest.mark.parametrize("name", ["geom", "the_geom", "geometry"])
+def test_the_geometry_column_keeps_its_name(name):
+    # A GeoPackage read by geopandas may name it "geom", a PostGIS table "the_geom".
+    gdf = strip().rename_geometry(name) if name != "geometry" else strip()
+    res = denoise_geodataframe(gdf, threshold=0.01)
+    for out in (res.centerlines, res.shapes):
+        assert out.geometry.name == name and name in out.columns
+        assert "geometry" not in out.columns or name == "geometry"
+        assert out.crs == gdf.crs and out.geometry.notna().all()
+    assert res.shapes.geometry.iloc[0].symmetric_difference(gdf.geometry.iloc[0]).area < (
+        0.02 * gdf.geometry.iloc[0].area
+    )
+
+
 def test_geoseries_without_crs_uses_unsuffixed_columns():
     series = gpd.GeoSeries([shapely.box(0, 0, 100, 10), shapely.box(0, 50, 40, 60)])
     res = denoise_geodataframe(series)

@@ -69,14 +69,19 @@ def _check_geometry(geom, label):
 
 
 def _frame(gpd, columns, positions, records, geometries, crs, geometry_name="geometry"):
-    """A GeoDataFrame of `columns` rows at `positions`, our `records` on the right."""
+    """A GeoDataFrame of `columns` rows at `positions`, our `records` on the right.
+
+    Its geometry column is named `geometry_name`, as the input's was.
+    """
     import pandas as pd
 
     base = columns.iloc[positions]
     ours = pd.DataFrame.from_records(records, index=base.index) if records else None
     if ours is not None:
         base = pd.concat([base.drop(columns=[c for c in ours if c in base]), ours], axis=1)
-    return gpd.GeoDataFrame(base, geometry=gpd.GeoSeries(geometries, index=base.index, crs=crs))
+    base = base.drop(columns=[geometry_name], errors="ignore").copy()
+    base[geometry_name] = gpd.GeoSeries(geometries, index=base.index, crs=crs)
+    return gpd.GeoDataFrame(base, geometry=geometry_name, crs=crs)
 
 
 def denoise_geodataframe(data, **options):
@@ -162,6 +167,7 @@ def denoise_geodataframe(data, **options):
         line_records += [r for _, r in rows]
         shape_geoms.append(geoms[-1])
         shape_records.append(record)
-    lines = _frame(gpd, columns, line_pos, line_records, line_geoms, crs)
-    shapes = _frame(gpd, columns, list(range(len(data))), shape_records, shape_geoms, crs)
+    name = data.geometry.name
+    lines = _frame(gpd, columns, line_pos, line_records, line_geoms, crs, name)
+    shapes = _frame(gpd, columns, list(range(len(data))), shape_records, shape_geoms, crs, name)
     return GeoResult(lines, shapes, tuple(results), unit)
