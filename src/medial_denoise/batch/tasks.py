@@ -375,7 +375,7 @@ def _label_values(path):
 
 def _label_shape(task):
     """The :class:`~medial_denoise.io.InputShape` of one label, as ``read_inputs`` makes it."""
-    from ..io import InputShape
+    from ..io.read_labels import label_shape
 
     value = int(task.shape_id.removeprefix("label-"))
     lab, georef, kind = _read_label_array(task.input)
@@ -383,9 +383,7 @@ def _label_shape(task):
     if not mask.any():
         raise ReadError(f"{task.input}: no label {value} (the file changed)")
     mask.flags.writeable = False
-    stem, source = pathlib.Path(task.input).stem, str(pathlib.Path(task.input))
-    return InputShape(f"{stem}.label-{value}", mask, "mask", {"label": value}, "labels",
-                      source, kind, georef=georef)  # fmt: skip
+    return label_shape(task.input, kind, value, mask, georef)
 
 
 def _read_shape(task, options):

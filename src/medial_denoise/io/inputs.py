@@ -151,15 +151,10 @@ def read_inputs(
     kind = decide_kind(path, read_head(path))
     stem, source = path.stem, str(path)
     if labels:
-        from .read_labels import read_labels, split_labels
+        from .read_labels import label_shape, read_labels, split_labels
 
         lab, georef = read_labels(path, kind)  # a GeoTIFF's keep its georeferencing
-        return [
-            InputShape(
-                f"{stem}.label-{v}", m, "mask", {"label": v}, "labels", source, kind, georef=georef
-            )
-            for v, m in split_labels(lab)
-        ]
+        return [label_shape(path, kind, v, m, georef) for v, m in split_labels(lab)]
     if kind == "tiff" and is_geotiff(path):
         from .read_geotiff import read_geotiff
 

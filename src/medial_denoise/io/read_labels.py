@@ -22,7 +22,7 @@ import numpy as np
 
 from ..errors import EmptyInputError, ReadError
 
-__all__ = ["read_label_array", "read_labels", "split_labels"]
+__all__ = ["label_shape", "read_label_array", "read_labels", "split_labels"]
 
 _MODES = ("L", "P", "I;16", "I;16B", "I;16L", "I", "1")
 
@@ -54,6 +54,23 @@ def read_labels(path, kind):
 
         return read_geotiff_labels(path)
     return read_label_array(path, kind), None
+
+
+def label_shape(path, kind, value, mask, georef=None):
+    """The :class:`~.inputs.InputShape` of label `value` of the label image at `path`.
+
+    Named ``STEM.label-N``, with ``label`` in its properties (module docstring); the one
+    place that makes it, for :func:`~.inputs.read_inputs` and ``batch``.
+    """
+    import pathlib
+
+    from .inputs import InputShape
+
+    path = pathlib.Path(path)
+    name = f"{path.stem}.label-{value}"
+    return InputShape(
+        name, mask, "mask", {"label": value}, "labels", str(path), kind, georef=georef
+    )
 
 
 def read_label_array(path, kind):
