@@ -461,3 +461,29 @@ def test_public_readers_take_a_str_path(tmp_path, reader, name, text, geometry, 
     path.write_text(text, encoding="utf-8")
     geom = geometry(getattr(medial_denoise.io, reader)(as_type(path)))
     assert geom.equals(shapely.box(0, 0, 4, 4))
+
+
+@pytest.mark.parametrize(
+    ("leaf", "shown"), [('"0"', '"0"'), ("true", "true"), ("null", "null"), ('"x"', '"x"')]
+)
+@pytest.mark.parametrize("kind", ["Polygon", "MultiPolygon", "GeometryCollection"])
+def test_geojson_positions_must_be_numbers(tmp_path, leaf, shown, kind):
+    # shapely reads "0" as 0 and true as 1: without the check, a silently wrong shape
+    ring = f"[[0, 0], [100, {leaf}], [100, 40], [0, 40], [0, 0]]"
+    coords = f"[{ring}]" if kind == "Polygon" else f"[[{ring}]]"
+    body = f'"type": "{kind}", "coordinates": {coords}'
+    if kind == "GeometryCollection":
+        body = f'"type": "{kind}", "geometries": [{{"type": "Polygon", "coordinates": [{ring}]}}]'
+    path = tmp_path / "bad.geojson"
+    path.write_text(f"{{{body}}}")
+    with pytest.raises(ReadError, match="GeoJSON positions are numbers") as info:
+        read_inputs(path)
+    assert shown in str(info.value) and str(path) in str(info.value)
+
+
+def test_geojson_integer_and_float_positions_are_read():
+    from medial_denoise.io.read_vector import geometry_from_geojson
+
+    ring = [[0, 0], [100, 0.5], [100.25, 40], [0, 40], [0, 0]]
+    geom = geometry_from_geojson({"type": "Polygon", "coordinates": [ring]})
+    assert geom.area == pytest.approx(shapely.Polygon(ring).area)

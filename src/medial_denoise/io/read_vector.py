@@ -122,11 +122,48 @@ def geometry_from_geojson(obj, *, where="geometry"):
     kind = obj["type"]
     if kind not in POLYGON_TYPES:
         raise ReadError(f"{where} is a {kind}; {_SUPPORTED}")
+    bad = _not_a_number(_coordinates(obj))
+    if bad is not _NUMBERS:  # shapely reads "0" and true as numbers: a silent wrong shape
+        raise ReadError(
+            f"{where}: malformed {kind} coordinates (a position holds "
+            f"{json.dumps(bad, default=str)[:40]}; GeoJSON positions are numbers)"
+        )
     try:
         geom = shapely.geometry.shape(obj)
     except Exception as exc:  # shapely raises many types on malformed coordinates
         raise ReadError(f"{where}: malformed {kind} coordinates ({exc})") from exc
     return check_polygonal(geom, where)
+
+
+def _coordinates(obj):
+    """The ``coordinates`` of a geometry object, those of a collection's members in a list."""
+    if "coordinates" in obj:
+        return obj["coordinates"]
+    members = obj.get("geometries")
+    if isinstance(members, list):
+        return [_coordinates(g) for g in members if isinstance(g, dict)]
+    return []
+
+
+#: What :func:`_not_a_number` returns when every leaf is a number.
+_NUMBERS = object()
+
+
+def _not_a_number(coords):
+    """The first leaf of nested `coords` lists that is not a JSON number, else ``_NUMBERS``.
+
+    Booleans and strings are refused (``true`` would be read as 1, ``"0"`` as 0). Lists
+    are walked one nesting level at a time, the positions' numbers checked in one pass.
+    """
+    level = [coords]
+    while level:
+        lists = [c for c in level if isinstance(c, list)]
+        leaves = [c for c in level if not isinstance(c, list)]
+        for value in leaves:
+            if type(value) not in (int, float):
+                return value
+        level = [item for c in lists for item in c]
+    return _NUMBERS
 
 
 def _feature_label(feature, index):
