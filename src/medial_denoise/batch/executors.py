@@ -11,6 +11,8 @@ import concurrent.futures as cf
 import contextlib
 import multiprocessing
 import os
+import threading
+import time
 
 from ..errors import MedialDenoiseError
 
@@ -27,6 +29,35 @@ def default_jobs():
         return max(1, len(os.sched_getaffinity(0)))
     except AttributeError:  # pragma: no cover - not on Linux
         return max(1, os.cpu_count() or 1)
+
+
+def _exit_with_parent(parent_pid, interval=0.5):
+    """Worker initializer: end this worker process soon after `parent_pid` is gone.
+
+    A parent killed outright (``kill -9``, the OOM killer) cannot shut its pool down, and a
+    pool worker holds both ends of its task queue, so it would otherwise finish the tasks it
+    was sent and then wait forever (and the forkserver with it).
+    """
+
+    def watch():
+        while True:
+            time.sleep(interval)
+            try:
+                os.kill(parent_pid, 0)
+            except (ProcessLookupError, PermissionError):  # gone (its pid maybe reused)
+                os._exit(1)
+
+    threading.Thread(target=watch, name="exit-with-parent", daemon=True).start()
+
+
+def _process_pool(jobs):
+    """A pool of `jobs` forkserver processes that exit when this process dies."""
+    return cf.ProcessPoolExecutor(
+        max_workers=jobs,
+        mp_context=multiprocessing.get_context("forkserver"),
+        initializer=_exit_with_parent,
+        initargs=(os.getpid(),),
+    )
 
 
 class _Outcome:
@@ -94,11 +125,10 @@ def execute(fn, items, *, jobs=1, scheduler=None, retries=1):
 
 
 def _pool(fn, items, jobs, retries):
-    context = multiprocessing.get_context("forkserver")
     queue = list(reversed(list(enumerate(items))))  # (index, item), next one last
     tries = {}
     while queue:
-        pool = cf.ProcessPoolExecutor(max_workers=jobs, mp_context=context)
+        pool = _process_pool(jobs)
         pending = {}
         broken = False
         try:
@@ -158,8 +188,7 @@ def workers(*, jobs=1, scheduler=None, pool=None):
     elif jobs <= 1:
         yield lambda fn, items: [fn(item) for item in items]
     else:
-        context = multiprocessing.get_context("forkserver")
-        with cf.ProcessPoolExecutor(max_workers=jobs, mp_context=context) as own:
+        with _process_pool(jobs) as own:
             yield lambda fn, items: list(own.map(fn, items))
 
 
