@@ -10,11 +10,14 @@ While a batch runs, each finished task is appended as one line with a single ``w
 (so that a batch killed at any moment leaves at worst one cut last line, which the next run
 ignores because its hash is short); when it ends, the file is rewritten atomically with one
 row per task, in task order, followed by the rows of earlier tasks this run did not list.
+One batch at a time writes into a folder: :meth:`Manifest.start` locks it (``flock`` on the
+folder, released when the batch ends or dies) and refuses a second batch.
 """
 
 from __future__ import annotations
 
 import csv
+import errno
 import io
 import os
 import pathlib
@@ -71,6 +74,23 @@ class ManifestRow:
 COLUMNS = tuple(f.name for f in fields(ManifestRow))
 
 
+def _lock_folder(folder):
+    """An open descriptor of `folder` holding its exclusive ``flock`` where it has one."""
+    try:
+        import fcntl
+    except ImportError:  # pragma: no cover - not on POSIX
+        return None
+    fd = os.open(folder, os.O_RDONLY)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        os.close(fd)
+        raise BlockingIOError(errno.EWOULDBLOCK, "another batch is writing into it") from None
+    except OSError:  # a file system without flock on folders: go on unlocked
+        pass
+    return fd
+
+
 def _csv_line(values):
     buf = io.StringIO()
     csv.writer(buf, lineterminator="\n").writerow(values)
@@ -102,6 +122,7 @@ class Manifest:
         self.previous = self._load()
         self._rows = {}
         self._fd = None
+        self._lock = None
 
     def _load(self):
         try:
@@ -128,8 +149,17 @@ class Manifest:
         )
 
     def start(self):
-        """Rewrite the manifest without cut lines and open it for appending this run's rows."""
+        """Lock the folder, rewrite the manifest without cut lines, open it for appending.
+
+        Raises
+        ------
+        BlockingIOError
+            When another batch holds the folder (its temporary files and manifest rows
+            would be lost).
+        """
         self.out_dir.mkdir(parents=True, exist_ok=True)
+        self._lock = _lock_folder(self.out_dir)
+        self.previous = self._load()  # as the batch that held the folder left it
         self._write(list(self.previous.values()))
         self._fd = os.open(self.path, os.O_WRONLY | os.O_APPEND)
 
@@ -151,6 +181,14 @@ class Manifest:
         if self._fd is not None:
             os.close(self._fd)
             self._fd = None
+        try:
+            self._finish(order)
+        finally:
+            if self._lock is not None:
+                os.close(self._lock)
+                self._lock = None
+
+    def _finish(self, order):
         rank = {key: i for i, key in enumerate(order)}
         mine = sorted(self._rows.values(), key=lambda row: rank.get(row.key, -1))
         rest = [row for key, row in self.previous.items() if key not in self._rows]
