@@ -24,7 +24,9 @@ import pathlib
 import re
 from dataclasses import astuple, dataclass, fields
 
-__all__ = ["MANIFEST_NAME", "Manifest", "ManifestRow"]
+from ..errors import MedialDenoiseError
+
+__all__ = ["MANIFEST_NAME", "FolderInUseError", "Manifest", "ManifestRow"]
 
 #: File name of the manifest in the output folder.
 MANIFEST_NAME = "manifest.csv"
@@ -74,6 +76,10 @@ class ManifestRow:
 COLUMNS = tuple(f.name for f in fields(ManifestRow))
 
 
+class FolderInUseError(MedialDenoiseError, BlockingIOError):
+    """Another batch holds the output folder (see :meth:`Manifest.start`)."""
+
+
 def _lock_folder(folder):
     """An open descriptor of `folder` holding its exclusive ``flock`` where it has one."""
     try:
@@ -85,7 +91,7 @@ def _lock_folder(folder):
         fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
     except BlockingIOError:
         os.close(fd)
-        raise BlockingIOError(errno.EWOULDBLOCK, "another batch is writing into it") from None
+        raise FolderInUseError(errno.EWOULDBLOCK, "another batch is writing into it") from None
     except OSError:  # a file system without flock on folders: go on unlocked
         pass
     return fd
@@ -153,9 +159,9 @@ class Manifest:
 
         Raises
         ------
-        BlockingIOError
-            When another batch holds the folder (its temporary files and manifest rows
-            would be lost).
+        FolderInUseError
+            A ``BlockingIOError`` too: another batch holds the folder (its temporary
+            files and manifest rows would be lost).
         """
         self.out_dir.mkdir(parents=True, exist_ok=True)
         self._lock = _lock_folder(self.out_dir)
