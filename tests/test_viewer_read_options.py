@@ -74,3 +74,44 @@ def test_read_args_repeat_exactly_the_reading_options_given(kwargs, expected):
     options.setdefault("id_field", None)
     foreground, level = options.pop("foreground"), options.pop("level")
     assert _read_args(foreground, level, **options) == expected
+
+
+def test_a_features_command_line_splits_so_its_downloads_are_the_files_written(tmp_path):
+    # The viewer serves each feature of a GeoJSON on its own, and its geojson and gpkg
+    # downloads are the per-feature files, which 'denoise' writes only with --split.
+    import threading
+    import urllib.request
+
+    from medial_denoise.cli.view import _read
+    from medial_denoise.viewer import make_server
+
+    features = [
+        {"type": "Feature", "id": f"f{i}", "properties": {"n": i},
+         "geometry": {"type": "Polygon", "coordinates": [[
+             [10.0, 50.0], [10.01 + 0.002 * i, 50.0], [10.01 + 0.002 * i, 50.003],
+             [10.0, 50.003], [10.0, 50.0]]]}}
+        for i in range(3)
+    ]  # fmt: skip
+    path = tmp_path / "many.geojson"
+    path.write_text(json.dumps({"type": "FeatureCollection", "features": features}))
+    shapes = _read([str(path)], "auto", None)
+    server = make_server(shapes, port=0)
+    thread = threading.Thread(target=server.serve_forever, daemon=True)
+    thread.start()
+    base = f"http://127.0.0.1:{server.server_address[1]}/api/"
+    try:
+        with urllib.request.urlopen(base + "result?input=1&compact=1", timeout=60) as resp:
+            args = shlex.split(json.loads(resp.read())["command"])
+        assert args[3:] == ["--split"]
+        out = tmp_path / "out"
+        run = CliRunner().invoke(main, [*args[1:], "-o", str(out), "-f", "geojson,gpkg", "-q"])
+        assert run.exit_code == 0, run.output
+        for fmt, suffix in (("geojson", ".axis.geojson"), ("gpkg", ".gpkg")):
+            url = base + f"download?input=1&format={fmt}"
+            with urllib.request.urlopen(url, timeout=60) as resp:
+                body = resp.read()
+            assert body == (out / f"{shapes[1].name}{suffix}").read_bytes(), fmt
+    finally:
+        server.shutdown()
+        server.server_close()
+        thread.join(timeout=5)

@@ -152,7 +152,7 @@ class _Handler(BaseHTTPRequestHandler):
         result, axis_id = session.result(index, view)
         shape = session.shapes[index]
         command = command_line(
-            view, shape.source, planar=self.server.planar, read_args=self.server.read_args
+            view, shape.source, planar=self.server.planar, read_args=_read_args(self, shape)
         )
         if compact:
             self._json(200, {**compact_document(result, axis_id), "command": command})
@@ -176,6 +176,22 @@ class _Handler(BaseHTTPRequestHandler):
         body = _render(fmt, result, shape, _grid(result, shape))
         name = "".join(c if c.isalnum() or c in "-_." else "_" for c in shape.name)
         self._send(200, body, _CONTENT_TYPES[fmt], attachment=f"{name}{SUFFIXES[fmt]}")
+
+
+def _read_args(handler, shape):
+    """The reading options of `shape`'s command line: the server's, and maybe ``--split``.
+
+    ``--split`` for a feature of a file with several: its downloads are the per-feature
+    files ``--split`` writes (``STEM.ID.axis.geojson``, ``STEM.ID.gpkg``), not the file's
+    collected ones.
+    """
+    import pathlib
+
+    from ..cli._collect import VECTOR_READERS
+
+    args = handler.server.read_args
+    feature = shape.reader in VECTOR_READERS and shape.name != pathlib.Path(shape.source).stem
+    return (*args, "--split") if feature and shape.source else args
 
 
 class _Server(ThreadingHTTPServer):
