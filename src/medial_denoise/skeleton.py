@@ -175,7 +175,9 @@ def skeleton_image(result, *, grid=None, y_down=False):
     lone = np.flatnonzero(
         result.kept & (np.bincount(edges.ravel(), minlength=len(result.kept)) == 0)
     )
-    pix = _grid_pixels(result, result.centers, grid)
+    kept = np.flatnonzero(result.kept)  # the only nodes drawn (edges join kept nodes)
+    pix = np.zeros((len(result.kept), 2), dtype=np.int64)
+    pix[kept] = _grid_pixels(result, np.asarray(result.centers)[kept], grid)
     pts = np.concatenate([digital_lines(pix[edges[:, 0]], pix[edges[:, 1]]), pix[lone]])
     inside = (pts[:, 0] >= 0) & (pts[:, 0] < h) & (pts[:, 1] >= 0) & (pts[:, 1] < w)
     drawing = np.zeros((h, w), dtype=bool)
