@@ -333,6 +333,84 @@ def test_symbols_are_drawn_through_use_as_viewports(tmp_path, body, bounds):
     np.testing.assert_allclose(g.bounds, bounds, atol=1e-9)
 
 
+def _diagonal(w, h):
+    return math.sqrt((w * w + h * h) / 2)  # SVG 1.1, 7.10: percentages of a radius
+
+
+def _disc(cx, cy, r):
+    return (cx - r, cy - r, cx + r, cy + r)
+
+
+@pytest.mark.parametrize(
+    ("root", "body", "bounds"),
+    [
+        # a circle's percentage radius is of the viewport's normalised diagonal, in both
+        # directions (svgelements took it of the width along x and of the height along y,
+        # so these circles were ellipses, 40 x 20 in the first)
+        (
+            'viewBox="0 0 200 100"',
+            '<circle cx="100" cy="50" r="10%"/>',
+            _disc(100, 50, 0.1 * _diagonal(200, 100)),
+        ),
+        (
+            'width="200" height="100"',
+            '<circle cx="100" cy="50" r="10%"/>',
+            _disc(100, 50, 0.1 * _diagonal(200, 100)),
+        ),
+        (
+            'width="2in" height="1in"',
+            '<circle cx="96" cy="48" r="25%"/>',
+            _disc(96, 48, 0.25 * _diagonal(192, 96)),
+        ),
+        (
+            # a nested viewport of 100 x 50 showing a 40 x 10 view box: scale 2.5, centred
+            # vertically (12.5 down); the percentage is of the inner view box
+            'viewBox="0 0 200 100"',
+            '<svg width="100" height="50" viewBox="0 0 40 10">'
+            '<circle cx="50%" cy="50%" r="10%"/></svg>',
+            _disc(50, 12.5 + 2.5 * 5, 2.5 * 0.1 * _diagonal(40, 10)),
+        ),
+        (
+            # a nested viewport without a view box: a percentage of its own size, whose
+            # width and height are percentages of the root's
+            'viewBox="0 0 200 100"',
+            '<svg width="50%" height="100%"><circle cx="50" cy="50" r="20%"/></svg>',
+            _disc(50, 50, 0.2 * _diagonal(100, 100)),
+        ),
+        (
+            'viewBox="0 0 200 100"',
+            '<circle cx="100" cy="50" r="12"/>',
+            _disc(100, 50, 12),
+        ),
+    ],
+    ids=["view-box", "width-height", "inches", "nested-view-box", "nested-percent", "absolute"],
+)
+def test_percentage_radius_is_of_the_normalised_diagonal(tmp_path, root, body, bounds):
+    g = read(tmp_path, f"<svg {NS} {root}>{body}</svg>", tolerance=1e-7)
+    np.testing.assert_allclose(g.bounds, bounds, atol=1e-3)
+
+
+def test_percentage_radius_matches_cairosvg_in_a_wide_viewport(tmp_path):
+    pytest.importorskip("cairosvg")
+    import cairosvg
+
+    text = f'<svg {NS} width="200" height="100"><circle cx="100" cy="50" r="20%"/></svg>'
+    png = cairosvg.svg2png(bytestring=text.encode(), output_width=800, output_height=400)
+    with Image.open(io.BytesIO(png)) as im:
+        painted = np.asarray(im.convert("RGBA"))[:, :, 3] >= 128
+    g = read(tmp_path, text)
+    assert painted.sum() / 16 == pytest.approx(g.area, rel=0.01)
+    assert g.area == pytest.approx(math.pi * (0.2 * _diagonal(200, 100)) ** 2, rel=1e-3)
+
+
+@pytest.mark.parametrize("root", ["", 'width="50%" height="100"', 'width="10em" height="5em"'])
+def test_percentage_radius_of_an_unsized_viewport_is_an_error(tmp_path, root):
+    path = write(tmp_path, f'<svg {NS} {root}><circle cx="5" cy="5" r="10%"/></svg>')
+    with pytest.raises(ReadError, match=r"a\.svg: circle r='10%' is a percentage") as info:
+        read_svg(path)
+    assert "\n" not in str(info.value)
+
+
 def test_without_a_view_box_user_units_are_kept(tmp_path):
     text = f'<svg {NS} width="5in" height="5in"><rect x="1" y="2" width="3" height="4"/></svg>'
     np.testing.assert_allclose(read(tmp_path, text).bounds, (1, 2, 4, 6), atol=1e-12)

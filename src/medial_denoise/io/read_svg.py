@@ -236,16 +236,87 @@ def _symbol_instances(root, ET):
             defs.append(symbol)
 
 
-def _normalized(data):
+#: CSS pixels per unit of the absolute SVG length units.
+_UNITS = {
+    "": 1.0,
+    "px": 1.0,
+    "in": 96.0,
+    "cm": 96 / 2.54,
+    "mm": 9.6 / 2.54,
+    "pt": 4 / 3,
+    "pc": 16.0,
+}
+
+
+def _length(text, reference):
+    """An SVG length in user units (a percentage of `reference`), or None if not absolute."""
+    text = (text or "").strip()
+    try:
+        if text.endswith("%"):
+            return None if reference is None else float(text[:-1]) / 100 * reference
+        number = text.rstrip("abcdefghijklmnopqrstuvwxyz")
+        return float(number) * _UNITS[text[len(number) :]]
+    except (KeyError, ValueError):
+        return None
+
+
+def _viewport_size(svg, parent_size):
+    """``(width, height)`` in user units inside the ``<svg>`` viewport `svg`, or None."""
+    box = (svg.get("viewBox") or "").replace(",", " ").split()
+    if len(box) == 4:
+        try:
+            return float(box[2]), float(box[3])
+        except ValueError:
+            return None
+    pw, ph = parent_size if parent_size is not None else (None, None)
+    w = _length(svg.get("width", "100%"), pw)
+    h = _length(svg.get("height", "100%"), ph)
+    return None if w is None or h is None else (w, h)
+
+
+def _resolve_percent_radii(root, where):
+    """Write each ``<circle>``'s percentage ``r`` out in user units; return how many.
+
+    SVG takes a percentage radius of its nearest viewport's normalised diagonal,
+    ``sqrt((w**2 + h**2) / 2)`` (SVG 1.1, 7.10); svgelements takes it of the width along x and
+    of the height along y, which draws an ellipse. A circle whose viewport has no size that
+    can be known (no ``viewBox``, and a width or height in ``%``, ``em`` or ``ex`` at the
+    root) is an error, not a guess.
+    """
+    count = 0
+    stack = [(root, None)]
+    while stack:
+        element, size = stack.pop()
+        name = _local_name(element.tag)
+        if name == "svg":
+            size = _viewport_size(element, size)
+        elif name == "circle" and element.get("r", "").strip().endswith("%"):
+            r = element.get("r")
+            if size is None:
+                raise ReadError(
+                    f"{where}: circle r={r!r} is a percentage of a viewport of unknown size; "
+                    "give its <svg> a viewBox, or a width and height in absolute units"
+                )
+            value = _length(r, math.sqrt((size[0] ** 2 + size[1] ** 2) / 2))
+            if value is None:
+                raise ReadError(f"{where}: circle r={r!r} is not a length")
+            element.set("r", repr(value))
+            count += 1
+        stack.extend((child, size) for child in element)
+    return count
+
+
+def _normalized(data, where):
     """`data` rewritten where svgelements would draw it otherwise than SVG does.
 
-    Two rewrites, in :mod:`xml.etree.ElementTree`: ``<symbol>`` elements are drawn only
-    through ``<use>``, as viewports (:func:`_symbol_instances`); and ``x="0"``, ``y="0"`` are
-    written out where a ``<rect>``, ``<use>``, ``<svg>`` or ``<image>`` leaves them out, since
-    svgelements passes an ``<svg>`` element's ``x`` and ``y`` on to its descendants (so such an
-    element inside a nested viewport was placed at the viewport's ``x``, ``y``, scaled by its
-    view box, instead of at its origin). Documents with no ``<symbol>`` and no ``<svg>``
-    carrying ``x`` or ``y`` are returned as they are.
+    Three rewrites, in :mod:`xml.etree.ElementTree`: ``<symbol>`` elements are drawn only
+    through ``<use>``, as viewports (:func:`_symbol_instances`); a ``<circle>``'s percentage
+    radius is written out in user units (:func:`_resolve_percent_radii`); and ``x="0"``,
+    ``y="0"`` are written out where a ``<rect>``, ``<use>``, ``<svg>`` or ``<image>`` leaves
+    them out, since svgelements passes an ``<svg>`` element's ``x`` and ``y`` on to its
+    descendants (so such an element inside a nested viewport was placed at the viewport's
+    ``x``, ``y``, scaled by its view box, instead of at its origin). Documents with none of
+    these are returned as they are.
     """
     import xml.etree.ElementTree as ET
 
@@ -257,7 +328,8 @@ def _normalized(data):
     if symbols:
         _symbol_instances(root, ET)
     svgs = [e for e in root.iter() if _local_name(e.tag) == "svg"]
-    if not symbols and not any("x" in e.attrib or "y" in e.attrib for e in svgs):
+    radii = _resolve_percent_radii(root, where)
+    if not symbols and not radii and not any("x" in e.attrib or "y" in e.attrib for e in svgs):
         return data
     for element in root.iter():
         if element is not root and _local_name(element.tag) in _POSITIONED:
@@ -268,7 +340,7 @@ def _normalized(data):
 
 def _filled_shapes(svgelements, data, where):
     """The filled Shape elements (user coordinates pending) and labels of skipped elements."""
-    data = _normalized(data)
+    data = _normalized(data, where)
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # svgelements' own complaints about odd values
