@@ -75,9 +75,12 @@ class _Handler(BaseHTTPRequestHandler):
         self.send_header("Content-Length", str(len(body)))
         self.send_header("Cache-Control", "no-store")
         self.send_header("X-Content-Type-Options", "nosniff")
+        # img-src data: for the page's empty icon, without which browsers ask for
+        # /favicon.ico and log its 404 as a console error
         self.send_header(
             "Content-Security-Policy",
-            "default-src 'self'; style-src 'self' 'unsafe-inline'; connect-src 'self'",
+            "default-src 'self'; style-src 'self' 'unsafe-inline'; connect-src 'self'; "
+            "img-src 'self' data:",
         )
         self.end_headers()
         if self.command != "HEAD":
