@@ -258,7 +258,7 @@ def _set(page, id_, value):
     """Set control `id_` to `value` as a user would, and wait for the page's answer.
 
     A text box is filled and left with Tab (one ``change``); the slider is moved (one
-    ``input``). Returns the ``api/result`` queries the change sent, as dicts.
+    ``input``).
     """
     requested, _, _ = _dataset(page)
     sel, kind = f"#{id_}", CONTROLS[id_]
@@ -273,12 +273,17 @@ def _set(page, id_, value):
     else:
         page.fill(sel, value)
         page.press(sel, "Tab")
+    try:
+        page.wait_for_function(
+            "(n) => Number(document.getElementById('view').dataset.requested) > n",
+            arg=requested,
+            timeout=5_000,
+        )
+    except sync_api.TimeoutError:
+        pytest.fail(f"setting #{id_} to {value!r} sent no request")
     page.wait_for_function(
-        "(n) => (d => Number(d.requested) > n && d.answered === d.requested)"
-        "(document.getElementById('view').dataset)",
-        arg=requested,
+        "() => (d => d.answered === d.requested)(document.getElementById('view').dataset)"
     )
-    return requested
 
 
 def _sent(watch, start):
@@ -393,6 +398,7 @@ def test_a_bad_value_is_shown_in_words_and_the_view_stays(opened, control):
     good = page.input_value(f"#{control}")
     command, pixels, counts = page.input_value("#cli"), _pixels(page), _counts(page)
     statuses, drawn = _statuses(page), _dataset(page)[2]
+    link = page.get_attribute("#download", "href")
     bad_values = BAD.get(control, BAD_NUMBER)
     for bad in bad_values:
         start = len(watch.results)
@@ -404,13 +410,18 @@ def test_a_bad_value_is_shown_in_words_and_the_view_stays(opened, control):
         assert f"'{bad}'" in error and control in error, (bad, error)
         assert len(re.findall("[a-z]{2,}", error)) >= 4, error  # words, not a code
         assert "\n" not in error and "Traceback" not in error and "File " not in error
-        assert page.input_value("#cli") == ""  # no command for a view not computed
+        assert page.input_value("#cli") == ""  # no command for a view not computed,
+        assert page.get_attribute("#download", "href") is None  # nor a download,
+        page.select_option("#format", "svg")  # whichever format is picked
+        assert page.get_attribute("#download", "href") is None
+        page.select_option("#format", "mask")
         assert _dataset(page)[2] == drawn and _pixels(page) == pixels, bad  # not redrawn
         assert _counts(page) == counts and _statuses(page) == statuses
     _set(page, control, good)
     assert page.text_content("#error") == ""
     assert _dataset(page)[2] > drawn
     assert page.input_value("#cli") == command and _statuses(page) == statuses
+    assert page.get_attribute("#download", "href") == link
     assert _pixels(page) == pixels
     # the browser logged one 400 line per bad value, and nothing else
     assert sorted(watch.errors) == sorted((HTTP_400_LINE, url) for url in watch.provoked)

@@ -224,7 +224,8 @@ async function update() {
   } catch (err) {
     if (seq === state.seq) {
       $("error").textContent = String(err.message || err);
-      $("cli").value = "";  // no command for a view that could not be computed
+      $("cli").value = "";  // no command for a view that could not be computed,
+      $("download").removeAttribute("href");  // nor a download (it would only fail)
       canvas.dataset.answered = String(seq);
     }
   }
@@ -291,7 +292,9 @@ $("input").addEventListener("change", () => {
   state.input = Number($("input").value); state.axisId = null; state.view = null;
   update();
 });
-$("format").addEventListener("change", downloadLink);
+$("format").addEventListener("change", () => {
+  if ($("download").hasAttribute("href")) downloadLink();  // none while an error is shown
+});
 $("copy").addEventListener("click", () => {
   $("cli").select();
   if (navigator.clipboard) navigator.clipboard.writeText($("cli").value).catch(() => {});
