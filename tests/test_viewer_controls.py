@@ -94,15 +94,13 @@ VALID = {
 }
 #: The controls that set no option, each driven by a test of its own below.
 OUTPUTS = {"cli": "every test reads it", "copy": "test_copy", "format": "test_download"}
-#: Bad texts for a text box: empty, negative, not a number, text, out of range (and 0 where
-#: the range is open at 0).
+#: Bad texts for a text box: empty, negative, not a number, text, out of range.
+BAD_NUMBER = ("", "-1", "nan", "abc", "1e9", "inf")
 BAD = {
     "threshold": ("", "-1", "-1%", "nan", "abc", "100%"),
-    "max_slope": ("", "-1", "nan", "abc", "1e9", "0"),
-    "ligature": ("", "-1", "nan", "abc", "1e9", "0"),
-    "limb_length": ("", "-1", "nan", "abc", "1e9", "0"),
+    # numbers in (0, 10] or none: 0 is out of range too
+    **{id_: (*BAD_NUMBER, "0") for id_ in ("max_slope", "ligature", "limb_length")},
 }
-BAD_NUMBER = ("", "-1", "nan", "abc", "1e9", "inf")
 TEXT_BOXES = [id_ for id_, kind in CONTROLS.items() if kind == "text"]
 #: The browser's log line for an HTTP error answer (a page cannot silence it).
 HTTP_400_LINE = "Failed to load resource: the server responded with a status of 400 (Bad Request)"
