@@ -2,6 +2,7 @@
 
 import doctest
 import importlib
+import inspect
 import pkgutil
 
 import pytest
@@ -39,3 +40,71 @@ def test_the_main_modules_have_examples():
     for name in ("medial_denoise", "medial_denoise.denoise", "medial_denoise.boundary"):
         module = importlib.import_module(name)
         assert doctest.testmod(module).attempted > 0, name
+
+
+#: The modules whose ``__all__`` is the user-facing API: the package and the modules the
+#: README documents for use from Python. Not here: ``cli`` (its interface is the command
+#: line, documented by ``--help`` and the README) and ``viewer`` (a web page started by
+#: ``medial-denoise view``); the other modules' names are re-exported from these or are the
+#: stages' parts.
+USER_FACING = (
+    "medial_denoise",
+    "medial_denoise.auto_threshold",
+    "medial_denoise.batch",
+    "medial_denoise.branch_table",
+    "medial_denoise.geo",
+    "medial_denoise.geo.localize",
+    "medial_denoise.io",
+    "medial_denoise.plotting",
+    "medial_denoise.samples",
+    "medial_denoise.skeleton",
+    "medial_denoise.synthetic",
+)
+
+
+def _exported(module_name):
+    """The functions and classes of a module's ``__all__`` (not its constants): name, object."""
+    module = importlib.import_module(module_name)
+    return [(name, obj) for name in module.__all__ if callable(obj := getattr(module, name))]
+
+
+def _is_exception(obj):
+    return inspect.isclass(obj) and issubclass(obj, BaseException)
+
+
+def _examples(obj):
+    """The names of the doctests of `obj`'s own module that belong to `obj` and have examples."""
+    module = importlib.import_module(obj.__module__)
+    prefix = f"{obj.__module__}.{obj.__qualname__}"
+    return [
+        t.name
+        for t in doctest.DocTestFinder().find(module)
+        if t.examples and (t.name == prefix or t.name.startswith(prefix + "."))
+    ]
+
+
+@pytest.mark.parametrize("module_name", USER_FACING)
+def test_user_facing_names_have_examples_that_run(module_name):
+    # An Examples section with a doctest on the object itself (not only on a method), found
+    # in the module where the object is defined, which test_docstring_examples_run runs.
+    missing = []
+    for name, obj in _exported(module_name):
+        if _is_exception(obj):
+            continue
+        doc = inspect.getdoc(obj) or ""
+        own = f"{obj.__module__}.{obj.__qualname__}"
+        if "Examples\n--------" not in doc or own not in _examples(obj):
+            missing.append(name)
+        elif obj.__module__ not in MODULES and obj.__module__ != "medial_denoise":
+            missing.append(f"{name} (its module {obj.__module__} is not run)")
+    assert not missing, f"{module_name}: no Examples section that runs: {', '.join(missing)}"
+
+
+@pytest.mark.parametrize("module_name", USER_FACING)
+def test_user_facing_exceptions_say_when_they_are_raised(module_name):
+    bare = [
+        name
+        for name, obj in _exported(module_name)
+        if _is_exception(obj) and not (obj.__doc__ or "").strip()
+    ]
+    assert not bare, f"{module_name}: exceptions without a docstring: {', '.join(bare)}"

@@ -81,6 +81,20 @@ class Axis:
         Area of each object's sampled polygon.
     unprocessed : tuple of int
         Objects that could not be triangulated (fewer than three non-collinear samples).
+
+    Examples
+    --------
+    A 20 x 50 pixel rectangle: one object, circles up to half its width across.
+
+    >>> import numpy as np
+    >>> import medial_denoise as md
+    >>> mask = np.zeros((40, 60), dtype=bool)
+    >>> mask[10:30, 5:55] = True
+    >>> axis = md.build_axis(mask)
+    >>> axis.n_nodes, axis.centers.shape, axis.roots.shape
+    (137, (137, 2), (1,))
+    >>> round(float(axis.radii.max()), 2), round(float(axis.object_areas[0]))
+    (10.01, 999)
     """
 
     boundary: Boundary

@@ -88,6 +88,21 @@ class Boundary:
     removed : medial_denoise.specks.Removed or None
         What :func:`medial_denoise.specks.remove_specks` took out (specks and filled holes),
         or None if it was not applied.
+
+    Examples
+    --------
+    A 100 x 20 strip with a 20 x 10 hole: one object, an outer loop then a hole.
+
+    >>> import shapely
+    >>> import medial_denoise as md
+    >>> strip = shapely.box(0, 0, 100, 20).difference(shapely.box(40, 5, 60, 15))
+    >>> boundary = md.sample_boundary(strip)
+    >>> boundary.kind, boundary.n_objects, boundary.image_shape
+    ('geometry', 1, None)
+    >>> [loop.shape for loop in boundary.loops[0]], round(float(boundary.spacings[0]), 3)
+    ([(568, 2), (144, 2)], 0.424)
+    >>> boundary.polygons[0].area
+    1800.0
     """
 
     loops: tuple

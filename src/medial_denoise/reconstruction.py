@@ -84,6 +84,22 @@ def reconstruct_mask(axis, selection=None, *, image_shape=None):
     Returns
     -------
     (H, W) ndarray of bool
+
+    Examples
+    --------
+    All the circles of a 20 x 50 rectangle give back its 1000 pixels; the pruned axis loses
+    a few at the corners.
+
+    >>> import numpy as np
+    >>> import medial_denoise as md
+    >>> mask = np.zeros((40, 60), dtype=bool)
+    >>> mask[10:30, 5:55] = True
+    >>> axis = md.build_axis(mask)
+    >>> full = md.reconstruct_mask(axis)
+    >>> full.shape, full.dtype, int(full.sum()), bool((full == mask).all())
+    ((40, 60), dtype('bool'), 1000, True)
+    >>> int(md.reconstruct_mask(axis, md.prune(axis, threshold=0.01)).sum())
+    988
     """
     sel = _selection(axis, selection)
     shape = image_shape or axis.boundary.image_shape
@@ -233,6 +249,24 @@ def reconstruct_geometry(axis, selection=None, *, tolerance=None):
     Returns
     -------
     shapely.MultiPolygon
+
+    Examples
+    --------
+    The circles of a 20 x 50 pixel rectangle, in pixel coordinates ``(col, row)``: the
+    pixels' outline within a pixel's area.
+
+    >>> import numpy as np, shapely
+    >>> import medial_denoise as md
+    >>> mask = np.zeros((40, 60), dtype=bool)
+    >>> mask[10:30, 5:55] = True
+    >>> axis = md.build_axis(mask)
+    >>> shape = md.reconstruct_geometry(axis)
+    >>> shape.geom_type, shape.is_valid, round(shape.area)
+    ('MultiPolygon', True, 1000)
+    >>> round(shape.symmetric_difference(shapely.box(4.5, 9.5, 54.5, 29.5)).area, 1)
+    0.8
+    >>> round(md.reconstruct_geometry(axis, md.prune(axis, threshold=0.01)).area)
+    983
     """
     sel = _selection(axis, selection)
     if tolerance is not None:
