@@ -114,12 +114,14 @@ class Manifest:
     Examples
     --------
     >>> import tempfile
-    >>> m = Manifest(tempfile.mkdtemp())
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> m = Manifest(tmp.name)
     >>> m.start()
     >>> m.record(ManifestRow("a.png", "", "a", "failed", error="a.png: no such file"))
     >>> m.finish()
     >>> Manifest(m.out_dir).previous[("a.png", "")].status
     'failed'
+    >>> tmp.cleanup()
     """
 
     def __init__(self, out_dir):

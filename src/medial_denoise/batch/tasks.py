@@ -196,11 +196,13 @@ def expand_inputs(inputs, *, exclude=(), on_error=None):
     Examples
     --------
     >>> import pathlib, tempfile
-    >>> d = pathlib.Path(tempfile.mkdtemp())
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> d = pathlib.Path(tmp.name)
     >>> for name in ("b.png", "a.gif", "notes.md"):
     ...     _ = (d / name).write_bytes(b"")
     >>> [pathlib.Path(p).name for p in expand_inputs([str(d)])]
     ['a.gif', 'b.png']
+    >>> tmp.cleanup()
     """
     exclude = {pathlib.Path(p).resolve() for p in exclude}
     seen, out = set(), []
@@ -312,10 +314,12 @@ def collect_tasks(
     Examples
     --------
     >>> import pathlib, tempfile
-    >>> d = pathlib.Path(tempfile.mkdtemp())
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> d = pathlib.Path(tmp.name)
     >>> _ = (d / "square.wkt").write_text("POLYGON ((0 0, 4 0, 4 4, 0 4, 0 0))")
     >>> [(t.name, t.shape_id) for t in collect_tasks([str(d / "square.wkt")])]
     [('square', '')]
+    >>> tmp.cleanup()
     """
     from ..io import read_inputs
     from ..io.read_image import _check_foreground

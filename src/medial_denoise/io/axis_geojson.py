@@ -121,6 +121,22 @@ def axis_to_geojson(result, *, properties=None, source=None, crs=None):
     -------
     dict
         The FeatureCollection (features described in the module docstring).
+
+    Examples
+    --------
+    One feature per branch of the kept axis, then the shape's:
+
+    >>> import numpy as np
+    >>> import medial_denoise as md
+    >>> mask = np.zeros((40, 60), dtype=bool)
+    >>> mask[10:30, 5:55] = True
+    >>> res = md.denoise(mask)
+    >>> doc = axis_to_geojson(res, properties={"name": "rect"})
+    >>> doc["type"], doc["coordinate_system"], len(doc["features"]) == len(res.branches()) + 1
+    ('FeatureCollection', 'image', True)
+    >>> shape = doc["features"][-1]
+    >>> shape["geometry"]["type"], shape["properties"]["name"], round(shape["properties"]["area"])
+    ('MultiPolygon', 'rect', 1000)
     """
     from ..result import STATUS_NAMES
 

@@ -126,6 +126,24 @@ def axis_to_json(
     -------
     dict
         Serialise it with ``json.dumps(..., allow_nan=False)``.
+
+    Examples
+    --------
+    A 20 x 50 pixel rectangle: every node, kept or restored (nothing is pruned from a clean
+    shape), in image coordinates:
+
+    >>> import collections, json
+    >>> import numpy as np
+    >>> import medial_denoise as md
+    >>> mask = np.zeros((40, 60), dtype=bool)
+    >>> mask[10:30, 5:55] = True
+    >>> doc = axis_to_json(md.denoise(mask), source="rect.png")
+    >>> doc["schema"], doc["coordinates"], doc["image_shape"], doc["source"]
+    ('medial-denoise/axis/2', 'image', [40, 60], 'rect.png')
+    >>> len(doc["nodes"]), dict(collections.Counter(n["status"] for n in doc["nodes"]))
+    (137, {'restored': 20, 'kept': 117})
+    >>> json.loads(json.dumps(doc, allow_nan=False)) == doc
+    True
     """
     from .. import __version__
     from ..result import STATUS_NAMES

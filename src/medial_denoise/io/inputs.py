@@ -57,6 +57,23 @@ class InputShape:
         The CRS (and a GeoTIFF's pixel-to-map transform) for inputs read by the ``ogr``
         and ``geotiff`` readers, and label GeoTIFFs read by ``labels`` (:mod:`.georef`);
         None for the others.
+
+    Examples
+    --------
+    Read from a file by :func:`read_inputs`, or made by hand for the writers (``name``, ``data``
+    and ``kind`` are required, the rest default to empty):
+
+    >>> import pathlib, tempfile
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = pathlib.Path(tmp) / "square.wkt"
+    ...     _ = path.write_text("POLYGON ((0 0, 4 0, 4 4, 0 4, 0 0))")
+    ...     (shape,) = read_inputs(path)
+    >>> shape.name, shape.kind, shape.reader, shape.format, shape.data.area, shape.properties
+    ('square', 'geometry', 'wkt', 'wkt', 16.0, {})
+    >>> import numpy as np
+    >>> shape = InputShape("blob", np.ones((3, 3), dtype=bool), "mask")
+    >>> shape.name, shape.data.shape, shape.source, shape.crs
+    ('blob', (3, 3), '', None)
     """
 
     name: str
@@ -137,10 +154,12 @@ def read_inputs(
     Examples
     --------
     >>> import pathlib, tempfile
-    >>> d = pathlib.Path(tempfile.mkdtemp())
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> d = pathlib.Path(tmp.name)
     >>> _ = (d / "square.wkt").write_text("POLYGON ((0 0, 4 0, 4 4, 0 4, 0 0))")
     >>> [(s.name, s.kind, s.reader, s.data.area) for s in read_inputs(d / "square.wkt")]
     [('square', 'geometry', 'wkt', 16.0)]
+    >>> tmp.cleanup()
     """
     from .read_image import _check_foreground
 

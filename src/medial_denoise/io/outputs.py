@@ -114,6 +114,17 @@ def check_formats(formats):
     ------
     InputError
         When a name is unknown or none is given.
+
+    Examples
+    --------
+    >>> check_formats("mask,svg")
+    ('mask', 'svg')
+    >>> check_formats(["axis", "mask", "axis"])
+    ('axis', 'mask')
+    >>> check_formats("mask,png")
+    Traceback (most recent call last):
+        ...
+    medial_denoise.errors.InputError: unknown output format(s) 'png'; choose from mask, axis, ...
     """
     if isinstance(formats, str):
         formats = [f.strip() for f in formats.split(",") if f.strip()]
@@ -144,6 +155,12 @@ def output_paths(name, out_dir, *, formats=DEFAULT_FORMATS):
     Returns
     -------
     dict of str to pathlib.Path
+
+    Examples
+    --------
+    >>> paths = output_paths("pencil", "out", formats="mask,axis")
+    >>> {fmt: path.as_posix() for fmt, path in paths.items()}
+    {'mask': 'out/pencil.mask.png', 'axis': 'out/pencil.axis.json'}
     """
     out_dir = pathlib.Path(out_dir)
     return {f: out_dir / f"{name}{SUFFIXES[f]}" for f in check_formats(formats)}
@@ -157,10 +174,12 @@ def overwritten_input(paths, source):
     Examples
     --------
     >>> import pathlib, tempfile
-    >>> d = pathlib.Path(tempfile.mkdtemp())
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> d = pathlib.Path(tmp.name)
     >>> _ = (d / "a.svg").write_text("<svg/>")
     >>> overwritten_input([d / "a.axis.json", d / "a.svg"], str(d / "a.svg")).name
     'a.svg'
+    >>> tmp.cleanup()
     """
     if not source:
         return None
@@ -302,6 +321,22 @@ def write_outputs(result, shape, out_dir, *, formats=DEFAULT_FORMATS, raster_tra
         When `shape` is not an :class:`~medial_denoise.io.InputShape`.
     OSError
         When the folder or a file cannot be written; nothing of this input is left.
+
+    Examples
+    --------
+    A mask's outputs, written under a temporary folder:
+
+    >>> import tempfile
+    >>> import medial_denoise as md
+    >>> from medial_denoise.io import InputShape
+    >>> from medial_denoise.samples import load_sample
+    >>> mask = load_sample("pencil")
+    >>> res = md.denoise(mask)
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     written = write_outputs(res, InputShape("pencil", mask, "mask"), tmp,
+    ...                             formats="mask,axis,branches")
+    ...     [p.name for p in written], all(p.stat().st_size > 0 for p in written)
+    (['pencil.mask.png', 'pencil.axis.json', 'pencil.branches.csv'], True)
     """
     from .inputs import InputShape
 

@@ -72,6 +72,20 @@ def mask_png_bytes(mask):
     Returns
     -------
     bytes
+
+    Examples
+    --------
+    >>> import io
+    >>> import numpy as np
+    >>> from PIL import Image
+    >>> mask = np.zeros((4, 6), dtype=bool)
+    >>> mask[1:3, 2:5] = True
+    >>> data = mask_png_bytes(mask)
+    >>> data[1:4]
+    b'PNG'
+    >>> image = Image.open(io.BytesIO(data))
+    >>> image.mode, image.size, int((np.asarray(image) == 255).sum())
+    ('L', (6, 4), 6)
     """
     from PIL import Image
 
@@ -101,6 +115,19 @@ def write_mask_png(mask, path):
     -------
     pathlib.Path
         `path`.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> import numpy as np
+    >>> from PIL import Image
+    >>> mask = np.zeros((4, 6), dtype=bool)
+    >>> mask[1:3, 2:5] = True
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = write_mask_png(mask, pathlib.Path(tmp) / "m.mask.png")
+    ...     back = np.asarray(Image.open(path)) > 0
+    >>> path.name, back.shape, bool((back == mask).all())
+    ('m.mask.png', (4, 6), True)
     """
     from .._atomic import write_bytes_atomic
 
@@ -286,6 +313,17 @@ def rasterize_geometry(geometry, transform):
     half-open in ``y``, so a centre exactly on a vertex is counted once. The cost is
     proportional to the number of (edge, row) crossings, not to the number of pixels times
     the number of vertices.
+
+    Examples
+    --------
+    A 10 x 5 rectangle with a 2 x 1 hole, on a grid of one unit per pixel (2 pixels of margin):
+
+    >>> import shapely
+    >>> shape = shapely.box(0, 0, 10, 5).difference(shapely.box(4, 2, 6, 3))
+    >>> grid = raster_grid(shape.bounds, longest_side=14, margin=2)
+    >>> mask = rasterize_geometry(shape, grid)
+    >>> mask.shape, mask.dtype, int(mask.sum())
+    ((9, 14), dtype('bool'), 48)
     """
     import shapely
 

@@ -46,6 +46,21 @@ class SavedAxis:
         in longitude and latitude it is the GeoTIFF's own pixel grid
         (:func:`~.raster.lonlat_grid`), which ``shape.georef.pixel_grid`` holds too, so
         the mask is drawn on it even when it is not passed.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> import medial_denoise as md
+    >>> from medial_denoise.io import InputShape, read_axis_json, write_outputs
+    >>> from medial_denoise.samples import load_sample
+    >>> res = md.denoise(load_sample("holes"))
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     (path,) = write_outputs(res, InputShape("holes", None, "mask"), tmp, formats="axis")
+    ...     saved = read_axis_json(path)
+    >>> saved.shape.name, saved.shape.reader, saved.shape.data, saved.raster_transform
+    ('holes', 'axis-json', None, None)
+    >>> saved.result == res, saved.result.mask.shape
+    (True, (256, 256))
     """
 
     result: object
@@ -181,10 +196,12 @@ def read_axis_json(path):
     >>> from medial_denoise.io import InputShape, write_outputs
     >>> from medial_denoise.samples import load_sample
     >>> res = md.denoise(load_sample("holes"))
-    >>> d = pathlib.Path(tempfile.mkdtemp())
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> d = pathlib.Path(tmp.name)
     >>> (p,) = write_outputs(res, InputShape("holes", None, "mask"), d, formats="axis")
     >>> read_axis_json(p).result == res
     True
+    >>> tmp.cleanup()
     """
     from ..axis import build_axis
     from ..options import DenoiseOptions

@@ -254,6 +254,24 @@ def read_image_mask(path, *, foreground="auto", level=None):
         When the file cannot be decoded, has several frames, or has an unsupported mode.
     EmptyInputError
         When no pixel, or every pixel, is object.
+
+    Examples
+    --------
+    A black 10 x 20 rectangle on white: with ``foreground='auto'`` the rectangle is the object
+    (the border's colour is background); ``'white'`` takes the white pixels instead.
+
+    >>> import pathlib, tempfile
+    >>> import numpy as np
+    >>> from PIL import Image
+    >>> grey = np.full((20, 30), 255, dtype=np.uint8)
+    >>> grey[5:15, 5:25] = 0
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = pathlib.Path(tmp) / "rect.png"
+    ...     Image.fromarray(grey).save(path)
+    ...     mask = read_image_mask(path)
+    ...     white = read_image_mask(path, foreground="white")
+    >>> mask.shape, mask.dtype, int(mask.sum()), int(white.sum())
+    ((20, 30), dtype('bool'), 200, 400)
     """
     from PIL import Image, UnidentifiedImageError
 
@@ -326,6 +344,17 @@ def read_npy_mask(path):
         When the file is not a readable array, not 2D, not boolean or numeric, or has NaN.
     EmptyInputError
         When the array is empty or all zero.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> import numpy as np
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = pathlib.Path(tmp) / "labels.npy"
+    ...     np.save(path, np.array([[0, 2, 2, 0], [0, 7, 0, 0], [0, 0, 0, 0]]))
+    ...     mask = read_npy_mask(path)
+    >>> mask.dtype, mask.astype(int).tolist()
+    (dtype('bool'), [[0, 1, 1, 0], [0, 1, 0, 0], [0, 0, 0, 0]])
     """
     arr = _load_npy(path)
     if arr.ndim != 2:

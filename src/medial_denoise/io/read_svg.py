@@ -115,12 +115,14 @@ def read_svg(
     Examples
     --------
     >>> import pathlib, tempfile
-    >>> p = pathlib.Path(tempfile.mkdtemp()) / "frame.svg"
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> p = pathlib.Path(tmp.name) / "frame.svg"
     >>> _ = p.write_text('<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 10 10">'
     ...     '<path fill-rule="evenodd" d="M1 1 H9 V9 H1 Z M3 3 H7 V7 H3 Z"/></svg>')
     >>> g = read_svg(p)
     >>> g.geom_type, g.area, len(g.interiors)
     ('Polygon', 48.0, 1)
+    >>> tmp.cleanup()
     """
     if not (isinstance(tolerance, int | float) and 0 < tolerance < 1):
         raise InputError(f"tolerance must be a number in (0, 1), got {tolerance!r}")

@@ -278,6 +278,22 @@ def read_geojson(path):
         reads the other features instead.
     EmptyInputError
         When a collection has no feature or a polygon is empty.
+
+    Examples
+    --------
+    Two features, one with an id and one without (named by its index):
+
+    >>> import json, pathlib, tempfile
+    >>> square = {"type": "Polygon", "coordinates": [[[0, 0], [2, 0], [2, 2], [0, 2], [0, 0]]]}
+    >>> doc = {"type": "FeatureCollection", "features": [
+    ...     {"type": "Feature", "id": "a", "properties": {"name": "A"}, "geometry": square},
+    ...     {"type": "Feature", "properties": {"name": "B"}, "geometry": square}]}
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = pathlib.Path(tmp) / "squares.geojson"
+    ...     _ = path.write_text(json.dumps(doc))
+    ...     items = read_geojson(path)
+    >>> [(suffix, geom.geom_type, geom.area, props) for suffix, geom, props in items]
+    [('a', 'Polygon', 4.0, {'name': 'A'}), ('1', 'Polygon', 4.0, {'name': 'B'})]
     """
     items = raise_first_error(read_geojson_items(path))
     return [(item.suffix, item.geometry, item.properties) for item in items]
@@ -375,11 +391,13 @@ def read_ewkt(path):
     Examples
     --------
     >>> import pathlib, tempfile
-    >>> path = pathlib.Path(tempfile.mkdtemp()) / "lake.wkt"
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> path = pathlib.Path(tmp.name) / "lake.wkt"
     >>> _ = path.write_text("SRID=4326;POLYGON ((10 50, 10.01 50, 10.01 50.01, 10 50))")
     >>> geom, srid = read_ewkt(path)
     >>> geom.geom_type, srid
     ('Polygon', 4326)
+    >>> tmp.cleanup()
     """
     import shapely
 
@@ -418,5 +436,15 @@ def read_wkt(path):
         a malformed SRID prefix.
     EmptyInputError
         When the polygon is empty.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = pathlib.Path(tmp) / "rect.wkt"
+    ...     _ = path.write_text("SRID=32633;POLYGON ((0 0, 4 0, 4 3, 0 3, 0 0))")
+    ...     shape = read_wkt(path)
+    >>> shape.geom_type, shape.area, shape.bounds
+    ('Polygon', 12.0, (0.0, 0.0, 4.0, 3.0))
     """
     return read_ewkt(path)[0]

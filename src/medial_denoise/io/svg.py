@@ -127,6 +127,18 @@ def axis_to_svg(result, *, title=None, size=800, y_down=False):
     -------
     str
         A standalone SVG 1.1 document, in drawing coordinates (:func:`svg_affine`).
+
+    Examples
+    --------
+    A 60 x 40 pixel mask drawn 300 pixels wide, so 200 high:
+
+    >>> import numpy as np
+    >>> import medial_denoise as md
+    >>> mask = np.zeros((40, 60), dtype=bool)
+    >>> mask[10:30, 5:55] = True
+    >>> svg = axis_to_svg(md.denoise(mask), size=300)
+    >>> svg.startswith("<?xml"), 'width="300.000" height="200.000"' in svg
+    (True, True)
     """
     import shapely
 
@@ -205,6 +217,18 @@ def write_svg(result, path, *, title=None, size=800):
     -------
     pathlib.Path
         `path`.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> import medial_denoise as md
+    >>> from medial_denoise.samples import load_sample
+    >>> res = md.denoise(load_sample("holes"))
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = write_svg(res, pathlib.Path(tmp) / "holes.svg", title="holes")
+    ...     text = path.read_text()
+    >>> path.name, "<title>holes</title>" in text, text.rstrip().endswith("</svg>")
+    ('holes.svg', True, True)
     """
     from .._atomic import write_bytes_atomic
 
