@@ -277,6 +277,22 @@ def plot_axis(
     Returns
     -------
     matplotlib.axes.Axes
+
+    Examples
+    --------
+    One compound path per status, labelled with its number of segments (a root has none):
+
+    >>> import medial_denoise as md
+    >>> from matplotlib.figure import Figure
+    >>> from medial_denoise.samples import load_sample
+    >>> res = md.denoise(load_sample("noisy-rectangle"))
+    >>> res
+    DenoiseResult(objects=1, nodes=596, kept=88, restored=55, pruned=453)
+    >>> ax = Figure().add_subplot()
+    >>> plot_axis(res, ax=ax, background="input") is ax
+    True
+    >>> [patch.get_label() for patch in ax.patches[-3:]], bool(ax.yaxis_inverted())
+    (['pruned (453)', 'kept (87)', 'restored (55)'], True)
     """
     from .errors import InputError
 
@@ -330,6 +346,17 @@ def plot_shape(result, *, ax=None, boundary=True, color=_SHAPE, boundary_color=_
     -------
     matplotlib.axes.Axes
         The shape is ``result.mask`` for a mask input, else ``result.geometry``.
+
+    Examples
+    --------
+    A mask result is drawn as an image, its input boundary as one path over it:
+
+    >>> import medial_denoise as md
+    >>> from matplotlib.figure import Figure
+    >>> from medial_denoise.samples import load_sample
+    >>> ax = plot_shape(md.denoise(load_sample("leaf")), ax=Figure().add_subplot())
+    >>> len(ax.images), len(ax.patches), bool(ax.yaxis_inverted())
+    (1, 1, True)
     """
     ax = _gca(ax)
     region = result.mask if result.mask is not None else result.geometry
@@ -424,6 +451,23 @@ def plot_figure(result, *, original=None, path=None, dpi=150, linewidth=0.8, y_d
     Returns
     -------
     matplotlib.figure.Figure
+
+    Examples
+    --------
+    Saved to a file, the figure is drawn outside pyplot (nothing is left open):
+
+    >>> import pathlib, tempfile
+    >>> import medial_denoise as md
+    >>> from medial_denoise.samples import load_sample
+    >>> res = md.denoise(load_sample("noisy-rectangle"))
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     fig = plot_figure(res, path=pathlib.Path(tmp) / "figure.png", dpi=50)
+    ...     saved = (pathlib.Path(tmp) / "figure.png").read_bytes()
+    >>> len(fig.axes), saved[1:4]
+    (4, b'PNG')
+    >>> print(fig.axes[1].get_title())
+    (2) pruned axis
+    t = 0.5% of area, 88 kept
     """
     fig = _new_figure(result, pyplot=path is None, dpi=dpi)
     _draw_panels(fig, result, original, linewidth, y_down)
@@ -459,6 +503,23 @@ def render_figure(result, *, original=None, format="png", dpi=150, linewidth=0.8
     Returns
     -------
     bytes
+
+    Examples
+    --------
+    The four panels side by side, in a figure more than four times as wide as it is high:
+
+    >>> import io
+    >>> import numpy as np
+    >>> import medial_denoise as md
+    >>> from PIL import Image
+    >>> mask = np.zeros((40, 60), dtype=bool)
+    >>> mask[10:30, 5:55] = True
+    >>> data = render_figure(md.denoise(mask), dpi=50)
+    >>> image = Image.open(io.BytesIO(data))
+    >>> image.format, image.size[0] > 4 * image.size[1]
+    ('PNG', True)
+    >>> render_figure(md.denoise(mask), format="svg", dpi=50).startswith(b"<?xml")
+    True
     """
     fig = _new_figure(result, pyplot=False, dpi=dpi)
     _draw_panels(fig, result, original, linewidth, y_down)
@@ -468,15 +529,30 @@ def render_figure(result, *, original=None, format="png", dpi=150, linewidth=0.8
 def figure_bytes(fig, *, format="png", dpi=150):
     """Render a matplotlib figure to bytes in the given format (PNG by default).
 
+    The figure is cropped to what is drawn on it, plus 0.08 inch on each side.
+
     Parameters
     ----------
     fig : matplotlib.figure.Figure
     format : str, optional
+        Any format matplotlib writes (``'png'``, ``'svg'``, ``'pdf'``...).
     dpi : float, optional
+        Resolution, in dots per inch.
 
     Returns
     -------
     bytes
+
+    Examples
+    --------
+    An empty 2 x 1 inch figure at 100 dpi: 200 x 100 pixels and the 8-pixel margins.
+
+    >>> import io
+    >>> from matplotlib.figure import Figure
+    >>> from PIL import Image
+    >>> data = figure_bytes(Figure(figsize=(2, 1)), dpi=100)
+    >>> data[1:4], Image.open(io.BytesIO(data)).size
+    (b'PNG', (216, 116))
     """
     buf = _io.BytesIO()
     fig.savefig(buf, format=format, dpi=dpi, bbox_inches="tight", pad_inches=0.08)

@@ -72,6 +72,21 @@ def sample_synthetic(name):
     ------
     InputError
         When `name` is not a sample name.
+
+    Examples
+    --------
+    The pencil sample is its clean shape plus 65 pixels of noise in 10 protrusions; its three
+    sharp corners include the 22.6 degree tip:
+
+    >>> import numpy as np
+    >>> from medial_denoise.samples import load_sample, sample_synthetic
+    >>> truth = sample_synthetic("pencil")
+    >>> bool((truth.noisy_mask == load_sample("pencil")).all())
+    True
+    >>> int(truth.clean_mask.sum()), int(truth.noise_mask.sum()), len(truth.protrusions)
+    (2935, 65, 10)
+    >>> truth.corners.shape, np.round(truth.corner_angles, 1).tolist()
+    ((3, 2), [90.0, 22.6, 90.0])
     """
     from .synthetic import make_synthetic
 
@@ -97,5 +112,14 @@ def load_sample(name):
     ------
     InputError
         When `name` is not a sample name.
+
+    Examples
+    --------
+    >>> from medial_denoise.samples import SAMPLE_NAMES, load_sample
+    >>> SAMPLE_NAMES
+    ('pencil', 'noisy-rectangle', 'leaf', 'holes')
+    >>> mask = load_sample("pencil")
+    >>> mask.shape, mask.dtype, int(mask.sum()), mask.flags.writeable
+    ((256, 256), dtype('bool'), 3000, True)
     """
     return sample_synthetic(name).noisy_mask.copy()

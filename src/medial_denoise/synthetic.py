@@ -92,6 +92,18 @@ class SyntheticShape:
         Sharp convex corners ``(x, y)`` of the clean shape.
     corner_angles : (C,) ndarray of float
         Interior angle of each corner, degrees.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from medial_denoise.samples import sample_synthetic
+    >>> truth = sample_synthetic("noisy-rectangle")
+    >>> truth.name, truth.clean.geom_type, truth.noisy_mask.shape
+    ('rectangle', 'Polygon', (256, 256))
+    >>> bool((truth.noise_mask == (truth.noisy_mask & ~truth.clean_mask)).all())
+    True
+    >>> int(truth.protrusion_labels.max()) == len(truth.protrusions), truth.corners.shape
+    (True, (4, 2))
     """
 
     name: str
