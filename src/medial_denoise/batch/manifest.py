@@ -37,7 +37,16 @@ _STATUSES = ("ok", "skipped", "failed")
 
 @dataclass(frozen=True)
 class ManifestRow:
-    """One row of the manifest (see the module docstring for the columns)."""
+    """One row of the manifest (see the module docstring for the columns).
+
+    Examples
+    --------
+    Every field is text, as in the CSV file:
+
+    >>> row = ManifestRow("a.png", "", "a", "done", seconds="0.12", nodes="137")
+    >>> row.status, row.nodes, row.error
+    ('done', '137', '')
+    """
 
     input: str
     shape: str

@@ -101,6 +101,24 @@ def merge_axes(axes, boundary):
     -------
     medial_denoise.Axis
         Equal, array for array, to ``build_axis(boundary)``.
+
+    Examples
+    --------
+    Three rectangles in two parts, built apart and merged: the whole's axis, node for node.
+
+    >>> import numpy as np
+    >>> import medial_denoise as md
+    >>> mask = np.zeros((20, 40), dtype=bool)
+    >>> mask[5:15, 3:12] = mask[5:15, 15:24] = mask[5:15, 28:37] = True
+    >>> boundary = md.sample_boundary(mask)
+    >>> parts = split_by_object(boundary, parts=2)
+    >>> axis = merge_axes([md.build_axis(part) for part in parts], boundary)
+    >>> whole = md.build_axis(boundary)
+    >>> axis.n_nodes, axis.roots.tolist()
+    (105, [9, 43, 78])
+    >>> fields = ("centers", "radii", "parents", "roots", "subtree_areas")
+    >>> all(np.array_equal(getattr(axis, f), getattr(whole, f)) for f in fields)
+    True
     """
     from .._tree import subtree_sums
     from ..axis import Axis

@@ -47,6 +47,19 @@ class Task:
     shape : medial_denoise.io.InputShape or None
         The shape, when it was read already (GeoJSON features); None when the worker reads
         `input` itself.
+
+    Examples
+    --------
+    A WKT file is one task, read again by the worker; its digest is the SHA-256 of the file:
+
+    >>> import hashlib, pathlib, tempfile
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = pathlib.Path(tmp) / "strip.wkt"
+    ...     _ = path.write_text("POLYGON ((0 0, 40 0, 40 10, 0 10, 0 0))")
+    ...     (task,) = collect_tasks([str(path)])
+    ...     sha = hashlib.sha256(path.read_bytes()).hexdigest()
+    >>> task.name, task.shape_id, task.shape, task.digest == sha
+    ('strip', '', None, True)
     """
 
     input: str
@@ -77,7 +90,9 @@ class BatchOptions:
     denoise_kwargs : dict
         Keyword arguments of :func:`medial_denoise.denoise`.
     formats : tuple of str
-        Output formats, out of :data:`medial_denoise.io.FORMATS`.
+        Output formats, out of :data:`medial_denoise.io.FORMATS`; default ``mask``,
+        ``axis``, ``geojson``, ``svg`` and ``figure`` (not ``branches`` and ``skeleton``,
+        which :data:`medial_denoise.io.DEFAULT_FORMATS` and the command line add).
     foreground : {'auto', 'white', 'black'}
         Which pixels of an image are the object.
     planar : bool
@@ -91,6 +106,12 @@ class BatchOptions:
         :func:`medial_denoise.sample_boundary`.
     labels : bool
         The inputs are label images: one task per non-zero label.
+
+    Examples
+    --------
+    >>> opts = BatchOptions("out", {"threshold": 0.01}, formats=("mask", "axis"))
+    >>> opts.out_dir, opts.denoise_kwargs, opts.formats, opts.foreground
+    ('out', {'threshold': 0.01}, ('mask', 'axis'), 'auto')
     """
 
     out_dir: str
@@ -427,6 +448,21 @@ def run_task(task, *, options):
     ------
     MedialDenoiseError, OSError
         When the input cannot be read, denoised or its outputs written.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = pathlib.Path(tmp) / "strip.wkt"
+    ...     _ = path.write_text("POLYGON ((0 0, 40 0, 40 10, 0 10, 0 0))")
+    ...     (task,) = collect_tasks([str(path)])
+    ...     opts = BatchOptions(str(pathlib.Path(tmp) / "out"), formats=("mask", "axis"))
+    ...     done = run_task(task, options=opts)
+    ...     on_disk = sorted(p.name for p in pathlib.Path(opts.out_dir).iterdir())
+    >>> done["outputs"], on_disk
+    (['strip.mask.png', 'strip.axis.json'], ['strip.axis.json', 'strip.mask.png'])
+    >>> done["nodes"] == done["kept"] + done["restored"] + done["pruned"], done["pruned"]
+    (True, 0)
     """
     import numpy as np
 
