@@ -17,20 +17,20 @@ MODULES = sorted(
 )
 
 
-#: Modules whose examples need the ``geo`` extra (skipped without it).
+#: Modules whose examples need (parts of) the ``geo`` extra (skipped without them).
 GEO_EXAMPLES = {
-    "medial_denoise.geo.crs": "pyproj",
-    "medial_denoise.geo.frame": "geopandas",
-    "medial_denoise.geo.localize": "pyproj",
-    "medial_denoise.io.read_ogr": "pyproj",
-    "medial_denoise.io.georef": "pyproj",
+    "medial_denoise.geo.crs": ("pyproj",),
+    "medial_denoise.geo.frame": ("geopandas",),
+    "medial_denoise.geo.localize": ("pyproj", "rasterio"),
+    "medial_denoise.io.read_ogr": ("pyproj",),
+    "medial_denoise.io.georef": ("pyproj",),
 }
 
 
 @pytest.mark.parametrize("name", MODULES)
 def test_docstring_examples_run(name):
-    if name in GEO_EXAMPLES:
-        pytest.importorskip(GEO_EXAMPLES[name])
+    for extra in GEO_EXAMPLES.get(name, ()):
+        pytest.importorskip(extra)
     module = importlib.import_module(name)
     result = doctest.testmod(module, optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
     assert result.failed == 0, f"{result.failed} of {result.attempted} examples failed"

@@ -44,6 +44,22 @@ class GeoResult:
     unit : str
         The unit suffix ``U`` of the measured columns (``'m'``, ``'ft'``...; ``''`` without
         a CRS).
+
+    Examples
+    --------
+    It unpacks into its two GeoDataFrames, one row per branch (as in
+    :meth:`DenoiseResult.branch_table`) and one per input row; a 1000 m x 100 m strip in UTM
+    is measured in metres:
+
+    >>> import geopandas as gpd, shapely
+    >>> strip = gpd.GeoDataFrame({"name": ["strip"]},
+    ...                          geometry=[shapely.box(0, 0, 1000, 100)], crs="EPSG:32633")
+    >>> out = denoise_geodataframe(strip, threshold=0.01)
+    >>> lines, shapes = out
+    >>> out.unit, len(out.results), list(shapes.columns), shapes.crs.to_epsg()
+    ('m', 1, ['name', 'area_m2', 'geometry'], 32633)
+    >>> len(lines) == len(out.results[0].branch_table()), round(shapes["area_m2"].iloc[0] / 1e3)
+    (True, 100)
     """
 
     centerlines: object

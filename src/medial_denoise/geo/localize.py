@@ -94,6 +94,11 @@ def is_lonlat(crs):
         When pyproj is needed and not installed.
     GeometryError
         When pyproj does not know the CRS.
+
+    Examples
+    --------
+    >>> is_lonlat("EPSG:4326"), is_lonlat("OGC:CRS84"), is_lonlat("EPSG:32633")
+    (True, True, False)
     """
     if crs in LONLAT_NAMES:
         return True
@@ -158,6 +163,17 @@ def check_projection(path, shapes, *, planar=False, fix=_FIX):
     MissingDependencyError
         When a shape is geographic (or its CRS cannot be told without pyproj) and pyproj
         is not installed; the message names `path` and the fix.
+
+    Examples
+    --------
+    With pyproj installed (the ``geo`` extra) every shape can be projected, and it passes:
+
+    >>> import shapely
+    >>> from medial_denoise.io import InputShape
+    >>> lake = InputShape("lake", shapely.box(10, 50, 10.01, 50.01), "geometry",
+    ...                   reader="geojson")
+    >>> check_projection("lake.geojson", [lake]) is None
+    True
     """
     try:
         crs = next((c for s in shapes if (c := _geographic(s, planar)) is not None), None)
@@ -191,6 +207,26 @@ def geotiff_is_lonlat(path):
         When pyproj does not know the CRS.
     ReadError
         When rasterio cannot open the GeoTIFF.
+
+    Examples
+    --------
+    Two one-band GeoTIFFs written with rasterio, one in lon/lat and one in UTM:
+
+    >>> import pathlib, tempfile
+    >>> import numpy as np
+    >>> import rasterio
+    >>> from rasterio.transform import from_origin
+    >>> def geotiff(path, crs, transform):
+    ...     with rasterio.open(path, "w", driver="GTiff", width=4, height=3, count=1,
+    ...                        dtype="uint8", crs=crs, transform=transform) as ds:
+    ...         ds.write(np.ones((1, 3, 4), dtype=np.uint8))
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     lonlat, utm = pathlib.Path(tmp) / "lonlat.tif", pathlib.Path(tmp) / "utm.tif"
+    ...     geotiff(lonlat, "EPSG:4326", from_origin(10.0, 50.0, 0.001, 0.001))
+    ...     geotiff(utm, "EPSG:32633", from_origin(500000.0, 6e6, 10.0, 10.0))
+    ...     answers = geotiff_is_lonlat(lonlat), geotiff_is_lonlat(utm)
+    >>> answers
+    (True, False)
     """
     return _geotiff_lonlat_crs(path) is not None
 
@@ -214,6 +250,26 @@ def check_geotiff(path, *, planar=False, fix=_FIX):
     ------
     MissingDependencyError
         When the GeoTIFF is in longitude and latitude and pyproj is not installed.
+
+    Examples
+    --------
+    A GeoTIFF in lon/lat passes when pyproj is installed; a file that is not one passes too:
+
+    >>> import pathlib, tempfile
+    >>> import numpy as np
+    >>> import rasterio
+    >>> from PIL import Image
+    >>> from rasterio.transform import from_origin
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = pathlib.Path(tmp) / "lonlat.tif"
+    ...     with rasterio.open(path, "w", driver="GTiff", width=4, height=3, count=1,
+    ...                        dtype="uint8", crs="EPSG:4326",
+    ...                        transform=from_origin(10.0, 50.0, 0.001, 0.001)) as ds:
+    ...         ds.write(np.ones((1, 3, 4), dtype=np.uint8))
+    ...     Image.fromarray(np.zeros((3, 4), dtype=np.uint8)).save(pathlib.Path(tmp) / "a.png")
+    ...     passed = check_geotiff(path), check_geotiff(pathlib.Path(tmp) / "a.png")
+    >>> passed
+    (None, None)
     """
     from ..errors import ReadError
 
@@ -413,6 +469,19 @@ def from_local(geometry, crs, center):
         In `crs`'s longitude and latitude; a geometry crossing the antimeridian is cut
         there (:func:`~.antimeridian.cut_at_antimeridian`), and a polygonal one is valid
         (:func:`inverse_valid`).
+
+    Examples
+    --------
+    A 0.01 degree square at 50 degrees north, to metres and back:
+
+    >>> import shapely
+    >>> from medial_denoise.io import InputShape
+    >>> lake = InputShape("lake", shapely.box(10, 50, 10.01, 50.01), "geometry",
+    ...                   reader="geojson")
+    >>> local = localize(lake)
+    >>> back = from_local(local.data, "EPSG:4326", local.georef.center)
+    >>> back.geom_type, [round(v, 6) for v in back.bounds]
+    ('Polygon', [10.0, 50.0, 10.01, 50.01])
     """
     return inverse_valid(_projection(crs, tuple(center)), geometry)
 
