@@ -27,6 +27,20 @@ def object_thresholds(axis, *, threshold=None, threshold_area=None):
     Returns
     -------
     (K,) ndarray of float
+
+    Examples
+    --------
+    A 20 x 50 pixel rectangle (a sampled area of 999 px²): 1 % of it, or an absolute area:
+
+    >>> import numpy as np
+    >>> import medial_denoise as md
+    >>> mask = np.zeros((40, 60), dtype=bool)
+    >>> mask[10:30, 5:55] = True
+    >>> axis = md.build_axis(mask)
+    >>> object_thresholds(axis, threshold=0.01).round(2).tolist()
+    [9.99]
+    >>> object_thresholds(axis, threshold_area=25.0).tolist()
+    [25.0]
     """
     check_axis(axis)
     return _object_thresholds(axis, *check_thresholds(threshold, threshold_area))

@@ -28,6 +28,12 @@ def _selection(axis, selection):
 def free_edges(axis, selection):
     """Edges of selected triangles that bound the selection, and those that need a cap.
 
+    Parameters
+    ----------
+    axis : Axis
+    selection : (N,) ndarray of bool
+        The selected nodes (triangles).
+
     Returns
     -------
     node : (E,) ndarray of int
@@ -36,6 +42,24 @@ def free_edges(axis, selection):
         Which edge (the one opposite vertex ``edge``) of the node's triangle.
     boundary : (E,) ndarray of bool
         True where the edge is on the boundary of the union of the selected triangles.
+
+    Examples
+    --------
+    Every triangle of a 20 x 50 pixel rectangle: one free edge per chord of its boundary
+    samples, each on the boundary; a lone triangle has three:
+
+    >>> import numpy as np
+    >>> import medial_denoise as md
+    >>> mask = np.zeros((40, 60), dtype=bool)
+    >>> mask[10:30, 5:55] = True
+    >>> axis = md.build_axis(mask)
+    >>> node, edge, boundary = free_edges(axis, np.ones(axis.n_nodes, dtype=bool))
+    >>> len(node), len(axis.samples), bool(boundary.all())
+    (139, 139, True)
+    >>> one = np.zeros(axis.n_nodes, dtype=bool)
+    >>> one[axis.roots[0]] = True
+    >>> [a.tolist() for a in free_edges(axis, one)]
+    [[6, 6, 6], [0, 1, 2], [True, True, True]]
     """
     nodes = np.flatnonzero(selection)
     nb = axis.neighbors[nodes]

@@ -96,10 +96,32 @@ def axial_gradients(axis, *, gradient=DenoiseOptions.gradient):
     jitter of single segments on pixel data. With ``'segment'`` it is the paper's
     single-segment gradient (:attr:`Axis.gradients`).
 
+    Parameters
+    ----------
+    axis : Axis
+    gradient : {'segment', 'stretch'}, optional
+        Per segment (the paper's) or over a stretch of at least two sample spacings.
+
     Returns
     -------
     (N,) ndarray of float
         0 at roots.
+
+    Examples
+    --------
+    ``'segment'`` gives the axis's own gradients; a rectangle's corner branches grow at up to
+    about 0.7 (radius per unit length: 45 degree bisectors):
+
+    >>> import numpy as np
+    >>> import medial_denoise as md
+    >>> mask = np.zeros((40, 60), dtype=bool)
+    >>> mask[10:30, 5:55] = True
+    >>> axis = md.build_axis(mask)
+    >>> g = axial_gradients(axis)
+    >>> g.shape, bool(np.array_equal(g, axis.gradients)), float(g[axis.roots[0]])
+    ((137,), True, 0.0)
+    >>> round(float(np.abs(axial_gradients(axis, gradient="stretch")).max()), 2)
+    0.71
     """
     check_axis(axis)
     return _axial_gradients(axis, check_choice("gradient", gradient, GRADIENTS))
@@ -125,10 +147,33 @@ def end_node_gmax(
 ):
     """``gmax`` of every kept node along its root path (see the module docstring).
 
+    Parameters
+    ----------
+    axis : Axis
+    kept : (N,) ndarray of bool
+        The nodes kept by pruning (:func:`medial_denoise.prune`).
+    direction : {'stretch', 'segment'}, optional
+        As in :func:`restore_features`.
+    gradient : {'segment', 'stretch'}, optional
+        As in :func:`restore_features` (:func:`axial_gradients`).
+
     Returns
     -------
     (N,) ndarray of float
         ``gmax`` for kept nodes; 0 for others.
+
+    Examples
+    --------
+    The largest gradient on each kept node's root path, 0 off the kept axis:
+
+    >>> import numpy as np
+    >>> import medial_denoise as md
+    >>> from medial_denoise.samples import load_sample
+    >>> axis = md.build_axis(load_sample("pencil"))
+    >>> kept = md.prune(axis, threshold=0.005)
+    >>> gmax = end_node_gmax(axis, kept)
+    >>> gmax.shape == (axis.n_nodes,), bool((gmax[~kept] == 0).all()), bool((gmax >= 0).all())
+    (True, True, True)
     """
     check_axis(axis)
     kept = check_selection("kept", kept, axis.n_nodes)

@@ -51,6 +51,24 @@ class Removed:
         Per object left, the number of its holes filled.
     hole_area : (K,) ndarray of float
         Per object left, the summed area of its filled holes.
+
+    Examples
+    --------
+    A rectangle with a lone pixel beside it and a one-pixel hole: :func:`medial_denoise.denoise`
+    drops the speck and fills the hole (areas are those of the sampled loops, less than a
+    pixel's):
+
+    >>> import numpy as np
+    >>> import medial_denoise as md
+    >>> mask = np.zeros((40, 60), dtype=bool)
+    >>> mask[10:30, 5:55] = True
+    >>> mask[2, 2] = True
+    >>> mask[20, 30] = False
+    >>> removed = md.denoise(mask).axis.boundary.removed
+    >>> removed.specks, round(removed.speck_area, 3), removed.holes.tolist()
+    (1, 0.222, [1])
+    >>> removed.hole_area.round(3).tolist()
+    [0.222]
     """
 
     specks: int = 0

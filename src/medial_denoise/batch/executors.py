@@ -24,7 +24,21 @@ class SchedulerError(MedialDenoiseError, RuntimeError):
 
 
 def default_jobs():
-    """The number of cores this process may run on (at least 1)."""
+    """The number of cores this process may run on (at least 1).
+
+    Returns
+    -------
+    int
+        The size of the process's CPU affinity set where the system has one, else
+        ``os.cpu_count()``.
+
+    Examples
+    --------
+    >>> import os
+    >>> jobs = default_jobs()
+    >>> isinstance(jobs, int), 1 <= jobs <= (os.cpu_count() or 1)
+    (True, True)
+    """
     try:
         return max(1, len(os.sched_getaffinity(0)))
     except AttributeError:  # pragma: no cover - not on Linux

@@ -43,6 +43,25 @@ def as_crs(crs):
     """Return `crs` (anything :meth:`pyproj.CRS.from_user_input` takes) as a pyproj CRS.
 
     None stays None.
+
+    Parameters
+    ----------
+    crs : str, int, dict, pyproj.CRS or None
+        ``'EPSG:4326'``, WKT, a PROJ string, an EPSG code...
+
+    Returns
+    -------
+    pyproj.CRS or None
+
+    Raises
+    ------
+    MissingDependencyError
+        When pyproj is not installed (and `crs` is not None).
+
+    Examples
+    --------
+    >>> as_crs("EPSG:32633").name, as_crs(4326).to_epsg(), as_crs(None)
+    ('WGS 84 / UTM zone 33N', 4326, None)
     """
     if crs is None:
         return None
@@ -51,7 +70,22 @@ def as_crs(crs):
 
 
 def is_geographic(crs):
-    """Whether `crs` has angular (longitude, latitude) coordinates; False for None."""
+    """Whether `crs` has angular (longitude, latitude) coordinates; False for None.
+
+    Parameters
+    ----------
+    crs : str, int, dict, pyproj.CRS or None
+        Anything :func:`as_crs` takes.
+
+    Returns
+    -------
+    bool
+
+    Examples
+    --------
+    >>> is_geographic("EPSG:4326"), is_geographic("EPSG:32633"), is_geographic(None)
+    (True, False, False)
+    """
     crs = as_crs(crs)
     return bool(crs is not None and crs.is_geographic)
 
@@ -105,6 +139,19 @@ class LocalProjection:
     the CRS's ellipsoid (``unitconvert`` then ``aeqd``), which takes a fraction of a
     millisecond to set up; otherwise a :class:`pyproj.crs.ProjectedCRS` on the CRS's datum
     (about 0.1 s per feature).
+
+    Examples
+    --------
+    Centred on 10 E, 50 N: the centre maps to the origin, 0.01 degree north to about 1112 m:
+
+    >>> import shapely
+    >>> p = LocalProjection(as_crs("EPSG:4326"), 10.0, 50.0)
+    >>> p.forward(shapely.Point(10.0, 50.0)).wkt
+    'POINT (0 0)'
+    >>> round(p.forward(shapely.Point(10.0, 50.01)).y, 1)
+    1112.3
+    >>> p.inverse_points([[0.0, 1112.2916]]).round(6).tolist()
+    [[10.0, 50.01]]
     """
 
     def __init__(self, crs, lon, lat):
@@ -237,7 +284,35 @@ def scale_error(local):
 
 
 def check_scale(local, where="the feature"):
-    """Warn (UserWarning) when a feature's local projection is off by more than 1 %."""
+    """Warn (UserWarning) when a feature's local projection is off by more than 1 %.
+
+    Parameters
+    ----------
+    local : shapely geometry
+        The feature in metres in its local projection (centred on the origin).
+    where : str, optional
+        How the warning names the feature.
+
+    Returns
+    -------
+    float
+        :func:`scale_error` of `local`, warned about when above :data:`MAX_SCALE_ERROR`.
+
+    Examples
+    --------
+    A feature reaching 2000 km from its centre is 1.7 % off at its ends; 200 km is not:
+
+    >>> import warnings
+    >>> import shapely
+    >>> with warnings.catch_warnings(record=True) as caught:
+    ...     warnings.simplefilter("always")
+    ...     far = check_scale(shapely.box(-2000e3, -10, 2000e3, 10), "lake 3")
+    ...     near = check_scale(shapely.box(-200e3, -10, 200e3, 10))
+    >>> round(100 * far, 1), round(100 * near, 2), len(caught)
+    (1.7, 0.02, 1)
+    >>> str(caught[0].message)[:60]
+    'lake 3 reaches 2,000 km from its centre: lengths and widths '
+    """
     import warnings
 
     error = scale_error(local)

@@ -54,6 +54,22 @@ def branch_rows(result, *, unit="", scale=1.0):
     -------
     list of (shapely geometry, dict)
         The branch's geometry and its columns (see the module docstring), as Python values.
+
+    Examples
+    --------
+    A 20 x 50 pixel rectangle at 2 m per pixel: four corner branches and the middle one, 30
+    pixels (60 m) long and 20 pixels (40 m) wide:
+
+    >>> import numpy as np
+    >>> import medial_denoise as md
+    >>> mask = np.zeros((40, 60), dtype=bool)
+    >>> mask[10:30, 5:55] = True
+    >>> rows = branch_rows(md.denoise(mask), unit="m", scale=2.0)
+    >>> [(row["type"], geom.geom_type) for geom, row in rows][-1], len(rows)
+    (('junction-junction', 'LineString'), 5)
+    >>> middle = rows[-1][1]
+    >>> round(middle["length_m"], 1), round(middle["width_mean_m"], 1)
+    (60.0, 40.0)
     """
     import shapely
 
@@ -82,7 +98,38 @@ def branch_rows(result, *, unit="", scale=1.0):
 
 
 def shape_row(result, *, unit="", scale=1.0):
-    """Return the shape row of a result: its geometry and ``{'area_U2': area}``."""
+    """Return the shape row of a result: its geometry and ``{'area_U2': area}``.
+
+    Parameters
+    ----------
+    result : DenoiseResult
+        The result; its coordinates are the ones the geometry keeps.
+    unit : str, optional
+        The unit suffix ``U`` of the area's column (``area`` without one).
+    scale : float, optional
+        Factor from the result's units to `unit` (a GeoTIFF's pixel size); the area is
+        multiplied by its square.
+
+    Returns
+    -------
+    tuple of (shapely.MultiPolygon, dict)
+        :attr:`DenoiseResult.geometry` and its area, as a Python float.
+
+    Examples
+    --------
+    A 20 x 50 pixel rectangle, 1000 px², at 2 m per pixel:
+
+    >>> import numpy as np
+    >>> import medial_denoise as md
+    >>> mask = np.zeros((40, 60), dtype=bool)
+    >>> mask[10:30, 5:55] = True
+    >>> res = md.denoise(mask)
+    >>> geometry, row = shape_row(res, unit="m", scale=2.0)
+    >>> geometry.geom_type, {k: round(v) for k, v in row.items()}
+    ('MultiPolygon', {'area_m2': 3998})
+    >>> {k: round(v) for k, v in shape_row(res)[1].items()}
+    {'area': 1000}
+    """
     geometry = result.geometry
     name = f"area_{unit}2" if unit else "area"
     return geometry, {name: float(geometry.area) * scale * scale}

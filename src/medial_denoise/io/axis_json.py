@@ -77,7 +77,26 @@ AXIS_SCHEMA = "medial-denoise/axis/2"
 
 
 def coordinate_system(result):
-    """Return ``'image'`` for a result computed from a mask, else ``'geometry'``."""
+    """Return ``'image'`` for a result computed from a mask, else ``'geometry'``.
+
+    Parameters
+    ----------
+    result : DenoiseResult
+
+    Returns
+    -------
+    {'image', 'geometry'}
+
+    Examples
+    --------
+    >>> import numpy as np, shapely
+    >>> import medial_denoise as md
+    >>> mask = np.zeros((10, 20), dtype=bool)
+    >>> mask[2:8, 2:18] = True
+    >>> strip = shapely.box(0, 0, 8, 2)
+    >>> coordinate_system(md.denoise(mask)), coordinate_system(md.denoise(strip))
+    ('image', 'geometry')
+    """
     return "image" if result.mask is not None else "geometry"
 
 
@@ -91,6 +110,15 @@ def json_list(values):
     Returns
     -------
     list
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> json_list(np.array([1.5, np.nan, np.inf, 2.0]))
+    [1.5, None, None, 2.0]
+    >>> ints = json_list(np.array([3, 4], dtype=np.int32))
+    >>> ints, type(ints[0])
+    ([3, 4], <class 'int'>)
     """
     arr = np.asarray(values)
     out = arr.tolist()
@@ -203,6 +231,20 @@ def boundary_to_json(boundary, unprocessed=()):
     Returns
     -------
     dict
+
+    Examples
+    --------
+    A 20 x 50 pixel rectangle: one object of one loop of 139 samples, nothing kept as it is:
+
+    >>> import numpy as np
+    >>> import medial_denoise as md
+    >>> mask = np.zeros((40, 60), dtype=bool)
+    >>> mask[10:30, 5:55] = True
+    >>> doc = boundary_to_json(md.sample_boundary(mask))
+    >>> sorted(doc), len(doc["loops"]), [len(loop) for loop in doc["loops"][0]]
+    (['kept_as_is', 'lone_pixels', 'loops', 'speck_area', 'specks'], 1, [139])
+    >>> doc["loops"][0][0][0]
+    [5.0, 9.5]
     """
     from .axis_geojson import geometry_to_geojson
 
