@@ -22,8 +22,10 @@ GEO_EXAMPLES = {
     "medial_denoise.geo.crs": ("pyproj",),
     "medial_denoise.geo.frame": ("geopandas",),
     "medial_denoise.geo.localize": ("pyproj", "rasterio"),
-    "medial_denoise.io.read_ogr": ("pyproj",),
+    "medial_denoise.io.read_ogr": ("pyproj", "geopandas", "pyogrio"),
     "medial_denoise.io.georef": ("pyproj",),
+    "medial_denoise.io.read_geotiff": ("rasterio",),
+    "medial_denoise.io.write_tables": ("geopandas", "pyogrio"),
 }
 
 
@@ -43,10 +45,8 @@ def test_the_main_modules_have_examples():
 
 
 #: The modules whose ``__all__`` is the user-facing API: the package and the modules the
-#: README documents for use from Python. Not here: ``cli`` (its interface is the command
-#: line, documented by ``--help`` and the README) and ``viewer`` (a web page started by
-#: ``medial-denoise view``); the other modules' names are re-exported from these or are the
-#: stages' parts.
+#: README documents for use from Python (io, geo, geo.localize, batch, plotting, samples,
+#: synthetic, skeleton, branch_table, auto_threshold, io.raster).
 USER_FACING = (
     "medial_denoise",
     "medial_denoise.auto_threshold",
@@ -55,11 +55,25 @@ USER_FACING = (
     "medial_denoise.geo",
     "medial_denoise.geo.localize",
     "medial_denoise.io",
+    "medial_denoise.io.raster",
     "medial_denoise.plotting",
     "medial_denoise.samples",
     "medial_denoise.skeleton",
     "medial_denoise.synthetic",
 )
+
+#: Not needing examples: ``cli`` (its interface is the command line: ``--help``, the README
+#: and tests/test_cli*.py) and ``viewer`` (a web page started by ``medial-denoise view``,
+#: tests/test_viewer*.py). Every other public module's ``__all__`` is held to the same rule,
+#: so that a name made public later comes with an example.
+EXEMPT_PACKAGES = ("medial_denoise.cli", "medial_denoise.viewer")
+PUBLIC = ["medial_denoise"] + [
+    name
+    for name in MODULES
+    if name.startswith("medial_denoise.")
+    and not any(part.startswith("_") for part in name.split("."))
+    and not any(name == p or name.startswith(p + ".") for p in EXEMPT_PACKAGES)
+]
 
 
 def _exported(module_name):
@@ -84,7 +98,13 @@ def _examples(obj):
 
 
 @pytest.mark.parametrize("module_name", USER_FACING)
-def test_user_facing_names_have_examples_that_run(module_name):
+def test_the_user_facing_modules_are_public_and_checked(module_name):
+    assert module_name in PUBLIC
+    assert importlib.import_module(module_name).__all__
+
+
+@pytest.mark.parametrize("module_name", PUBLIC)
+def test_public_names_have_examples_that_run(module_name):
     # An Examples section with a doctest on the object itself (not only on a method), found
     # in the module where the object is defined, which test_docstring_examples_run runs.
     missing = []
@@ -100,8 +120,8 @@ def test_user_facing_names_have_examples_that_run(module_name):
     assert not missing, f"{module_name}: no Examples section that runs: {', '.join(missing)}"
 
 
-@pytest.mark.parametrize("module_name", USER_FACING)
-def test_user_facing_exceptions_say_when_they_are_raised(module_name):
+@pytest.mark.parametrize("module_name", PUBLIC)
+def test_public_exceptions_say_when_they_are_raised(module_name):
     bare = [
         name
         for name, obj in _exported(module_name)

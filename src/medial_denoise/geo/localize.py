@@ -215,15 +215,15 @@ def geotiff_is_lonlat(path):
     >>> import pathlib, tempfile
     >>> import numpy as np
     >>> import rasterio
-    >>> from rasterio.transform import from_origin
+    >>> from affine import Affine
     >>> def geotiff(path, crs, transform):
     ...     with rasterio.open(path, "w", driver="GTiff", width=4, height=3, count=1,
     ...                        dtype="uint8", crs=crs, transform=transform) as ds:
     ...         ds.write(np.ones((1, 3, 4), dtype=np.uint8))
     >>> with tempfile.TemporaryDirectory() as tmp:
     ...     lonlat, utm = pathlib.Path(tmp) / "lonlat.tif", pathlib.Path(tmp) / "utm.tif"
-    ...     geotiff(lonlat, "EPSG:4326", from_origin(10.0, 50.0, 0.001, 0.001))
-    ...     geotiff(utm, "EPSG:32633", from_origin(500000.0, 6e6, 10.0, 10.0))
+    ...     geotiff(lonlat, "EPSG:4326", Affine(0.001, 0.0, 10.0, 0.0, -0.001, 50.0))
+    ...     geotiff(utm, "EPSG:32633", Affine(10.0, 0.0, 500000.0, 0.0, -10.0, 6e6))
     ...     answers = geotiff_is_lonlat(lonlat), geotiff_is_lonlat(utm)
     >>> answers
     (True, False)
@@ -259,12 +259,12 @@ def check_geotiff(path, *, planar=False, fix=_FIX):
     >>> import numpy as np
     >>> import rasterio
     >>> from PIL import Image
-    >>> from rasterio.transform import from_origin
+    >>> from affine import Affine
     >>> with tempfile.TemporaryDirectory() as tmp:
     ...     path = pathlib.Path(tmp) / "lonlat.tif"
     ...     with rasterio.open(path, "w", driver="GTiff", width=4, height=3, count=1,
     ...                        dtype="uint8", crs="EPSG:4326",
-    ...                        transform=from_origin(10.0, 50.0, 0.001, 0.001)) as ds:
+    ...                        transform=Affine(0.001, 0.0, 10.0, 0.0, -0.001, 50.0)) as ds:
     ...         ds.write(np.ones((1, 3, 4), dtype=np.uint8))
     ...     Image.fromarray(np.zeros((3, 4), dtype=np.uint8)).save(pathlib.Path(tmp) / "a.png")
     ...     passed = check_geotiff(path), check_geotiff(pathlib.Path(tmp) / "a.png")

@@ -87,6 +87,17 @@ class Georef:
         grid, ``((H, W), (a, b, c, d, e, f))``, the raster's shape and affine (as
         `transform`), on which its mask and skeleton are drawn
         (:func:`medial_denoise.io.raster.lonlat_grid`). None otherwise.
+
+    Examples
+    --------
+    A 10 m UTM grid: pixel centres map to map coordinates, lengths scale by 10:
+
+    >>> import shapely
+    >>> g = Georef("EPSG:32633", (10.0, 0.0, 500000.0, 0.0, -10.0, 6000000.0))
+    >>> g.scale, g.local, g.square
+    (10.0, False, True)
+    >>> g.to_map(shapely.Point(2, 1)).wkt   # the centre of pixel (row 1, col 2)
+    'POINT (500025 5999985)'
     """
 
     crs: str | None = None
@@ -183,6 +194,23 @@ def georeference_geojson(doc, shape):
     Returns
     -------
     dict
+
+    Examples
+    --------
+    The axis of a 10 x 20 pixel rectangle of a GeoTIFF with 10 m pixels, placed on the map:
+
+    >>> import numpy as np
+    >>> import medial_denoise as md
+    >>> from medial_denoise.io import InputShape, axis_to_geojson
+    >>> mask = np.zeros((20, 30), dtype=bool)
+    >>> mask[5:15, 5:25] = True
+    >>> doc = axis_to_geojson(md.denoise(mask))
+    >>> georef = Georef("EPSG:32633", (10.0, 0.0, 500000.0, 0.0, -10.0, 6000000.0))
+    >>> placed = georeference_geojson(doc, InputShape("g", mask, "mask", georef=georef))
+    >>> doc["coordinate_system"], placed["coordinate_system"], placed["crs"]["properties"]
+    ('image', 'map', {'name': 'EPSG:32633'})
+    >>> round(placed["features"][-1]["properties"]["area"], -2)   # 200 pixels of 100 m²
+    20000.0
     """
     georef = getattr(shape, "georef", None)
     if georef is not None and georef.local:

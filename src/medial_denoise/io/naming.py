@@ -73,6 +73,19 @@ def name_by_field(shapes, field, *, stem, source):
     ------
     ReadError
         When no feature has the property (the message lists the properties there are).
+
+    Examples
+    --------
+    >>> import shapely
+    >>> from medial_denoise.io import InputShape
+    >>> lakes = [InputShape(f"lakes.{i}", shapely.box(0, 0, 1, 1), "geometry", {"id": name})
+    ...          for i, name in enumerate(["north", "south"])]
+    >>> [s.name for s in name_by_field(lakes, "id", stem="lakes", source="lakes.geojson")]
+    ['lakes.north', 'lakes.south']
+    >>> name_by_field(lakes, "name", stem="lakes", source="lakes.geojson")
+    Traceback (most recent call last):
+        ...
+    medial_denoise.errors.ReadError: lakes.geojson: no feature has the property 'name' ...
     """
     if field is None:
         return shapes

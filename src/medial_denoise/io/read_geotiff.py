@@ -30,6 +30,33 @@ def is_geotiff(path):
     """Whether the TIFF at `path` carries GeoTIFF georeferencing tags (read with Pillow).
 
     An unreadable file is not a GeoTIFF here: the image reader then reports the problem.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A TIFF file.
+
+    Returns
+    -------
+    bool
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> import numpy as np
+    >>> import rasterio
+    >>> from PIL import Image
+    >>> from affine import Affine
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     geo, plain = pathlib.Path(tmp) / "geo.tif", pathlib.Path(tmp) / "plain.tif"
+    ...     with rasterio.open(geo, "w", driver="GTiff", width=4, height=3, count=1,
+    ...                        dtype="uint8", crs="EPSG:32633",
+    ...                        transform=Affine(10.0, 0.0, 500000.0, 0.0, -10.0, 6e6)) as ds:
+    ...         ds.write(np.ones((1, 3, 4), dtype=np.uint8))
+    ...     Image.fromarray(np.ones((3, 4), dtype=np.uint8)).save(plain)
+    ...     answers = is_geotiff(geo), is_geotiff(plain)
+    >>> answers
+    (True, False)
     """
     from PIL import Image
 
@@ -67,6 +94,26 @@ def read_geotiff(path):
         When no pixel, or every pixel, is object.
     MissingDependencyError
         When rasterio is not installed.
+
+    Examples
+    --------
+    A 10 m UTM raster with labels 3 and 7 on 200 pixels and nodata 255 elsewhere:
+
+    >>> import pathlib, tempfile
+    >>> import numpy as np
+    >>> import rasterio
+    >>> from affine import Affine
+    >>> band = np.full((1, 20, 30), 255, dtype=np.uint8)
+    >>> band[0, 5:15, 5:15], band[0, 5:15, 15:25] = 3, 7
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = pathlib.Path(tmp) / "utm.tif"
+    ...     with rasterio.open(path, "w", driver="GTiff", width=30, height=20, count=1,
+    ...                        dtype="uint8", crs="EPSG:32633", nodata=255,
+    ...                        transform=Affine(10.0, 0.0, 500000.0, 0.0, -10.0, 6e6)) as ds:
+    ...         ds.write(band)
+    ...     mask, georef = read_geotiff(path)
+    >>> mask.shape, int(mask.sum()), georef.crs, georef.scale
+    ((20, 30), 200, 'EPSG:32633', 10.0)
     """
     values, valid, georef = _read_band(path)
     mask = (values != 0) & valid
@@ -103,6 +150,26 @@ def read_geotiff_labels(path):
         When every pixel is 0 or nodata.
     MissingDependencyError
         When rasterio is not installed.
+
+    Examples
+    --------
+    The raster of :func:`read_geotiff`'s example, as labels:
+
+    >>> import pathlib, tempfile
+    >>> import numpy as np
+    >>> import rasterio
+    >>> from affine import Affine
+    >>> band = np.full((1, 20, 30), 255, dtype=np.uint8)
+    >>> band[0, 5:15, 5:15], band[0, 5:15, 15:25] = 3, 7
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = pathlib.Path(tmp) / "utm.tif"
+    ...     with rasterio.open(path, "w", driver="GTiff", width=30, height=20, count=1,
+    ...                        dtype="uint8", crs="EPSG:32633", nodata=255,
+    ...                        transform=Affine(10.0, 0.0, 500000.0, 0.0, -10.0, 6e6)) as ds:
+    ...         ds.write(band)
+    ...     labels, georef = read_geotiff_labels(path)
+    >>> labels.dtype, np.unique(labels).tolist(), int((labels == 7).sum()), georef.transform[0]
+    (dtype('int64'), [0, 3, 7], 100, 10.0)
     """
     values, valid, georef = _read_band(path)
     if values.dtype != bool and not np.issubdtype(values.dtype, np.integer):
@@ -155,12 +222,39 @@ def geotiff_crs(path):
     Only the header is read, not the pixels: what ``batch`` needs to know, before any task
     runs, whether the raster is in longitude and latitude.
 
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The GeoTIFF.
+
+    Returns
+    -------
+    str or None
+        ``'AUTHORITY:CODE'`` (``'EPSG:32633'``) when the CRS has one, else its WKT; None
+        without a CRS.
+
     Raises
     ------
     ReadError
         When rasterio cannot open the file.
     MissingDependencyError
         When rasterio is not installed.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> import numpy as np
+    >>> import rasterio
+    >>> from affine import Affine
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = pathlib.Path(tmp) / "utm.tif"
+    ...     with rasterio.open(path, "w", driver="GTiff", width=4, height=3, count=1,
+    ...                        dtype="uint8", crs="EPSG:32633",
+    ...                        transform=Affine(10.0, 0.0, 500000.0, 0.0, -10.0, 6e6)) as ds:
+    ...         ds.write(np.ones((1, 3, 4), dtype=np.uint8))
+    ...     crs = geotiff_crs(path)
+    >>> crs
+    'EPSG:32633'
     """
     from ..geo._deps import require
 

@@ -46,6 +46,20 @@ def read_labels(path, kind):
     ------
     ReadError, EmptyInputError
         As :func:`read_label_array` or :func:`~.read_geotiff.read_geotiff_labels`.
+
+    Examples
+    --------
+    A PNG of labels has no georeferencing:
+
+    >>> import pathlib, tempfile
+    >>> import numpy as np
+    >>> from PIL import Image
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = pathlib.Path(tmp) / "labels.png"
+    ...     Image.fromarray(np.array([[0, 3, 3], [7, 7, 0]], dtype=np.uint8)).save(path)
+    ...     labels, georef = read_labels(path, "png")
+    >>> np.unique(labels).tolist(), georef
+    ([0, 3, 7], None)
     """
     from .read_geotiff import is_geotiff
 
@@ -61,6 +75,34 @@ def label_shape(path, kind, value, mask, georef=None):
 
     Named ``STEM.label-N``, with ``label`` in its properties (module docstring); the one
     place that makes it, for :func:`~.inputs.read_inputs` and ``batch``.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        The label image.
+    kind : str
+        Its detected format (``'png'``, ``'tiff'``, ``'npy'``).
+    value : int
+        The label ``N``.
+    mask : (H, W) ndarray of bool
+        The pixels of label `value`.
+    georef : Georef, optional
+        A label GeoTIFF's CRS and transform.
+
+    Returns
+    -------
+    InputShape
+
+    Examples
+    --------
+    >>> import pathlib
+    >>> import numpy as np
+    >>> labels = np.array([[0, 3, 3], [7, 7, 0]])
+    >>> shape = label_shape(pathlib.Path("in/cells.png"), "png", 7, labels == 7)
+    >>> shape.name, shape.properties, shape.kind, shape.reader, shape.format
+    ('cells.label-7', {'label': 7}, 'mask', 'labels', 'png')
+    >>> shape.data.astype(int).tolist()
+    [[0, 0, 0], [1, 1, 0]]
     """
     import pathlib
 
@@ -93,6 +135,17 @@ def read_label_array(path, kind):
         fractions or negative values.
     EmptyInputError
         When every value is 0.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> import numpy as np
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = pathlib.Path(tmp) / "labels.npy"
+    ...     np.save(path, np.array([[0, 3, 3], [7, 7, 0]], dtype=np.uint8))
+    ...     labels = read_label_array(path, "npy")
+    >>> labels.dtype, labels.tolist()
+    (dtype('int64'), [[0, 3, 3], [7, 7, 0]])
     """
     if kind == "npy":
         try:

@@ -28,7 +28,36 @@ OGR_KINDS = {"gpkg": "GeoPackage", "shapefile": "Shapefile", "flatgeobuf": "Flat
 
 
 class OGRFeature(NamedTuple):
-    """One feature of a layer, or the error that stopped its geometry from being read."""
+    """One feature of a layer, or the error that stopped its geometry from being read.
+
+    Attributes
+    ----------
+    fid : str
+        The feature's id in the layer.
+    geometry : shapely.Polygon or shapely.MultiPolygon or None
+        The shape; None when `error` is set.
+    properties : dict
+        The feature's fields, as JSON-ready values.
+    georef : Georef
+        The layer's CRS.
+    error : MedialDenoiseError or None
+        Why the geometry could not be read.
+
+    Examples
+    --------
+    A GeoPackage layer of two rectangles, written with geopandas:
+
+    >>> import pathlib, tempfile
+    >>> import geopandas as gpd, shapely
+    >>> lakes = gpd.GeoDataFrame({"name": ["a", "b"]}, crs="EPSG:32633",
+    ...                          geometry=[shapely.box(0, 0, 10, 2), shapely.box(0, 5, 4, 9)])
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = pathlib.Path(tmp) / "lakes.gpkg"
+    ...     lakes.to_file(path, layer="lakes")
+    ...     first = read_ogr(path)[0]
+    >>> first.fid, first.geometry.area, first.properties, first.georef.crs, first.error
+    ('1', 20.0, {'name': 'a'}, 'EPSG:32633', None)
+    """
 
     fid: str
     geometry: object
@@ -128,6 +157,21 @@ def read_ogr(path, *, layer=None):
         When the layer has no feature.
     MissingDependencyError
         When pyogrio is not installed.
+
+    Examples
+    --------
+    A GeoPackage layer of two rectangles, written with geopandas:
+
+    >>> import pathlib, tempfile
+    >>> import geopandas as gpd, shapely
+    >>> lakes = gpd.GeoDataFrame({"name": ["a", "b"]}, crs="EPSG:32633",
+    ...                          geometry=[shapely.box(0, 0, 10, 2), shapely.box(0, 5, 4, 9)])
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = pathlib.Path(tmp) / "lakes.gpkg"
+    ...     lakes.to_file(path, layer="lakes")
+    ...     features = read_ogr(path, layer="lakes")
+    >>> [(f.fid, f.geometry.area, f.properties["name"]) for f in features]
+    [('1', 20.0, 'a'), ('2', 16.0, 'b')]
     """
     from ..geo._deps import require
 

@@ -64,6 +64,35 @@ def check_polygonal(geom, where):
     The checks every reader applies: a polygonal type, not empty, 2D, finite coordinates,
     and a GeometryCollection reduced to its polygons
     (:func:`~medial_denoise.boundary.polygonal_parts`).
+
+    Parameters
+    ----------
+    geom : shapely geometry
+    where : str
+        How messages name the geometry (``"lakes.geojson: feature 3"``).
+
+    Returns
+    -------
+    shapely.Polygon or shapely.MultiPolygon
+        Z coordinates dropped.
+
+    Raises
+    ------
+    ReadError
+        When the geometry is not polygonal or has NaN or infinite coordinates (the message
+        starts with `where`).
+    EmptyInputError
+        When it is empty.
+
+    Examples
+    --------
+    >>> import shapely
+    >>> check_polygonal(shapely.box(0, 0, 2, 1), "a.wkt").area
+    2.0
+    >>> check_polygonal(shapely.LineString([(0, 0), (1, 1)]), "a.wkt: feature 3")
+    Traceback (most recent call last):
+        ...
+    medial_denoise.errors.ReadError: a.wkt: feature 3 is a LineString; only Polygon, ...
     """
     import shapely
 
@@ -188,6 +217,25 @@ class GeoJSONItem:
         The file's legacy top-level ``crs`` member, if any.
     error : MedialDenoiseError or None
         Why this feature could not be read.
+
+    Examples
+    --------
+    The items of a collection whose second feature is a line:
+
+    >>> import json, pathlib, tempfile
+    >>> square = {"type": "Polygon", "coordinates": [[[0, 0], [2, 0], [2, 2], [0, 2], [0, 0]]]}
+    >>> line = {"type": "LineString", "coordinates": [[0, 0], [1, 1]]}
+    >>> doc = {"type": "FeatureCollection", "features": [
+    ...     {"type": "Feature", "properties": {"n": 1}, "geometry": square},
+    ...     {"type": "Feature", "properties": {"n": 2}, "geometry": line}]}
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = pathlib.Path(tmp) / "mixed.geojson"
+    ...     _ = path.write_text(json.dumps(doc))
+    ...     good, bad = read_geojson_items(path)
+    >>> good.suffix, good.geometry.area, good.properties, good.error
+    ('0', 4.0, {'n': 1}, None)
+    >>> bad.suffix, bad.geometry, bad.properties, str(bad.error).split(": ", 1)[1]
+    ('1', None, {}, 'feature 1 is a LineString; only Polygon, MultiPolygon and ...')
     """
 
     suffix: str | None
@@ -218,6 +266,22 @@ def read_geojson_items(path):
         list, or a bare geometry or single feature that cannot be read.
     EmptyInputError
         When a collection has no feature or a single polygon is empty.
+
+    Examples
+    --------
+    A bad feature is an item with an error, read beside the others:
+
+    >>> import json, pathlib, tempfile
+    >>> square = {"type": "Polygon", "coordinates": [[[0, 0], [2, 0], [2, 2], [0, 2], [0, 0]]]}
+    >>> doc = {"type": "FeatureCollection", "features": [
+    ...     {"type": "Feature", "id": "a", "properties": {}, "geometry": square},
+    ...     {"type": "Feature", "properties": {}, "geometry": None}]}
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = pathlib.Path(tmp) / "two.geojson"
+    ...     _ = path.write_text(json.dumps(doc))
+    ...     items = read_geojson_items(path)
+    >>> [(item.suffix, item.geometry is None, item.error is None) for item in items]
+    [('a', False, True), ('1', True, False)]
     """
     text = _read_text(path)
     try:
@@ -300,7 +364,35 @@ def read_geojson(path):
 
 
 def raise_first_error(items):
-    """Return `items` (GeoJSONItem) unchanged, or raise the first item's error."""
+    """Return `items` (GeoJSONItem) unchanged, or raise the first item's error.
+
+    Parameters
+    ----------
+    items : list of GeoJSONItem
+
+    Returns
+    -------
+    list of GeoJSONItem
+        `items`, when no item has an error.
+
+    Raises
+    ------
+    MedialDenoiseError
+        The `error` of the first item that has one.
+
+    Examples
+    --------
+    >>> import shapely
+    >>> from medial_denoise.errors import ReadError
+    >>> good = GeoJSONItem("0", shapely.box(0, 0, 1, 1), {})
+    >>> bad = GeoJSONItem("1", None, {}, error=ReadError("a.geojson: feature 1 is a Point"))
+    >>> raise_first_error([good]) == [good]
+    True
+    >>> raise_first_error([good, bad])
+    Traceback (most recent call last):
+        ...
+    medial_denoise.errors.ReadError: a.geojson: feature 1 is a Point
+    """
     for item in items:
         if item.error is not None:
             raise item.error

@@ -36,6 +36,29 @@ def output_crs(shape):
 
     Its georef's; for GeoJSON and WKT the name in its legacy ``crs`` member (a WKT's
     ``SRID=N;`` prefix), else CRS84 (RFC 7946) for GeoJSON, None for WKT.
+
+    Parameters
+    ----------
+    shape : InputShape
+
+    Returns
+    -------
+    str or None
+        ``'AUTHORITY:CODE'`` or WKT; None for other inputs (images) and for WKT without an
+        SRID.
+
+    Examples
+    --------
+    >>> import shapely
+    >>> from medial_denoise.io import InputShape
+    >>> box = shapely.box(0, 0, 1, 1)
+    >>> utm = {"type": "name", "properties": {"name": "EPSG:32633"}}
+    >>> output_crs(InputShape("a", box, "geometry", reader="geojson"))
+    'OGC:CRS84'
+    >>> output_crs(InputShape("a", box, "geometry", reader="wkt", crs=utm))
+    'EPSG:32633'
+    >>> output_crs(InputShape("a", box, "geometry", reader="wkt")) is None
+    True
     """
     georef = getattr(shape, "georef", None)
     if georef is not None:
@@ -50,7 +73,29 @@ def output_crs(shape):
 
 
 def output_unit(shape):
-    """The unit suffix of `shape`'s measured columns (see the module docstring)."""
+    """The unit suffix of `shape`'s measured columns (see the module docstring).
+
+    Parameters
+    ----------
+    shape : InputShape
+
+    Returns
+    -------
+    str
+        ``'m'``, ``'deg'``, ``'ft'``..., ``'px'`` for a plain image, ``''`` when unknown.
+
+    Examples
+    --------
+    >>> import numpy as np, shapely
+    >>> from medial_denoise.io import InputShape
+    >>> box = shapely.box(0, 0, 1, 1)
+    >>> utm = {"type": "name", "properties": {"name": "EPSG:32633"}}
+    >>> [output_unit(s) for s in (InputShape("a", box, "geometry", reader="geojson"),
+    ...                            InputShape("a", box, "geometry", reader="wkt", crs=utm),
+    ...                            InputShape("a", box, "geometry", reader="wkt"),
+    ...                            InputShape("a", np.ones((2, 2), bool), "mask", reader="image"))]
+    ['deg', 'm', '', 'px']
+    """
     georef = getattr(shape, "georef", None)
     if georef is not None and georef.local:
         return "m"
@@ -84,6 +129,24 @@ class Tables:
         image, or None.
     coordinate_system : {'map', 'image', 'geometry'}
     unit : str
+
+    Examples
+    --------
+    A 100 x 10 strip read from WKT in UTM (``SRID=32633``): five branches and one shape, in
+    metres:
+
+    >>> import shapely
+    >>> import medial_denoise as md
+    >>> from medial_denoise.io import InputShape
+    >>> utm = {"type": "name", "properties": {"name": "EPSG:32633"}}
+    >>> shape = InputShape("strip", shapely.box(0, 0, 100, 10), "geometry", {"name": "x"},
+    ...                    "wkt", "strip.wkt", "wkt", crs=utm)
+    >>> t = input_tables([(shape, md.denoise(shape.data))])
+    >>> t.crs, t.unit, t.coordinate_system, len(t.centerlines), len(t.shapes)
+    ('EPSG:32633', 'm', 'geometry', 5, 1)
+    >>> geometry, row = t.shapes[0]
+    >>> geometry.geom_type, row["feature"], round(row["area_m2"])
+    ('MultiPolygon', 'strip', 1000)
     """
 
     centerlines: list

@@ -61,6 +61,22 @@ def tables_geojson(tables, which, *, source=None):
     Returns
     -------
     dict
+
+    Examples
+    --------
+    >>> import shapely
+    >>> import medial_denoise as md
+    >>> from medial_denoise.io import InputShape
+    >>> from medial_denoise.io.tables import input_tables
+    >>> utm = {"type": "name", "properties": {"name": "EPSG:32633"}}
+    >>> shape = InputShape("strip", shapely.box(0, 0, 100, 10), "geometry", {"name": "x"},
+    ...                    "wkt", "strip.wkt", "wkt", crs=utm)
+    >>> tables = input_tables([(shape, md.denoise(shape.data))])
+    >>> doc = tables_geojson(tables, "shapes", source="strip.wkt")
+    >>> doc["type"], doc["schema"], doc["crs"]["properties"]["name"], len(doc["features"])
+    ('FeatureCollection', 'medial-denoise/tables-geojson/1', 'EPSG:32633', 1)
+    >>> len(tables_geojson(tables, "centerlines")["features"])
+    5
     """
     from .georef import crs_member
     from .tables import CRS84
@@ -140,6 +156,26 @@ def gpkg_bytes(tables):
     ------
     MissingDependencyError
         When geopandas or pyogrio is not installed.
+
+    Examples
+    --------
+    Two layers, read back with pyogrio:
+
+    >>> import pathlib, tempfile
+    >>> import pyogrio, shapely
+    >>> import medial_denoise as md
+    >>> from medial_denoise.io import InputShape
+    >>> from medial_denoise.io.tables import input_tables
+    >>> shape = InputShape("strip", shapely.box(0, 0, 100, 10), "geometry", reader="wkt")
+    >>> data = gpkg_bytes(input_tables([(shape, md.denoise(shape.data))]))
+    >>> data[:15]
+    b'SQLite format 3'
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = pathlib.Path(tmp) / "strip.gpkg"
+    ...     _ = path.write_bytes(data)
+    ...     layers = pyogrio.list_layers(path).tolist()
+    >>> layers
+    [['centerlines', 'LineString'], ['shapes', 'MultiPolygon']]
     """
     from ..geo._deps import require
     from .georef import PIXEL_CRS_WKT
@@ -203,6 +239,20 @@ def write_input_tables(pairs, name, out_dir, *, formats, source=None):
     -------
     list of pathlib.Path
         The files written.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> import shapely
+    >>> import medial_denoise as md
+    >>> from medial_denoise.io import InputShape
+    >>> shape = InputShape("strip", shapely.box(0, 0, 100, 10), "geometry", reader="wkt")
+    >>> pairs = [(shape, md.denoise(shape.data))]
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     written = write_input_tables(pairs, "strip", tmp, formats=("geojson", "gpkg"))
+    ...     names = sorted(p.name for p in pathlib.Path(tmp).iterdir())
+    >>> [p.name for p in written], names == sorted(p.name for p in written)
+    (['strip.centerlines.geojson', 'strip.shapes.geojson', 'strip.gpkg'], True)
     """
     import contextlib
     import os
