@@ -17,21 +17,26 @@ MODULES = sorted(
 )
 
 
-#: Modules whose examples need (parts of) the ``geo`` extra (skipped without them).
-GEO_EXAMPLES = {
+#: Modules whose examples need optional packages (skipped without them): the ``geo`` extra's,
+#: pandas (``table``), svgelements (``svg``) and skan (benchmarks).
+EXAMPLE_EXTRAS = {
+    "medial_bench.baselines": ("skan",),
+    "medial_denoise.branch_table": ("pandas",),
     "medial_denoise.geo.crs": ("pyproj",),
     "medial_denoise.geo.frame": ("geopandas",),
     "medial_denoise.geo.localize": ("pyproj", "rasterio"),
-    "medial_denoise.io.read_ogr": ("pyproj", "geopandas", "pyogrio"),
     "medial_denoise.io.georef": ("pyproj",),
     "medial_denoise.io.read_geotiff": ("rasterio",),
+    "medial_denoise.io.read_ogr": ("pyproj", "geopandas", "pyogrio"),
+    "medial_denoise.io.read_svg": ("svgelements",),
+    "medial_denoise.io.tables": ("pyproj",),
     "medial_denoise.io.write_tables": ("geopandas", "pyogrio"),
 }
 
 
 @pytest.mark.parametrize("name", MODULES)
 def test_docstring_examples_run(name):
-    for extra in GEO_EXAMPLES.get(name, ()):
+    for extra in EXAMPLE_EXTRAS.get(name, ()):
         pytest.importorskip(extra)
     module = importlib.import_module(name)
     result = doctest.testmod(module, optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
