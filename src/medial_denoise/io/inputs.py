@@ -61,7 +61,7 @@ class InputShape:
     Examples
     --------
     Read from a file by :func:`read_inputs`, or made by hand for the writers (``name``, ``data``
-    and ``kind`` are required, the rest default to empty):
+    and ``kind`` are required; the rest default to empty strings, ``{}`` and None):
 
     >>> import pathlib, tempfile
     >>> with tempfile.TemporaryDirectory() as tmp:
