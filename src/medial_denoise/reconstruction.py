@@ -28,6 +28,12 @@ def _selection(axis, selection):
 def free_edges(axis, selection):
     """Edges of selected triangles that bound the selection, and those that need a cap.
 
+    Parameters
+    ----------
+    axis : Axis
+    selection : (N,) ndarray of bool
+        The selected nodes (triangles).
+
     Returns
     -------
     node : (E,) ndarray of int
@@ -36,6 +42,24 @@ def free_edges(axis, selection):
         Which edge (the one opposite vertex ``edge``) of the node's triangle.
     boundary : (E,) ndarray of bool
         True where the edge is on the boundary of the union of the selected triangles.
+
+    Examples
+    --------
+    Every triangle of a 20 x 50 pixel rectangle: one free edge per chord of its boundary
+    samples, each on the boundary; a lone triangle has three:
+
+    >>> import numpy as np
+    >>> import medial_denoise as md
+    >>> mask = np.zeros((40, 60), dtype=bool)
+    >>> mask[10:30, 5:55] = True
+    >>> axis = md.build_axis(mask)
+    >>> node, edge, boundary = free_edges(axis, np.ones(axis.n_nodes, dtype=bool))
+    >>> len(node), len(axis.samples), bool(boundary.all())
+    (139, 139, True)
+    >>> one = np.zeros(axis.n_nodes, dtype=bool)
+    >>> one[axis.roots[0]] = True
+    >>> [a.tolist() for a in free_edges(axis, one)]
+    [[6, 6, 6], [0, 1, 2], [True, True, True]]
     """
     nodes = np.flatnonzero(selection)
     nb = axis.neighbors[nodes]
@@ -84,6 +108,22 @@ def reconstruct_mask(axis, selection=None, *, image_shape=None):
     Returns
     -------
     (H, W) ndarray of bool
+
+    Examples
+    --------
+    All the circles of a 20 x 50 rectangle give back its 1000 pixels; the pruned axis loses
+    a few at the corners.
+
+    >>> import numpy as np
+    >>> import medial_denoise as md
+    >>> mask = np.zeros((40, 60), dtype=bool)
+    >>> mask[10:30, 5:55] = True
+    >>> axis = md.build_axis(mask)
+    >>> full = md.reconstruct_mask(axis)
+    >>> full.shape, full.dtype, int(full.sum()), bool((full == mask).all())
+    ((40, 60), dtype('bool'), 1000, True)
+    >>> int(md.reconstruct_mask(axis, md.prune(axis, threshold=0.01)).sum())
+    988
     """
     sel = _selection(axis, selection)
     shape = image_shape or axis.boundary.image_shape
@@ -233,6 +273,24 @@ def reconstruct_geometry(axis, selection=None, *, tolerance=None):
     Returns
     -------
     shapely.MultiPolygon
+
+    Examples
+    --------
+    The circles of a 20 x 50 pixel rectangle, in pixel coordinates ``(col, row)``: the
+    pixels' outline within a pixel's area.
+
+    >>> import numpy as np, shapely
+    >>> import medial_denoise as md
+    >>> mask = np.zeros((40, 60), dtype=bool)
+    >>> mask[10:30, 5:55] = True
+    >>> axis = md.build_axis(mask)
+    >>> shape = md.reconstruct_geometry(axis)
+    >>> shape.geom_type, shape.is_valid, round(shape.area)
+    ('MultiPolygon', True, 1000)
+    >>> round(shape.symmetric_difference(shapely.box(4.5, 9.5, 54.5, 29.5)).area, 1)
+    0.8
+    >>> round(md.reconstruct_geometry(axis, md.prune(axis, threshold=0.01)).area)
+    983
     """
     sel = _selection(axis, selection)
     if tolerance is not None:

@@ -37,7 +37,16 @@ _STATUSES = ("ok", "skipped", "failed")
 
 @dataclass(frozen=True)
 class ManifestRow:
-    """One row of the manifest (see the module docstring for the columns)."""
+    """One row of the manifest (see the module docstring for the columns).
+
+    Examples
+    --------
+    Every field is text, as in the CSV file:
+
+    >>> row = ManifestRow("a.png", "", "a", "done", seconds="0.12", nodes="137")
+    >>> row.status, row.nodes, row.error
+    ('done', '137', '')
+    """
 
     input: str
     shape: str
@@ -114,12 +123,14 @@ class Manifest:
     Examples
     --------
     >>> import tempfile
-    >>> m = Manifest(tempfile.mkdtemp())
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> m = Manifest(tmp.name)
     >>> m.start()
     >>> m.record(ManifestRow("a.png", "", "a", "failed", error="a.png: no such file"))
     >>> m.finish()
     >>> Manifest(m.out_dir).previous[("a.png", "")].status
     'failed'
+    >>> tmp.cleanup()
     """
 
     def __init__(self, out_dir):
