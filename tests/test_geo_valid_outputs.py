@@ -3,7 +3,9 @@
 A union of circles is valid in the local projection's metres, but its rings come within
 rounding of themselves where circles meet; mapped back to longitude and latitude, many
 Natural Earth lakes' shapes self-intersected by a few 1e-14 degrees (171 of the 412, found
-with ``geopandas``' ``is_valid``). They are made valid again, moving the area by rounding.
+with ``geopandas``' ``is_valid``). They were made valid again, moving the area by rounding;
+since session 7 the cause (caps touching the outline only at a point) is gone and the repair
+is a safety net.
 """
 
 import json
@@ -40,13 +42,15 @@ def raw_inverse(shape):
     return projection.inverse(result.geometry)
 
 
-def test_the_lakes_chosen_were_invalid_without_the_repair(lakes, lakes_path):
+def test_the_lakes_chosen_are_valid_even_without_the_repair(lakes, lakes_path):
+    """They crossed themselves because stray caps touched the outline at a point (fixed in
+    the reconstruction, session 7): now the projection's inverse alone keeps them valid."""
     from medial_denoise.io import read_inputs
 
     shapes = {s.properties.get("name"): s for s in read_inputs(lakes_path)}
     raw = [raw_inverse(shapes[name]) for name in lakes["name"]]
     assert len(raw) == len(NAMES)
-    assert sum(not g.is_valid for g in raw) >= len(NAMES) // 2  # the case this file is about
+    assert all(g.is_valid for g in raw)
 
 
 @pytest.mark.parametrize("formats", ["geojson", "gpkg"])

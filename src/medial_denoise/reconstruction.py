@@ -202,10 +202,40 @@ def _draw_unprocessed(out, axis):
             out[rr, cc] = True
 
 
+def _chord_ends(centers, radii, a, b):
+    """Where the line through ``a`` and ``b`` leaves each circle (the ends of the cap's chord).
+
+    For a circumcircle these are ``a`` and ``b`` themselves (returned exactly, not as
+    recomputed points). A clipped sliver's circle (the diameter circle of its longest edge)
+    holds its obtuse vertex inside: there the chord of the cap beyond ``ab`` runs on past that
+    vertex to the circle.
+    """
+    d = b - a
+    f = a - centers
+    A = np.maximum((d * d).sum(1), 1e-300)
+    B = 2 * (f * d).sum(1)
+    C = (f * f).sum(1) - radii**2
+    root = np.sqrt(np.maximum(B * B - 4 * A * C, 0.0))
+    t1 = np.minimum((-B - root) / (2 * A), 0.0)
+    t2 = np.maximum((-B + root) / (2 * A), 1.0)
+    eps = 1e-9
+    t1[t1 > -eps] = 0.0
+    t2[t2 < 1 + eps] = 1.0
+    return a + t1[:, None] * d, b + (t2 - 1)[:, None] * d, t1 < 0, t2 > 1
+
+
 def _cap_polygons(centers, radii, a, b, n, tolerance):
-    """Polygons of the caps beyond chords ``ab`` (outward normals `n`), within tolerance."""
-    pa = np.arctan2(a[:, 1] - centers[:, 1], a[:, 0] - centers[:, 0])
-    pb = np.arctan2(b[:, 1] - centers[:, 1], b[:, 0] - centers[:, 0])
+    """Polygons of the caps beyond chords ``ab`` (outward normals `n`), within tolerance.
+
+    Each ring runs along the arc from ``a`` to ``b`` and back along the chord through ``b``
+    and ``a`` exactly, so that a cap shares its chord with its triangle vertex for vertex:
+    arcs ending at recomputed points, a rounding error away from the triangle's, left caps
+    that touched the union only at a point (a 20 x 50 rectangle's outline came out as four
+    polygons).
+    """
+    p, q, a_inside, b_inside = _chord_ends(centers, radii, a, b)
+    pa = np.arctan2(p[:, 1] - centers[:, 1], p[:, 0] - centers[:, 0])
+    pb = np.arctan2(q[:, 1] - centers[:, 1], q[:, 0] - centers[:, 0])
     pn = np.arctan2(n[:, 1], n[:, 0])
     span = np.mod(pb - pa, 2 * np.pi)
     through = np.mod(pn - pa, 2 * np.pi) <= span
@@ -213,10 +243,19 @@ def _cap_polygons(centers, radii, a, b, n, tolerance):
     step = 2 * np.arccos(np.clip(1 - tolerance / np.maximum(radii, 1e-300), -1, 1))
     step = np.clip(step, 1e-3, np.pi / 2)
     m = np.maximum(2, np.ceil(np.abs(span) / step)).astype(np.int64)
-    k = np.repeat(np.arange(len(radii)), m + 1)
-    j = np.arange((m + 1).sum()) - np.repeat(np.cumsum(m + 1) - (m + 1), m + 1)
+    # per cap: the arc's m + 1 points, then b and a where the arc does not end on them
+    count = m + 1 + b_inside + a_inside
+    k = np.repeat(np.arange(len(radii)), count)
+    j = np.arange(count.sum()) - np.repeat(np.cumsum(count) - count, count)
     ang = pa[k] + span[k] * j / m[k]
     pts = centers[k] + radii[k, None] * np.column_stack([np.cos(ang), np.sin(ang)])
+    first = np.cumsum(count) - count
+    pts[first] = p
+    pts[first + m] = q
+    rows_b = (first + m + 1)[b_inside]
+    pts[rows_b] = b[b_inside]
+    rows_a = (first + m + 1 + b_inside)[a_inside]
+    pts[rows_a] = a[a_inside]
     rings = shapely.linearrings(pts, indices=k)
     return shapely.polygons(rings)
 

@@ -489,11 +489,12 @@ def from_local(geometry, crs, center):
 def inverse_valid(projection, geometry):
     """Map `geometry` back through a local `projection`, cut at ±180, polygons kept valid.
 
-    A union of circles is valid in metres, but its rings come within rounding of
-    themselves where circles meet; mapped through the (non-linear) inverse projection, about
-    four in ten of the Natural Earth lakes' shapes came out self-intersecting by a few
-    1e-14 degrees, which GIS tools refuse in overlays. Such a polygon is made valid again
-    (``shapely.make_valid``, its polygonal parts: the area moves by rounding only).
+    A union of circles is valid in metres, but where its rings come within rounding of
+    themselves (as they did, until the reconstruction's caps were made to share their
+    chords exactly, for four in ten of the Natural Earth lakes), the (non-linear) inverse
+    projection can make them cross by a few 1e-14 degrees, which GIS tools refuse in
+    overlays. Such a polygon is made valid again (``shapely.make_valid``, its polygonal
+    parts: the area moves by rounding only).
 
     Parameters
     ----------

@@ -136,7 +136,7 @@ def axis_to_geojson(result, *, properties=None, source=None, crs=None):
     ('FeatureCollection', 'image', True)
     >>> shape = doc["features"][-1]
     >>> shape["geometry"]["type"], shape["properties"]["name"], round(shape["properties"]["area"])
-    ('MultiPolygon', 'rect', 1000)
+    ('Polygon', 'rect', 1000)
     """
     from ..result import STATUS_NAMES
 
