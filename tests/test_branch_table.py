@@ -1,5 +1,6 @@
 """Branch table numbers against shapes whose answers are known by geometry."""
 
+import json
 import math
 
 import numpy as np
@@ -140,3 +141,30 @@ def test_branch_table_does_not_modify_result():
     before = res.status.copy()
     res.branch_table()
     assert np.array_equal(res.status, before)
+
+
+@pytest.mark.parametrize("name", [*SAMPLE_NAMES, "rectangle"])
+def test_geojson_lines_are_the_table_rows(tmp_path, name):
+    """``STEM.axis.geojson``'s ``branch`` joins ``STEM.branches.csv``: same rows, same nodes.
+
+    The GeoJSON split its lines at roots too (a rectangle's main axis was two lines there
+    and one row in the table), so its branch numbers named other branches than the CSV's.
+    """
+    import csv
+
+    from medial_denoise.io import InputShape, write_outputs
+
+    shape = load_sample(name) if name != "rectangle" else rectangle(60, 20)
+    res = md.denoise(shape)
+    write_outputs(res, InputShape("s", shape, "mask"), tmp_path, formats="geojson,branches")
+    doc = json.loads((tmp_path / "s.axis.geojson").read_text())
+    lines = [f["properties"] for f in doc["features"] if f["properties"]["kind"] == "axis"]
+    with open(tmp_path / "s.branches.csv", newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    assert len(lines) == len(rows) > 0
+    for line, row in zip(lines, rows, strict=True):
+        assert line["branch"] == int(row["branch"])
+        ends = (int(row["node_src"]), int(row["node_dst"]))
+        assert (line["nodes"][0], line["nodes"][-1]) == ends
+        assert len(set(line["nodes"])) == int(row["nodes"])
+        assert line["width_max"] == pytest.approx(float(row["width_max"]))

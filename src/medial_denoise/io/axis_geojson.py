@@ -2,7 +2,9 @@
 
 The ``STEM.axis.geojson`` file, what a GIS user loads. Its features are:
 
-* one ``LineString`` per branch of the kept axis graph (:meth:`DenoiseResult.branches`),
+* one ``LineString`` per branch of the kept axis graph, the rows of ``STEM.branches.csv`` in
+  their order (:func:`~medial_denoise.branch_table.kept_branches`: between endpoints and
+  junctions, so ``branch`` joins the two files and the GeoPackage's ``centerlines``),
   through the branch's circle centres from the end nearer the root outwards; the branches
   meet end to end and close a ring around each hole (a ring with no junction on it is one
   closed ``LineString``), so ``shapely.polygonize`` of the lines gives one polygon per hole
@@ -29,6 +31,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..branch_table import kept_branches
 from .axis_json import coordinate_system, json_list
 
 __all__ = ["AXIS_GEOJSON_SCHEMA", "axis_to_geojson", "geometry_to_geojson"]
@@ -132,8 +135,8 @@ def axis_to_geojson(result, *, properties=None, source=None, crs=None):
     >>> mask[10:30, 5:55] = True
     >>> res = md.denoise(mask)
     >>> doc = axis_to_geojson(res, properties={"name": "rect"})
-    >>> doc["type"], doc["coordinate_system"], len(doc["features"]) == len(res.branches()) + 1
-    ('FeatureCollection', 'image', True)
+    >>> doc["type"], doc["coordinate_system"], len(doc["features"])  # 5 branches and the shape
+    ('FeatureCollection', 'image', 6)
     >>> shape = doc["features"][-1]
     >>> shape["geometry"]["type"], shape["properties"]["name"], round(shape["properties"]["area"])
     ('Polygon', 'rect', 1000)
@@ -143,7 +146,7 @@ def axis_to_geojson(result, *, properties=None, source=None, crs=None):
     names = np.asarray(STATUS_NAMES)[result.status]
     features = [
         _axis_feature(result, i, np.asarray(ids), names)
-        for i, ids in enumerate(result.branches())
+        for i, ids in enumerate(kept_branches(result))
         if len(ids)
     ]
     shape = result.geometry
