@@ -183,3 +183,17 @@ def test_turning_labels_on_makes_new_tasks(label_inputs, tmp_path):
     s = statuses(out)
     assert s[(npy, "label-1")] == s[(npy, "label-2")] == "ok"
     assert (npy, "") in s  # the earlier run's row is kept
+
+
+def test_library_batch_defaults_to_the_formats_of_the_command_line():
+    """``BatchOptions()`` wrote five formats, the command line's ``batch`` seven."""
+    from click.testing import CliRunner
+
+    from medial_denoise.batch import BatchOptions
+    from medial_denoise.cli import main
+    from medial_denoise.io import FORMATS
+
+    helptext = CliRunner().invoke(main, ["batch", "--help"], terminal_width=200).output
+    default = BatchOptions("out").formats
+    assert ",".join(default) in " ".join(helptext.split())
+    assert set(default) == set(FORMATS) - {"gpkg"}

@@ -23,6 +23,7 @@ import time
 from dataclasses import dataclass, field
 
 from ..errors import MedialDenoiseError, ReadError
+from ..io.outputs import DEFAULT_FORMATS
 
 __all__ = ["BatchOptions", "Task", "collect_tasks", "expand_inputs", "run_task"]
 
@@ -90,9 +91,8 @@ class BatchOptions:
     denoise_kwargs : dict
         Keyword arguments of :func:`medial_denoise.denoise`.
     formats : tuple of str
-        Output formats, out of :data:`medial_denoise.io.FORMATS`; default ``mask``,
-        ``axis``, ``geojson``, ``svg`` and ``figure`` (not ``branches`` and ``skeleton``,
-        which :data:`medial_denoise.io.DEFAULT_FORMATS` and the command line add).
+        Output formats, out of :data:`medial_denoise.io.FORMATS`; default
+        :data:`medial_denoise.io.DEFAULT_FORMATS`, as on the command line (all but ``gpkg``).
     foreground : {'auto', 'white', 'black'}
         Which pixels of an image are the object.
     planar : bool
@@ -116,7 +116,7 @@ class BatchOptions:
 
     out_dir: str
     denoise_kwargs: dict = field(default_factory=dict)
-    formats: tuple = ("mask", "axis", "geojson", "svg", "figure")
+    formats: tuple = DEFAULT_FORMATS
     foreground: str = "auto"
     planar: bool = False
     level: object = None
