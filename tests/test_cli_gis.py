@@ -65,6 +65,31 @@ def test_one_bad_feature_does_not_stop_the_others(tmp_path, bad):
     assert files(out) == [f"in.f{k}.axis.json" for k in (0, 1, 3, 4, 5)]
 
 
+@pytest.mark.parametrize("bad", sorted(BAD_GEOMETRIES))
+@pytest.mark.parametrize("command", ["denoise", "batch"])
+def test_a_bad_feature_is_named_by_its_id_field(tmp_path, bad, command):
+    """Its properties were dropped with its geometry: `--id-field name` then warned that the
+    name was missing and reported it by its index."""
+    path = tmp_path / "lakes.geojson"
+    features = [
+        {"type": "Feature", "properties": {"name": "Good Lake"}, "geometry": square()},
+        {"type": "Feature", "properties": {"name": "Bad Lake"}, "geometry": BAD_GEOMETRIES[bad]},
+    ]
+    path.write_text(json.dumps({"type": "FeatureCollection", "features": features}))
+    if bad == "nan":
+        path.write_text(path.read_text().replace('"NaN"', "NaN"))
+    out = tmp_path / "out"
+    where = ["-o", out] if command == "denoise" else ["--out-dir", out]
+    result = invoke(command, path, *where, "-f", "axis", "--id-field", "name", "--planar")
+    assert result.exit_code == 1
+    assert "missing or blank" not in result.stderr
+    if command == "batch":
+        rows = (out / "manifest.csv").read_text().splitlines()
+        assert any(r.startswith(f"{path},Bad_Lake,") and ",failed," in r for r in rows), rows
+    else:
+        assert files(out) == ["lakes.Good_Lake.axis.json"]
+
+
 # --- GeometryCollection, crs, sample cap --------------------------------------------------
 
 

@@ -212,7 +212,8 @@ class GeoJSONItem:
     geometry : shapely.Polygon or shapely.MultiPolygon or None
         The shape; None when `error` is set.
     properties : dict
-        The feature's properties (``{}`` when it has none or could not be read).
+        The feature's properties (``{}`` when it has none or they are not an object), also
+        for a feature whose geometry could not be read.
     crs : dict or None
         The file's legacy top-level ``crs`` member, if any.
     error : MedialDenoiseError or None
@@ -235,7 +236,7 @@ class GeoJSONItem:
     >>> good.suffix, good.geometry.area, good.properties, good.error
     ('0', 4.0, {'n': 1}, None)
     >>> bad.suffix, bad.geometry, bad.properties, str(bad.error).split(": ", 1)[1]
-    ('1', None, {}, 'feature 1 is a LineString; only Polygon, MultiPolygon and ...')
+    ('1', None, {'n': 2}, 'feature 1 is a LineString; only Polygon, MultiPolygon and ...')
     """
 
     suffix: str | None
@@ -309,8 +310,8 @@ def read_geojson_items(path):
             seen.add(suffix)
             try:
                 geom, props = _read_feature(path, feature, i)
-            except MedialDenoiseError as exc:
-                out.append(GeoJSONItem(suffix, None, {}, crs, exc))
+            except MedialDenoiseError as exc:  # its properties still name it (--id-field)
+                out.append(GeoJSONItem(suffix, None, _readable_properties(feature), crs, exc))
             else:
                 out.append(GeoJSONItem(suffix, geom, props, crs))
         return out
@@ -408,6 +409,12 @@ def _legacy_crs(path, obj):
 
     warnings.warn(f"{path}: ignored a 'crs' member that is not an object", stacklevel=3)
     return None
+
+
+def _readable_properties(feature):
+    """A feature's properties as a dict, or ``{}`` where they are missing or not an object."""
+    props = feature.get("properties") if isinstance(feature, dict) else None
+    return dict(props) if isinstance(props, dict) else {}
 
 
 def _read_feature(path, feature, index):
