@@ -70,6 +70,19 @@ def test_plot_axis_draws_each_status(mask_result, show):
     assert sum(expected.values()) > 0
 
 
+@pytest.mark.parametrize("case", ["mask_result", "geom_result"])
+def test_plot_axis_labels_count_the_nodes_of_each_status(request, case):
+    """The labels counted segments (a root has none): 'kept (87)' beside 88 kept nodes."""
+    result = request.getfixturevalue(case)
+    fig, ax = plt.subplots()
+    plot_axis(result, ax=ax)
+    labels = {p.get_gid(): p.get_label() for p in ax.patches if p.get_gid()}
+    for code, name in enumerate(("pruned", "kept", "restored")):
+        count = int(np.count_nonzero(result.status == code))
+        assert labels[f"axis-{name}"] == f"{name} ({count} nodes)"
+    plt.close(fig)
+
+
 @pytest.mark.parametrize("threshold", [0.0, 0.005])
 def test_plot_axis_draws_the_edges_that_close_the_loops(threshold):
     from medial_denoise.samples import load_sample

@@ -280,7 +280,7 @@ def plot_axis(
 
     Examples
     --------
-    One compound path per status, labelled with its number of segments (a root has none):
+    One compound path per status, labelled with its number of nodes:
 
     >>> import medial_denoise as md
     >>> from matplotlib.figure import Figure
@@ -292,7 +292,7 @@ def plot_axis(
     >>> plot_axis(res, ax=ax, background="input") is ax
     True
     >>> [patch.get_label() for patch in ax.patches[-3:]], bool(ax.yaxis_inverted())
-    (['pruned (453)', 'kept (87)', 'restored (55)'], True)
+    (['pruned (453 nodes)', 'kept (88 nodes)', 'restored (55 nodes)'], True)
     """
     from .errors import InputError
 
@@ -321,7 +321,7 @@ def plot_axis(
             zorder=zorder[name],
             capstyle="round",
             joinstyle="round",
-            label=f"{name} ({len(sel)})",
+            label=f"{name} ({int(np.count_nonzero(result.status_names == name))} nodes)",
             gid=f"axis-{name}",
         )
     _frame(ax, result)
