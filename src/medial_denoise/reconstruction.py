@@ -202,29 +202,38 @@ def _draw_unprocessed(out, axis):
             out[rr, cc] = True
 
 
-def _chord_ends(centers, radii, a, b):
-    """Where the line through ``a`` and ``b`` leaves each circle (the ends of the cap's chord).
+def _chord_ends(centers, radii, a, b, clipped):
+    """The ends of the chord of each cap beyond ``ab``: ``a`` and ``b``, moved for clipped circles.
 
-    For a circumcircle these are ``a`` and ``b`` themselves (returned exactly, not as
-    recomputed points). A clipped sliver's circle (the diameter circle of its longest edge)
-    holds its obtuse vertex inside: there the chord of the cap beyond ``ab`` runs on past that
-    vertex to the circle.
+    A clipped sliver's circle (the diameter circle of its longest edge) holds the obtuse
+    vertex inside: there the chord runs on along the line past that vertex to the circle.
+    Returns the ends and whether each was moved off ``a`` (resp. ``b``). Only clipped circles
+    are solved for: elsewhere ``a`` and ``b`` lie on the circle, and an end recomputed a
+    rounding error off them (far from the origin, about 1e-8 at coordinates of 1e8) is the
+    very gap that left caps apart from their triangles, or crossing them.
     """
-    d = b - a
-    f = a - centers
-    A = np.maximum((d * d).sum(1), 1e-300)
-    B = 2 * (f * d).sum(1)
-    C = (f * f).sum(1) - radii**2
-    root = np.sqrt(np.maximum(B * B - 4 * A * C, 0.0))
-    t1 = np.minimum((-B - root) / (2 * A), 0.0)
-    t2 = np.maximum((-B + root) / (2 * A), 1.0)
-    eps = 1e-9
-    t1[t1 > -eps] = 0.0
-    t2[t2 < 1 + eps] = 1.0
-    return a + t1[:, None] * d, b + (t2 - 1)[:, None] * d, t1 < 0, t2 > 1
+    p, q = a.copy(), b.copy()
+    moved_a = np.zeros(len(a), dtype=bool)
+    moved_b = np.zeros(len(a), dtype=bool)
+    k = np.flatnonzero(clipped)
+    if len(k):
+        d = b[k] - a[k]
+        f = a[k] - centers[k]
+        A = np.maximum((d * d).sum(1), 1e-300)
+        B = 2 * (f * d).sum(1)
+        C = (f * f).sum(1) - radii[k] ** 2
+        root = np.sqrt(np.maximum(B * B - 4 * A * C, 0.0))
+        t1 = (-B - root) / (2 * A)
+        t2 = (-B + root) / (2 * A)
+        # an end inside the circle by more than rounding moves out to it
+        moved_a[k] = t1 < -1e-6
+        moved_b[k] = t2 > 1 + 1e-6
+        p[k[moved_a[k]]] = (a[k] + t1[:, None] * d)[moved_a[k]]
+        q[k[moved_b[k]]] = (a[k] + t2[:, None] * d)[moved_b[k]]
+    return p, q, moved_a, moved_b
 
 
-def _cap_polygons(centers, radii, a, b, n, tolerance):
+def _cap_polygons(centers, radii, a, b, n, tolerance, clipped):
     """Polygons of the caps beyond chords ``ab`` (outward normals `n`), within tolerance.
 
     Each ring runs along the arc from ``a`` to ``b`` and back along the chord through ``b``
@@ -233,7 +242,7 @@ def _cap_polygons(centers, radii, a, b, n, tolerance):
     that touched the union only at a point (a 20 x 50 rectangle's outline came out as four
     polygons).
     """
-    p, q, a_inside, b_inside = _chord_ends(centers, radii, a, b)
+    p, q, a_inside, b_inside = _chord_ends(centers, radii, a, b, clipped)
     pa = np.arctan2(p[:, 1] - centers[:, 1], p[:, 0] - centers[:, 0])
     pb = np.arctan2(q[:, 1] - centers[:, 1], q[:, 0] - centers[:, 0])
     pn = np.arctan2(n[:, 1], n[:, 0])
@@ -364,6 +373,7 @@ def _geometry(axis, sel, tolerance):
                     b[big],
                     n[big],
                     tol[big],
+                    axis.clipped[node[big]],
                 )
             )
     parts.extend(axis.boundary.polygons[k] for k in axis.unprocessed)
