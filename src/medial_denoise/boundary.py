@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 import shapely
 
-from ._arrays import freeze_arrays
+from ._arrays import freeze_arrays, read_only
 from ._contours import contour_loops
 from ._validate import check_choice, check_points, check_positive
 from .errors import (
@@ -103,6 +103,9 @@ class Boundary:
         for obj in self.loops:
             for ring in obj:
                 ring.flags.writeable = False
+        if self.pixels is not None:  # what an unprocessed object's mask is drawn from
+            pixels = tuple(None if p is None else read_only(p, copy=False) for p in self.pixels)
+            object.__setattr__(self, "pixels", pixels)
 
     def __setstate__(self, state):
         self.__dict__.update(state)

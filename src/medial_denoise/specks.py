@@ -61,6 +61,10 @@ class Removed:
     def __post_init__(self):
         freeze_arrays(self)
 
+    def __setstate__(self, state):  # unpickled arrays come back writeable
+        self.__dict__.update(state)
+        freeze_arrays(self)
+
     def as_dict(self):
         """Totals as a JSON-serialisable dict."""
         return {
