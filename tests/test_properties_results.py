@@ -8,6 +8,7 @@ not exact, what is asserted instead). The strategies are in _property_strategies
 """
 
 import dataclasses
+import json
 import pathlib
 import pickle
 import tempfile
@@ -22,6 +23,7 @@ from hypothesis import strategies as st
 import medial_denoise as md
 from _property_strategies import PROPERTY, absolute, denoise, masks, options, polygons, shapes
 from medial_denoise.io import InputShape, read_axis_json, write_outputs
+from medial_denoise.samples import SAMPLE_NAMES, load_sample
 
 
 def arrays_of(res):
@@ -149,6 +151,39 @@ def test_the_axis_file_reads_back_as_the_result_and_rewrites_byte_for_byte(shape
             assert saved.result.mask.tobytes() == res.mask.tobytes()
         _, again = write_and_read(saved.result, shape, second, saved.raster_transform)
     assert again == written
+
+
+SMALL_AT_COARSE_SPACING = {
+    # Found by the round-trip property: an L of three pixels at spacing 3 has 3 samples,
+    # a triangle too thin to triangulate though its outline is not, so the file built no
+    # axis for it on reading back and was refused ('its nodes and edges differ').
+    "L-3px": (np.array([[0, 1], [1, 1]], bool), 3.0),
+    "bar-2px": (np.array([[1, 1]], bool), 2.0),
+    "L-and-bar": (np.array([[0, 1, 0, 0], [1, 1, 0, 0], [0, 0, 0, 0], [1, 1, 0, 0]], bool), 2.0),
+}
+
+
+@pytest.mark.parametrize("name", sorted(SMALL_AT_COARSE_SPACING))
+def test_a_small_object_at_a_coarse_spacing_reloads(tmp_path, name):
+    mask, spacing = SMALL_AT_COARSE_SPACING[name]
+    mask = np.pad(mask, 1)
+    res = md.denoise(mask, spacing=spacing, remove_specks=False)
+    (path,) = write_outputs(res, InputShape(name, mask, "mask"), tmp_path, formats="axis")
+    saved = read_axis_json(path)
+    assert saved.result == res
+    again = write_outputs(
+        saved.result, InputShape(name, mask, "mask"), tmp_path / "b", formats="axis"
+    )
+    assert again[0].read_bytes() == path.read_bytes()
+
+
+@pytest.mark.parametrize("name", SAMPLE_NAMES)
+def test_an_axis_file_holds_outlines_only_where_they_decide(tmp_path, name):
+    # At the default spacing the samples decide as the outline does: no 'outlines' member.
+    mask = load_sample(name)
+    res = md.denoise(mask)
+    (path,) = write_outputs(res, InputShape(name, mask, "mask"), tmp_path, formats="axis")
+    assert "outlines" not in json.loads(path.read_text())["boundary"]
 
 
 D4 = {

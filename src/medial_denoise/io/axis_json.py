@@ -47,8 +47,11 @@ without a repeated closing point; ``kept_as_is``, one ``{"object", "polygon", "p
 per object too small to triangulate (its outline as a GeoJSON geometry, and for an image its
 pixel ``[[rows], [cols]]`` or null); ``lone_pixels``, the same for each other object of an
 image that is a single pixel (its outline, the pixel's diamond, decides how its axis is
-built, and its 3 samples do not hold it); ``specks`` and ``speck_area``, the objects dropped
-as noise before the axis was built.
+built, and its 3 samples do not hold it); ``outlines``, only when there is one, the same for
+each other object whose outline decides something its samples would decide otherwise
+(whether it is too thin to triangulate or has a hole: a small object at a coarse spacing,
+whose few samples cut its corners); ``specks`` and ``speck_area``, the objects dropped as
+noise before the axis was built.
 
 ``coordinates`` is ``"image"`` for a mask input: ``x`` is the column and ``y`` the row, pixel
 centres at integers, origin at the top-left pixel, ``y`` pointing down. It is ``"geometry"``
@@ -70,7 +73,14 @@ import math
 
 import numpy as np
 
-__all__ = ["AXIS_SCHEMA", "axis_to_json", "boundary_to_json", "coordinate_system", "json_list"]
+__all__ = [
+    "AXIS_SCHEMA",
+    "axis_to_json",
+    "boundary_to_json",
+    "coordinate_system",
+    "json_list",
+    "loops_polygon",
+]
 
 #: The value of the ``schema`` member.
 AXIS_SCHEMA = "medial-denoise/axis/2"
@@ -200,10 +210,59 @@ def boundary_to_json(boundary, unprocessed=()):
 
     as_is = {int(k) for k in unprocessed}
     lone = [k for k in range(boundary.n_objects) if pixels[k] is not None and k not in as_is]
-    return {
+    out = {
         "loops": [[np.asarray(r).tolist() for r in obj] for obj in boundary.loops],
         "kept_as_is": [outline(k) for k in unprocessed],
         "lone_pixels": [outline(k) for k in lone],
-        "specks": 0 if removed is None else int(removed.specks),
-        "speck_area": 0.0 if removed is None else float(removed.speck_area),
     }
+    decided = [k for k in _outline_decides(boundary) if k not in as_is and pixels[k] is None]
+    if decided:
+        out["outlines"] = [outline(k) for k in decided]
+    out["specks"] = 0 if removed is None else int(removed.specks)
+    out["speck_area"] = 0.0 if removed is None else float(removed.speck_area)
+    return out
+
+
+def loops_polygon(loops):
+    """The polygon of an object's sampled loops (outer first), as a reloaded file has it.
+
+    :func:`~medial_denoise.io.read_axis.read_axis_json` gives this polygon to every object
+    whose outline the file does not hold; None for a loop of fewer than three samples.
+    """
+    import shapely
+
+    return shapely.Polygon(loops[0], loops[1:]) if len(loops[0]) >= 3 else None
+
+
+def _outline_decides(boundary):
+    """Objects whose own outline, not the polygon of their samples, decides their axis.
+
+    :func:`~medial_denoise.build_axis` reads two things from an object's outline (the
+    unsampled polygon): whether it is too thin to triangulate, and whether it has a hole.
+    At a coarse spacing a small object's samples cut its corners (an L of three pixels at
+    spacing 3 has 3 samples, a triangle thinner than the outline), so the polygon of the
+    samples alone could decide otherwise when the file is read back.
+    """
+    import dataclasses
+
+    import shapely
+
+    from ..axis import _too_thin
+
+    polys, broken = [], []
+    for k, loops in enumerate(boundary.loops):
+        try:
+            polys.append(loops_polygon(loops))
+        except (ValueError, shapely.errors.GEOSException):  # the reader cannot make it either
+            polys.append(None)
+            broken.append(k)
+    if not polys:
+        return []
+    sampled = dataclasses.replace(boundary, polygons=tuple(polys))
+    own = np.asarray(boundary.polygons, dtype=object)
+    differs = _too_thin(boundary) != _too_thin(sampled)
+    differs |= (shapely.get_num_interior_rings(own) > 0) != (
+        shapely.get_num_interior_rings(np.asarray(polys, dtype=object)) > 0
+    )
+    differs[broken] = True
+    return np.flatnonzero(differs).tolist()

@@ -82,6 +82,7 @@ def _boundary(doc, path):
 
     from ..boundary import Boundary
     from ..specks import Removed
+    from .axis_json import loops_polygon
 
     bnd = _member(doc, "boundary", dict, path)
     objects = _member(doc, "objects", list, path)
@@ -95,7 +96,11 @@ def _boundary(doc, path):
         spacings = np.array([float(o["spacing"]) for o in objects])
         holes = np.array([int(o["holes_filled"]) for o in objects], dtype=np.int64)
         hole_area = np.array([float(o["hole_area_filled"]) for o in objects])
-        outlines = [*bnd.get("kept_as_is", []), *bnd.get("lone_pixels", [])]
+        outlines = [
+            *bnd.get("kept_as_is", []),
+            *bnd.get("lone_pixels", []),
+            *bnd.get("outlines", []),
+        ]
         as_is = {int(e["object"]): e for e in outlines}
         specks, speck_area = int(bnd["specks"]), float(bnd["speck_area"])
     except (TypeError, ValueError, KeyError) as exc:
@@ -123,7 +128,7 @@ def _boundary(doc, path):
             except (TypeError, ValueError, KeyError, AttributeError) as exc:
                 raise _fail(path, f"bad outline of object {k}: {exc}") from None
         else:
-            polygons.append(shapely.Polygon(obj[0], obj[1:]) if len(obj[0]) >= 3 else None)
+            polygons.append(loops_polygon(obj))
         px = None if entry is None else entry.get("pixels")
         pixels.append(None if px is None else np.asarray(px, dtype=np.int64).reshape(2, -1))
     return Boundary(
