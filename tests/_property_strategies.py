@@ -74,8 +74,11 @@ def _star(draw, n_max, r_min, r_max):
 
 
 @st.composite
-def polygons(draw):
-    """Star-shaped simple polygons, some with a star-shaped hole, scaled and moved."""
+def polygons(draw, offset=None):
+    """Star-shaped simple polygons, some with a star-shaped hole, scaled and moved.
+
+    Moved by up to 1000 in x and y, or with `offset`, by up to `offset` times their scale.
+    """
     poly = shapely.Polygon(_star(draw, 24, 0.4, 1.0))
     if draw(st.booleans()):
         hole = shapely.Polygon(_star(draw, 8, 0.05, 0.25))
@@ -83,7 +86,8 @@ def polygons(draw):
             poly = shapely.Polygon(poly.exterior.coords, [hole.exterior.coords])
     scale = 10 ** draw(st.floats(-1, 3))
     poly = shapely.affinity.scale(poly, scale, scale, origin=(0, 0))
-    dx, dy = draw(st.floats(-1e3, 1e3)), draw(st.floats(-1e3, 1e3))
+    reach = 1e3 if offset is None else offset * scale
+    dx, dy = draw(st.floats(-reach, reach)), draw(st.floats(-reach, reach))
     poly = shapely.affinity.translate(poly, dx, dy)
     assume(poly.is_valid)
     return poly

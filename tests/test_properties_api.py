@@ -196,6 +196,48 @@ def test_an_unusable_input_raises_one_library_error(shape):
         md.sample_boundary(shape)
 
 
+STAGES = {
+    "prune": lambda axis, sel: md.prune(axis, threshold=0.01),  # takes no selection
+    "restore_features": lambda axis, sel: md.restore_features(axis, sel),
+    "reconstruct_mask": lambda axis, sel: md.reconstruct_mask(axis, sel, image_shape=(5, 5)),
+    "reconstruct_geometry": lambda axis, sel: md.reconstruct_geometry(axis, sel),
+    "from_stages": lambda axis, sel: md.DenoiseResult.from_stages(axis, sel),
+}
+
+
+@st.composite
+def bad_selections(draw, n):
+    """Node selections that are not an (n,) array of bool."""
+    wrong = draw(st.integers(0, n + 3).filter(lambda m: m != n))
+    return draw(
+        st.sampled_from(
+            [
+                np.ones(wrong, dtype=bool),
+                np.ones((n, 2), dtype=bool),
+                np.ones((), dtype=bool),
+                [True] * wrong,
+                "abc",
+                {"a": 1},
+            ]
+        )
+    )
+
+
+@PROPERTY
+@given(shape=shapes, stage=st.sampled_from(sorted(STAGES)), data=st.data())
+def test_the_stages_refuse_a_bad_axis_or_selection_with_one_library_error(shape, stage, data):
+    axis = md.build_axis(shape)
+    call = STAGES[stage]
+    not_an_axis = data.draw(st.sampled_from([None, "axis", shape, axis.boundary]))
+    with pytest.raises(md.MedialDenoiseError) as info:
+        call(not_an_axis, np.ones(axis.n_nodes, bool))
+    check_library_error(info.value, "axis")
+    if stage != "prune":
+        with pytest.raises(md.MedialDenoiseError) as info:
+            call(axis, data.draw(bad_selections(axis.n_nodes)))
+        check_library_error(info.value)
+
+
 @PROPERTY
 @given(shape=shapes, opts=options())
 def test_any_documented_options_give_a_result_that_records_them(shape, opts):
@@ -206,8 +248,6 @@ def test_any_documented_options_give_a_result_that_records_them(shape, opts):
     recorded = res.options.as_dict()
     paper = opts["restoration"] == "paper"
     for name, value in opts.items():
-        if name in ("connectivity",):
-            continue
         if paper and name in PAPER_RULE:
             assert recorded[name] == PAPER_RULE[name], name
         else:
@@ -284,6 +324,43 @@ def test_the_pipeline_is_its_stages_and_restores_only_pruned_nodes(shape, opts):
     # Every kept edge joins two kept nodes.
     edges = res.edges()
     assert res.kept[edges].all()
+
+
+@PROPERTY
+@given(shape=shapes, opts=options())
+def test_the_axis_is_the_tree_its_docstring_defines(shape, opts):
+    res = denoise(shape, **absolute(shape, opts))
+    axis = res.axis
+    child = np.flatnonzero(axis.parents >= 0)
+    parent = axis.parents[child]
+    # Tree edges and cycle edges join neighbours: triangles that share an edge.
+    assert (axis.neighbors[child] == parent[:, None]).any(axis=1).all()
+    for a, b in axis.cycle_edges.tolist():
+        assert a < b and b in axis.neighbors[a]
+    # Breadth-first from the largest circle, the lowest id on ties.
+    for k in range(res.n_objects):
+        on = np.flatnonzero(axis.objects == k)
+        if k in res.unprocessed:
+            assert axis.roots[k] == -1 and len(on) == 0
+            continue
+        assert axis.roots[k] == on[np.argmax(axis.radii[on])]
+        # An object with h holes (those left after pinholes are filled) has h cycle edges.
+        cycles = int((axis.objects[axis.cycle_edges[:, 0]] == k).sum())
+        assert cycles == len(res.loops[k]) - 1, (k, cycles)
+    # Gradient (r - r_parent) / |c - c_parent| (0 at roots and on zero-length segments).
+    d = np.hypot(*(axis.centers[child] - axis.centers[parent]).T)
+    dr = axis.radii[child] - axis.radii[parent]
+    moved = d > 0
+    g = axis.gradients[child]
+    np.testing.assert_allclose(g[moved], dr[moved] / d[moved], rtol=1e-9, atol=1e-12)
+    assert (g[~moved] == 0).all() and (axis.gradients[axis.parents < 0] == 0).all()
+    # Significance: a node's triangle area plus its children's significance.
+    below = np.zeros(axis.n_nodes)
+    np.add.at(below, parent, axis.subtree_areas[child])
+    scale = max(float(axis.object_areas.max(initial=0.0)), 1e-300)
+    np.testing.assert_allclose(
+        axis.subtree_areas, axis.triangle_areas + below, rtol=1e-9, atol=1e-12 * scale
+    )
 
 
 @PROPERTY

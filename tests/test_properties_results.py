@@ -17,7 +17,7 @@ import warnings
 import numpy as np
 import pytest
 import shapely
-from hypothesis import assume, given
+from hypothesis import given
 from hypothesis import strategies as st
 
 import medial_denoise as md
@@ -223,19 +223,9 @@ def test_a_turned_or_flipped_mask_keeps_its_counts_and_its_whole_axis(mask, name
     assert differ <= max(2, 0.01 * mask.sum()), differ
 
 
-@st.composite
-def near_polygons(draw):
-    """polygons() kept within a few extents of the origin (no shift before triangulating)."""
-    poly = draw(polygons())
-    x0, y0, x1, y1 = poly.bounds
-    extent = max(x1 - x0, y1 - y0)
-    c = poly.centroid
-    assume(max(abs(c.x), abs(c.y)) <= 4 * extent)
-    return poly
-
-
 @PROPERTY
-@given(poly=near_polygons(), k=st.integers(-8, 8), opts=options())
+# Within 4 times its size of the origin: not moved before triangulating.
+@given(poly=polygons(offset=4.0), k=st.integers(-8, 8), opts=options())
 def test_scaling_a_polygon_by_a_power_of_two_scales_the_result_exactly(poly, k, opts):
     # Multiplying every coordinate by 2**k is exact in floating point, and so is everything
     # computed from them (the default spacing sqrt(area) / 100, the samples, the circles, the
