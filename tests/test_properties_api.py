@@ -481,6 +481,40 @@ def test_the_polygon_is_inscribed_in_the_mask_within_the_circle_tolerance(mask, 
     assert (gap <= tol * (1 + 1e-9) + 1e-9).all(), gap.max()
 
 
+def _block_and_speck():
+    mask = np.zeros((3, 11), dtype=bool)
+    mask[:, 6:] = True
+    mask[1, 0] = True
+    return mask
+
+
+@pytest.mark.parametrize("connectivity", [1, 2])
+@pytest.mark.parametrize("threshold_area", [7.0, 10.0])
+def test_the_polygon_keeps_a_kept_triangle_beside_its_cap(connectivity, threshold_area):
+    # Found by the property above. One kept circle of the block (r = 1.60): its cap over an
+    # edge through about its centre ended an ulp off the triangle's vertex (the arc's end
+    # was computed from its angle), and GEOS's union of the parts returned the cap without
+    # the triangle: pixel centres (8, 1) and (8, 2), inside the triangle, were 0.27 and 0.29
+    # from the polygon, circle_tolerance 0.11.
+    mask = _block_and_speck()
+    res = md.denoise(
+        mask,
+        spacing=1.125,
+        threshold_area=threshold_area,
+        restore=False,
+        connectivity=connectivity,
+        remove_specks=False,
+        fill_holes=False,
+    )
+    assert res.mask[1:3, 8].all()
+    points = shapely.points([(8.0, 1.0), (8.0, 2.0)])
+    assert (shapely.distance(res.geometry, points) <= 0.1 * 1.125).all()  # the tolerance
+    kept = np.flatnonzero(res.kept)
+    corners = res.samples[res.triangles[kept]]
+    triangles = shapely.polygons(np.concatenate([corners, corners[:, :1]], axis=1))
+    assert shapely.union_all(triangles).difference(res.geometry).area <= 1e-12
+
+
 @PROPERTY
 @given(poly=polygons(), opts=options())
 def test_a_polygon_gives_a_valid_geometry_of_the_kept_circles(poly, opts):
