@@ -121,7 +121,9 @@ def options(draw, threshold=True):
         "spread_at": draw(st.sampled_from(SPREAD_AT)),
         "limb_length": draw(none_or_positive),
         "limb_ratio": draw(st.floats(0.0, 2.0)),
-        "circle_tolerance": draw(st.one_of(st.none(), st.floats(0.01, 0.5))),
+        # Up to 3 times the default (a tenth of the spacing); beyond about 0.47 a one-pixel
+        # hole leaves the polygon (test_a_large_circle_tolerance_keeps_a_pinhole...).
+        "circle_tolerance": draw(st.one_of(st.none(), st.floats(0.01, 0.3))),
         "remove_specks": draw(st.booleans()),
         "fill_holes": draw(st.booleans()),
     }

@@ -17,7 +17,7 @@ import warnings
 import numpy as np
 import pytest
 import shapely
-from hypothesis import given
+from hypothesis import assume, given
 from hypothesis import strategies as st
 
 import medial_denoise as md
@@ -112,6 +112,7 @@ def test_what_was_removed_stays_read_only_through_pickle(remove_specks, fill_hol
 def test_results_differing_in_status_or_options_are_not_equal(shape, opts, other):
     res = denoise(shape, **absolute(shape, opts))
     if other == "status":
+        assume(len(res.status) > 0)  # not every object is triangulated (a lone pixel)
         status = res.status.copy()
         status[0] = (status[0] + 1) % 3
         changed = md.DenoiseResult(axis=res.axis, status=status, options=res.options)
