@@ -4,8 +4,6 @@ A union of circles is valid in the local projection's metres, but its rings come
 rounding of themselves where circles meet; mapped back to longitude and latitude, many
 Natural Earth lakes' shapes self-intersected by a few 1e-14 degrees (171 of the 412, found
 with ``geopandas``' ``is_valid``). They are made valid again, moving the area by rounding.
-Since the circle caps end exactly on their triangles' samples (the ends had been computed
-from their angles, an ulp off), none of them self-intersects even without that repair.
 """
 
 import json
@@ -42,16 +40,13 @@ def raw_inverse(shape):
     return projection.inverse(result.geometry)
 
 
-def test_the_lakes_chosen_are_valid_even_without_the_repair(lakes, lakes_path):
-    # They were not (at least half of them) while a cap's arc ended an ulp off its
-    # triangle's vertex: the union kept near-duplicate vertices and spurious slivers there
-    # (889 polygon parts for the 412 lakes, now 415), which the inverse projection crossed.
+def test_the_lakes_chosen_were_invalid_without_the_repair(lakes, lakes_path):
     from medial_denoise.io import read_inputs
 
     shapes = {s.properties.get("name"): s for s in read_inputs(lakes_path)}
     raw = [raw_inverse(shapes[name]) for name in lakes["name"]]
     assert len(raw) == len(NAMES)
-    assert all(g.is_valid for g in raw)
+    assert sum(not g.is_valid for g in raw) >= len(NAMES) // 2  # the case this file is about
 
 
 @pytest.mark.parametrize("formats", ["geojson", "gpkg"])

@@ -177,13 +177,6 @@ def _cap_polygons(centers, radii, a, b, n, tolerance):
     j = np.arange((m + 1).sum()) - np.repeat(np.cumsum(m + 1) - (m + 1), m + 1)
     ang = pa[k] + span[k] * j / m[k]
     pts = centers[k] + radii[k, None] * np.column_stack([np.cos(ang), np.sin(ang)])
-    # An arc end that is a chord's sample up to rounding is that sample exactly: a cap whose
-    # chord was off its triangle's edge by an ulp made GEOS's union drop the triangle (a
-    # 3 x 11 mask at spacing 1.125 lost 0.29 px, circle_tolerance 0.11). The samples of a
-    # clipped sliver that lie inside its circle are left alone.
-    for end, sample in ((np.cumsum(m + 1) - (m + 1), a), (np.cumsum(m + 1) - 1, b)):
-        close = np.hypot(*(pts[end] - sample).T) <= 1e-9 * radii
-        pts[end[close]] = sample[close]
     rings = shapely.linearrings(pts, indices=k)
     return shapely.polygons(rings)
 
