@@ -288,6 +288,22 @@ def loops_polygon(loops):
 
     :func:`~medial_denoise.io.read_axis.read_axis_json` gives this polygon to every object
     whose outline the file does not hold; None for a loop of fewer than three samples.
+
+    Parameters
+    ----------
+    loops : sequence of (M, 2) ndarray of float
+        One object's sampled loops, the outer loop first, then its holes.
+
+    Returns
+    -------
+    shapely.Polygon or None
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> square = np.array([[0.0, 0.0], [4.0, 0.0], [4.0, 4.0], [0.0, 4.0]])
+    >>> loops_polygon([square, square[::-1] / 4 + 1]).area
+    15.0
     """
     import shapely
 
