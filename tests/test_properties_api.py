@@ -481,20 +481,14 @@ def test_the_polygon_is_inscribed_in_the_mask_within_the_circle_tolerance(mask, 
     assert (gap <= tol * (1 + 1e-9) + 1e-9).all(), gap.max()
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="reconstruction closes every hole of the polygon smaller than circle_tolerance "
-    "squared as an artefact, real ones too (reported, not fixed: a reconstruction choice)",
-)
 @pytest.mark.parametrize("spacing", [None, 2.0])
 def test_a_large_circle_tolerance_keeps_a_pinhole_that_the_mask_keeps(spacing):
     # Found by the property above at circle_tolerance=0.5 (drawn up to 0.5 then; now 0.3):
     # the union of circles around a one-pixel hole leaves a hole of 0.22 px², which
-    # _close_pinholes fills once circle_tolerance**2 exceeds it (tolerance >= 0.47), so
-    # the polygon covers the pixel centre (2, 2) that no kept circle holds, while the mask
-    # and the axis (one cycle edge) keep the hole. At the default tolerance (a tenth of the
-    # spacing) a mask's hole is far too large for this; a polygon's hole below 1e-6 of its
-    # object's area, kept with fill_holes=False, would be filled too.
+    # _close_pinholes filled as an artefact once circle_tolerance**2 exceeded it (tolerance
+    # >= 0.47), so the polygon covered the pixel centre (2, 2) that no kept circle holds,
+    # while the mask and the axis (one cycle edge) keep the hole. Small rings inside a hole
+    # loop of the input are now kept: only the gaps between chords are closed.
     mask = np.pad(np.array([[1, 1, 1], [1, 0, 1], [1, 1, 1]], bool), 1)
     res = md.denoise(mask, threshold=0.0, fill_holes=False, spacing=spacing, circle_tolerance=0.5)
     assert not res.mask[2, 2] and len(res.axis.cycle_edges) == 1

@@ -388,17 +388,41 @@ def _geometry(axis, sel, tolerance):
     # Caps thinner than the tolerance are left out, so where two chords meet at a flat or
     # clipped triangle a sliver of a hole can open, far smaller than the tolerance squared:
     # not a hole of the circle union within the tolerance. Close those.
+    # A real hole, however small, lies inside one of the input's hole loops; those are kept.
     spacings = axis.boundary.spacings
     tol = tolerance if tolerance is not None else 0.1 * float(np.min(spacings, initial=np.inf))
-    return shapely.MultiPolygon([_close_pinholes(p, tol**2) for p in polys])
+    holes = _HoleLoops(axis.boundary)
+    return shapely.MultiPolygon([_close_pinholes(p, tol**2, holes) for p in polys])
 
 
-def _close_pinholes(poly, min_area):
-    """`poly` without the interior rings whose area is below `min_area`."""
+class _HoleLoops:
+    """The polygons of the boundary's hole loops, made on first use."""
+
+    def __init__(self, boundary):
+        self._boundary, self._tree = boundary, None
+
+    def contains(self, points):
+        """Which of `points` lie inside a hole loop."""
+        if self._tree is None:
+            rings = [r for obj in self._boundary.loops for r in obj[1:] if len(r) >= 3]
+            self._tree = shapely.STRtree([shapely.Polygon(r) for r in rings])
+        hit = self._tree.query(points, predicate="within")
+        inside = np.zeros(len(points), dtype=bool)
+        inside[hit[0]] = True
+        return inside
+
+
+def _close_pinholes(poly, min_area, holes):
+    """`poly` without the interior rings below `min_area` that lie in no hole loop."""
     if not poly.interiors:
         return poly
-    rings = list(poly.interiors)
-    keep = shapely.area(shapely.polygons(rings)) >= min_area
+    rings = shapely.polygons(list(poly.interiors))
+    keep = shapely.area(rings) >= min_area
+    if not keep.all():
+        small = np.flatnonzero(~keep)
+        keep[small] = holes.contains(shapely.point_on_surface(rings[small]))
     if keep.all():
         return poly
-    return shapely.Polygon(poly.exterior, [r for r, k in zip(rings, keep, strict=True) if k])
+    return shapely.Polygon(
+        poly.exterior, [r for r, k in zip(poly.interiors, keep, strict=True) if k]
+    )
