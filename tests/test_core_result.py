@@ -137,3 +137,44 @@ def test_no_bare_builtin_raise_in_the_package():
         for line, name in _builtin_raises(p)
     ]
     assert not bad, "raise a MedialDenoiseError subclass instead:\n" + "\n".join(bad)
+
+
+@pytest.mark.parametrize(
+    ("options", "recorded"),
+    [
+        ({"connectivity": np.int64(2)}, {"connectivity": 2}),
+        ({"connectivity": 1.0}, {"connectivity": 1}),
+        ({"chains": np.str_("ends")}, {"chains": "ends"}),
+        ({"restore": np.bool_(False)}, {"restore": False}),
+        ({"restore": 1}, {"restore": True}),
+    ],
+)
+def test_choices_are_recorded_as_plain_python_values(options, recorded, tmp_path):
+    """np.int64(2) was recorded as it came, and writing the axis JSON then failed."""
+    import json
+
+    from medial_denoise.io import axis_to_json
+
+    res = md.denoise(SHAPES["mask"], **options)
+    for name, value in recorded.items():
+        got = getattr(res.options, name)
+        assert got == value and type(got) is type(value)
+    json.dumps(axis_to_json(res))
+
+
+@pytest.mark.parametrize(
+    "options",
+    [
+        {"connectivity": True},
+        {"connectivity": np.bool_(False)},
+        {"chains": 1},
+        {"restore": 2},
+        {"connectivity": np.array([1, 2])},
+        {"follow": None},
+    ],
+)
+def test_a_choice_of_another_kind_is_refused(options):
+    """True == 1, but connectivity=True was taken as connectivity 1 and recorded as True."""
+    (name,) = options
+    with pytest.raises(md.InputError, match=f"^{name}=.* is not valid; choose one of"):
+        md.denoise(SHAPES["mask"], **options)

@@ -19,11 +19,24 @@ __all__ = [
 
 
 def check_choice(name, value, choices):
-    """Return `value` if it is one of `choices`, else raise InputError listing them."""
-    if value not in choices:
-        valid = ", ".join(repr(c) for c in choices)
-        raise InputError(f"{name}={value!r} is not valid; choose one of {valid}")
-    return value
+    """Return the choice out of `choices` that `value` is, else raise InputError listing them.
+
+    The choice itself is returned, so a NumPy scalar comes back as the plain Python value
+    (``np.int64(2)`` as ``2``, which JSON can write; ``restore=1`` as ``True``). A bool is a
+    choice only among bools (``True == 1``, but ``connectivity=True`` is no connectivity).
+    """
+    for choice in choices:
+        if isinstance(value, bool | np.bool_) and not isinstance(choice, bool):
+            continue
+        if isinstance(value, str | np.str_) != isinstance(choice, str):
+            continue
+        try:
+            if bool(value == choice):
+                return choice
+        except (TypeError, ValueError):  # an array, or a value that does not compare
+            break
+    valid = ", ".join(repr(c) for c in choices)
+    raise InputError(f"{name}={value!r} is not valid; choose one of {valid}")
 
 
 def _real(name, value, error=InputError):

@@ -191,15 +191,19 @@ class DenoiseOptions:
         if threshold is None and threshold_area is None:
             threshold = DEFAULT_THRESHOLD
         threshold, threshold_area = check_thresholds(threshold, threshold_area)
-        for name in ("restore", "remove_specks", "fill_holes"):
-            check_choice(name, getattr(self, name), (True, False))
-        check_choice("connectivity", self.connectivity, CONNECTIVITIES)
-        check_choice("direction", self.direction, DIRECTIONS)
-        check_choice("gradient", self.gradient, GRADIENTS)
-        check_choice("restoration", self.restoration, RESTORATIONS)
-        check_choice("chains", self.chains, CHAINS)
-        check_choice("follow", self.follow, FOLLOWS)
-        check_choice("spread_at", self.spread_at, SPREAD_AT)
+        for name, choices in (
+            ("restore", (True, False)),
+            ("remove_specks", (True, False)),
+            ("fill_holes", (True, False)),
+            ("connectivity", CONNECTIVITIES),
+            ("direction", DIRECTIONS),
+            ("gradient", GRADIENTS),
+            ("restoration", RESTORATIONS),
+            ("chains", CHAINS),
+            ("follow", FOLLOWS),
+            ("spread_at", SPREAD_AT),
+        ):  # recorded as the choice itself: np.int64(2) as 2
+            object.__setattr__(self, name, check_choice(name, getattr(self, name), choices))
         tolerance = check_nonnegative("tolerance", self.tolerance)
         if self.restoration == "paper":  # the paper's rule, whatever the options say
             for name, value in PAPER_RULE.items():
@@ -208,9 +212,6 @@ class DenoiseOptions:
         checked = {
             "threshold": threshold,
             "threshold_area": threshold_area,
-            "restore": bool(self.restore),
-            "remove_specks": bool(self.remove_specks),
-            "fill_holes": bool(self.fill_holes),
             "tolerance": tolerance,
             "min_gain": check_nonnegative("min_gain", self.min_gain),
             "min_turn": check_nonnegative("min_turn", self.min_turn),
