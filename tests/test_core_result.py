@@ -178,3 +178,20 @@ def test_a_choice_of_another_kind_is_refused(options):
     (name,) = options
     with pytest.raises(md.InputError, match=f"^{name}=.* is not valid; choose one of"):
         md.denoise(SHAPES["mask"], **options)
+
+
+def test_a_boundary_leaves_the_callers_views_writeable():
+    """Its loops were frozen in place: a caller's view of their own array became read-only."""
+    made = md.sample_boundary(SHAPES["mask"])
+    mine = np.array(made.loops[0][0])
+    view = mine[:]
+    b = md.Boundary(
+        loops=((view,),),
+        spacings=made.spacings,
+        polygons=made.polygons,
+        image_shape=made.image_shape,
+        kind=made.kind,
+    )
+    assert view.flags.writeable and mine.flags.writeable
+    assert not b.loops[0][0].flags.writeable
+    np.testing.assert_array_equal(b.loops[0][0], mine)

@@ -115,9 +115,8 @@ class Boundary:
 
     def __post_init__(self):
         freeze_arrays(self)
-        for obj in self.loops:
-            for ring in obj:
-                ring.flags.writeable = False
+        loops = tuple(tuple(read_only(ring, copy=False) for ring in obj) for obj in self.loops)
+        object.__setattr__(self, "loops", loops)  # as freeze_arrays does: views are copied
         if self.pixels is not None:  # what an unprocessed object's mask is drawn from
             pixels = tuple(None if p is None else read_only(p, copy=False) for p in self.pixels)
             object.__setattr__(self, "pixels", pixels)
