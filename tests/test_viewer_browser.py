@@ -11,13 +11,9 @@ import numpy as np
 import pytest
 
 import medial_denoise as md
+from _browser import sync_api  # noqa: F401 (skips this module without playwright or chromium)
 from medial_denoise.io import InputShape
 from test_viewer_options import tadpole
-
-CHROMIUM = "/usr/bin/chromium"
-sync_api = pytest.importorskip("playwright.sync_api")
-if not os.access(CHROMIUM, os.X_OK):
-    pytest.skip(f"{CHROMIUM} is not installed", allow_module_level=True)
 
 
 def _shapes():
@@ -54,17 +50,6 @@ def url():
     yield f"http://127.0.0.1:{srv.server_address[1]}/"
     srv.shutdown()
     srv.server_close()
-
-
-@pytest.fixture(scope="module")
-def browser():
-    with sync_api.sync_playwright() as pw:
-        try:
-            chromium = pw.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox"])
-        except Exception as exc:  # a broken browser install: skip, do not fail CI
-            pytest.skip(f"cannot start {CHROMIUM}: {str(exc).splitlines()[0]}")
-        yield chromium
-        chromium.close()
 
 
 @pytest.fixture

@@ -17,7 +17,6 @@ both there; browsers are never downloaded. The page runs under its own Content-S
 """
 
 import json
-import os
 import re
 import shlex
 import threading
@@ -30,14 +29,10 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
+from _browser import sync_api  # noqa: F401 (skips this module without playwright or chromium)
 from medial_denoise.samples import load_sample
 from medial_denoise.viewer.params import defaults_document
 from test_viewer_options import tadpole
-
-CHROMIUM = "/usr/bin/chromium"
-sync_api = pytest.importorskip("playwright.sync_api")
-if not os.access(CHROMIUM, os.X_OK):
-    pytest.skip(f"{CHROMIUM} is not installed", allow_module_level=True)
 
 
 class _PageControls(HTMLParser):
@@ -137,17 +132,6 @@ def url(sources):
     srv.shutdown()
     srv.server_close()
     thread.join(timeout=5)
-
-
-@pytest.fixture(scope="module")
-def browser():
-    with sync_api.sync_playwright() as pw:
-        try:
-            chromium = pw.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox"])
-        except Exception as exc:  # a broken browser install: skip, do not fail CI
-            pytest.skip(f"cannot start {CHROMIUM}: {str(exc).splitlines()[0]}")
-        yield chromium
-        chromium.close()
 
 
 class _Watch:
