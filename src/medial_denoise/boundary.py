@@ -115,8 +115,15 @@ class Boundary:
 
     def __post_init__(self):
         freeze_arrays(self)
-        loops = tuple(tuple(read_only(ring, copy=False) for ring in obj) for obj in self.loops)
-        object.__setattr__(self, "loops", loops)  # as freeze_arrays does: views are copied
+        # as freeze_arrays does: views are copied; an object's rings that are already
+        # read-only (every Boundary's, e.g. when a split shares them) are kept as they are
+        loops = tuple(
+            obj
+            if not any(ring.flags.writeable for ring in obj)
+            else tuple(read_only(ring, copy=False) for ring in obj)
+            for obj in self.loops
+        )
+        object.__setattr__(self, "loops", loops)
         if self.pixels is not None:  # what an unprocessed object's mask is drawn from
             pixels = tuple(None if p is None else read_only(p, copy=False) for p in self.pixels)
             object.__setattr__(self, "pixels", pixels)
