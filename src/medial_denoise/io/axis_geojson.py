@@ -13,7 +13,8 @@ The ``STEM.axis.geojson`` file, what a GIS user loads. Its features are:
   ``shapely.node``, if ``polygonize`` drops a ring.) Properties: ``kind: "axis"``,
   ``object``, ``branch`` (index), ``nodes`` (node ids, as in ``STEM.axis.json``), ``status``
   (per vertex: ``"kept"`` or ``"restored"``), ``radius`` (per vertex, input units) and
-  ``width_mean``, ``width_min``, ``width_max`` (width = 2 * radius, over the vertices). An
+  ``width_mean``, ``width_min``, ``width_max`` (width = 2 * radius, over the branch's nodes:
+  a closed ring's first node, repeated at its end, counted once, as in the branch table). An
   object whose kept axis is a single node gives a ``Point`` instead;
 * one feature with ``kind: "shape"``: the reconstructed shape (:attr:`DenoiseResult.geometry`)
   as a ``Polygon`` or ``MultiPolygon`` (outer rings counter-clockwise, holes clockwise, in the
@@ -84,6 +85,9 @@ def _axis_feature(result, index, ids, names):
     xy = result.centers[ids]
     radius = result.radii[ids]
     width = 2.0 * radius
+    # A closed ring lists its first node again at its end: count it once in the mean, as
+    # branch_table does, so that joining on `branch` gives the CSV's widths.
+    once = width[:-1] if len(ids) > 2 and ids[0] == ids[-1] else width
     if len(ids) >= 2:
         geometry = {"type": "LineString", "coordinates": xy.tolist()}
     else:
@@ -98,7 +102,7 @@ def _axis_feature(result, index, ids, names):
             "nodes": ids.tolist(),
             "status": names[ids].tolist(),
             "radius": json_list(radius),
-            "width_mean": float(width.mean()),
+            "width_mean": float(once.mean()),
             "width_min": float(width.min()),
             "width_max": float(width.max()),
         },
