@@ -49,3 +49,50 @@ def test_axis_geojson_widths_are_the_branch_tables(tmp_path, case):
         assert p["width_mean"] == pytest.approx(widths.mean(), rel=1e-12)
         assert p["width_mean"] == pytest.approx(row["width_mean"], rel=1e-12)
         assert (p["width_min"], p["width_max"]) == (row["width_min"], row["width_max"])
+
+
+@pytest.fixture(scope="module")
+def mixed_collection(tmp_path_factory):
+    """A projected FeatureCollection of one Polygon (with a hole) and one MultiPolygon."""
+    gpd = pytest.importorskip("geopandas")
+    pytest.importorskip("pyogrio")
+    tmp = tmp_path_factory.mktemp("mixed")
+    plate = shapely.Polygon(
+        [(0, 0), (2000, 0), (2000, 300), (0, 300)],
+        [[(900, 100), (1100, 100), (1100, 200), (900, 200)]],
+    )
+    pair = shapely.MultiPolygon(
+        [shapely.box(3000, 0, 3400, 1200), shapely.box(3600, 0, 4800, 200)]
+    )
+    frame = gpd.GeoDataFrame({"name": ["plate", "pair"]}, geometry=[plate, pair], crs="EPSG:32633")
+    path = tmp / "mixed.geojson"
+    frame.to_file(path, driver="GeoJSON")
+    out = tmp / "out"
+    from click.testing import CliRunner
+
+    from medial_denoise.cli import main
+
+    result = CliRunner().invoke(main, ["denoise", str(path), "-o", str(out), "-f", "geojson,gpkg"])
+    assert result.exit_code == 0, result.output
+    return frame, out
+
+
+@pytest.mark.parametrize(
+    ("name", "layer"), [("mixed.shapes.geojson", None), ("mixed.gpkg", "shapes")]
+)
+def test_shapes_layer_has_one_geometry_type(mixed_collection, name, layer):
+    # shapes.geojson wrote a one-part shape as a Polygon and a two-part one as a
+    # MultiPolygon: OGR (QGIS, ogr2ogr) saw a layer of type Unknown, while the GeoPackage's
+    # shapes layer is MultiPolygon.
+    import pyogrio
+
+    frame, out = mixed_collection
+    info = pyogrio.read_info(out / name, layer=layer)
+    assert info["geometry_type"] == "MultiPolygon"
+    assert info["crs"] == "EPSG:32633" and info["features"] == len(frame)
+    shapes = pyogrio.read_dataframe(out / name, layer=layer)
+    for (_, row), geom in zip(shapes.iterrows(), frame.geometry, strict=True):
+        res = md.denoise(geom)
+        assert row.geometry.geom_type == "MultiPolygon"
+        assert row.geometry.symmetric_difference(res.geometry).area <= 1e-9 * res.geometry.area
+        assert row["area_m2"] == pytest.approx(res.geometry.area, rel=1e-12)

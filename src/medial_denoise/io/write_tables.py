@@ -2,7 +2,8 @@
 
 * ``STEM.centerlines.geojson`` and ``STEM.shapes.geojson`` (format ``geojson`` for an input
   with several features): every feature's branches, and every feature's shape, as one
-  FeatureCollection each, rows as in :mod:`.tables`. Top-level members: ``schema``
+  FeatureCollection each, rows as in :mod:`.tables`; shapes are MultiPolygons, as in the
+  GeoPackage, so that a GIS tool sees one geometry type per layer. Top-level members: ``schema``
   (:data:`TABLES_GEOJSON_SCHEMA`), ``source``, ``coordinate_system`` and, unless the data
   are RFC 7946 longitude and latitude, a legacy ``crs`` member naming the CRS (for a plain
   image, :data:`~.georef.PIXEL_CRS_WKT`, so GIS tools do not take pixels for degrees).
@@ -42,6 +43,9 @@ def _feature(geom, props):
 
     if geom.geom_type in ("Polygon", "MultiPolygon"):
         geometry = geometry_to_geojson(geom)
+        if geometry is not None and geometry["type"] == "Polygon":
+            # every shape a MultiPolygon, as in the GeoPackage: one geometry type per layer
+            geometry = {"type": "MultiPolygon", "coordinates": [geometry["coordinates"]]}
     else:
         geometry = json.loads(shapely.to_geojson(geom))
     return {"type": "Feature", "geometry": geometry, "properties": props}
