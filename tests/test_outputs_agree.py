@@ -96,3 +96,36 @@ def test_shapes_layer_has_one_geometry_type(mixed_collection, name, layer):
         assert row.geometry.geom_type == "MultiPolygon"
         assert row.geometry.symmetric_difference(res.geometry).area <= 1e-9 * res.geometry.area
         assert row["area_m2"] == pytest.approx(res.geometry.area, rel=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("driver", "suffix"), [("GPKG", "gpkg"), ("ESRI Shapefile", "shp"), ("FlatGeobuf", "fgb")]
+)
+def test_split_axis_geojson_of_a_projected_layer_names_its_crs(tmp_path, driver, suffix):
+    # A layer in UTM gave STEM.ID.axis.geojson with no crs member: GDAL and QGIS read its
+    # metres as longitude and latitude (EPSG:4326), far off the map.
+    gpd = pytest.importorskip("geopandas")
+    pyogrio = pytest.importorskip("pyogrio")
+    from click.testing import CliRunner
+
+    from medial_denoise.cli import main
+    from medial_denoise.io import read_axis_json
+
+    geom = shapely.box(500000, 5000000, 502000, 5000300)
+    path = tmp_path / f"layer.{suffix}"
+    gpd.GeoDataFrame({"name": ["strip"]}, geometry=[geom], crs="EPSG:32633").to_file(
+        path, driver=driver
+    )
+    out = tmp_path / "out"
+    args = ["denoise", str(path), "-o", str(out), "-f", "axis,geojson", "--split"]
+    assert CliRunner().invoke(main, args).exit_code == 0
+    (written,) = out.glob("*.axis.geojson")
+    assert pyogrio.read_info(written)["crs"] == "EPSG:32633"
+    lines = pyogrio.read_dataframe(written)
+    res = md.denoise(geom)
+    shape = lines.geometry[lines["kind"] == "shape"].item()
+    assert shape.symmetric_difference(res.geometry).area <= 1e-9 * res.geometry.area
+    # Reloaded from its axis JSON, it is written again byte for byte.
+    saved = read_axis_json(written.with_name(written.name.replace(".axis.geojson", ".axis.json")))
+    (again,) = write_outputs(saved.result, saved.shape, tmp_path / "again", formats="geojson")
+    assert again.read_bytes() == written.read_bytes()

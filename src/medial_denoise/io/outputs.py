@@ -206,6 +206,13 @@ def _render(fmt, result, shape, grid):
     crs = getattr(shape, "crs", None)
     georef = getattr(shape, "georef", None)
     local = georef is not None and georef.local
+    if crs is None and georef is not None and not local and georef.transform is None:
+        from .georef import crs_member
+        from .tables import CRS84
+
+        # A GeoPackage, Shapefile or FlatGeobuf layer's CRS, named as a GeoJSON input's
+        # legacy member is: without it GDAL and QGIS read its coordinates as lon/lat.
+        crs = None if georef.crs in (None, CRS84) else crs_member(georef.crs)
     if fmt == "mask":
         mask = (
             result.mask if result.mask is not None else rasterize_geometry(result.geometry, grid)
