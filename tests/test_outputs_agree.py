@@ -99,7 +99,8 @@ def test_shapes_layer_has_one_geometry_type(mixed_collection, name, layer):
 
 
 @pytest.mark.parametrize(
-    ("driver", "suffix"), [("GPKG", "gpkg"), ("ESRI Shapefile", "shp"), ("FlatGeobuf", "fgb")]
+    ("driver", "suffix"),
+    [("GPKG", "gpkg"), ("ESRI Shapefile", "shp"), ("FlatGeobuf", "fgb"), ("GeoJSON", "geojson")],
 )
 def test_split_axis_geojson_of_a_projected_layer_names_its_crs(tmp_path, driver, suffix):
     # A layer in UTM gave STEM.ID.axis.geojson with no crs member: GDAL and QGIS read its
@@ -117,7 +118,7 @@ def test_split_axis_geojson_of_a_projected_layer_names_its_crs(tmp_path, driver,
         path, driver=driver
     )
     out = tmp_path / "out"
-    args = ["denoise", str(path), "-o", str(out), "-f", "axis,geojson", "--split"]
+    args = ["denoise", str(path), "-o", str(out), "-f", "axis,geojson,gpkg", "--split"]
     assert CliRunner().invoke(main, args).exit_code == 0
     (written,) = out.glob("*.axis.geojson")
     assert pyogrio.read_info(written)["crs"] == "EPSG:32633"
@@ -125,7 +126,49 @@ def test_split_axis_geojson_of_a_projected_layer_names_its_crs(tmp_path, driver,
     res = md.denoise(geom)
     shape = lines.geometry[lines["kind"] == "shape"].item()
     assert shape.symmetric_difference(res.geometry).area <= 1e-9 * res.geometry.area
-    # Reloaded from its axis JSON, it is written again byte for byte.
+    # Reloaded from its axis JSON, it is written again byte for byte; so is the GeoPackage,
+    # which came out with no CRS and unit-less columns (length, not length_m).
     saved = read_axis_json(written.with_name(written.name.replace(".axis.geojson", ".axis.json")))
-    (again,) = write_outputs(saved.result, saved.shape, tmp_path / "again", formats="geojson")
-    assert again.read_bytes() == written.read_bytes()
+    formats = "axis,geojson,gpkg"
+    for again in write_outputs(saved.result, saved.shape, tmp_path / "again", formats=formats):
+        assert again.read_bytes() == (out / again.name).read_bytes(), again.name
+
+
+@pytest.mark.parametrize("labels", [False, True])
+@pytest.mark.parametrize("pixel", [10.0, 0.5])
+def test_projected_geotiff_reloaded_stays_on_the_map(tmp_path, pixel, labels):
+    # STEM.axis.json of a GeoTIFF in UTM kept neither its CRS nor its affine: reloaded and
+    # written again, STEM.axis.geojson and STEM.gpkg came out in pixel numbers, labelled as
+    # image pixels, instead of the map coordinates the first run wrote.
+    rasterio = pytest.importorskip("rasterio")
+    pyogrio = pytest.importorskip("pyogrio")
+    from click.testing import CliRunner
+    from rasterio.transform import Affine
+
+    from medial_denoise.cli import main
+    from medial_denoise.io import read_axis_json
+
+    grid = np.zeros((60, 90), dtype=np.uint8)
+    grid[10:50, 5:45] = 3
+    grid[25:35, 45:85] = 3
+    grid[22:30, 18:26] = 0  # a hole
+    path = tmp_path / "in.tif"
+    transform = Affine(pixel, 0.0, 500000.0, 0.0, -pixel, 5001000.0)
+    profile = dict(driver="GTiff", height=60, width=90, count=1, dtype="uint8")
+    with rasterio.open(path, "w", crs="EPSG:32633", transform=transform, **profile) as dst:
+        dst.write(grid, 1)
+    out = tmp_path / "out"
+    args = ["denoise", str(path), "-o", str(out), "-f", "axis,geojson,gpkg,branches"]
+    assert CliRunner().invoke(main, args + (["--labels"] if labels else [])).exit_code == 0
+    (axis_path,) = out.glob("*.axis.json")
+    stem = axis_path.name.removesuffix(".axis.json")
+    res = md.denoise(grid > 0)
+    shapes = pyogrio.read_dataframe(out / f"{stem}.gpkg", layer="shapes")
+    assert pyogrio.read_info(out / f"{stem}.gpkg", layer="shapes")["crs"] == "EPSG:32633"
+    assert shapes.geometry.item().area == pytest.approx(res.geometry.area * pixel**2, rel=1e-9)
+    assert shapes.total_bounds[0] >= 500000.0 and shapes.total_bounds[3] <= 5001000.0
+    saved = read_axis_json(axis_path)
+    assert saved.result == res
+    again = write_outputs(saved.result, saved.shape, tmp_path / "again", formats="geojson,gpkg")
+    for written in again:
+        assert written.read_bytes() == (out / written.name).read_bytes(), written.name

@@ -18,6 +18,7 @@ Schema ``medial-denoise/axis/2``; the top level is an object::
       "properties": {...},                # the GeoJSON feature's properties, else {}
       "crs": {...},                       # only when the input GeoJSON has a legacy crs
       "local_projection": {...},          # only for lon/lat inputs computed in metres
+      "georeference": {...},              # only for a GeoTIFF in map coordinates: "crs", "affine"
       "boundary": {...}                   # the sampled boundary the axis was built from
     }
 
@@ -138,7 +139,14 @@ def json_list(values):
 
 
 def axis_to_json(
-    result, *, properties=None, source=None, raster_transform=None, crs=None, local_projection=None
+    result,
+    *,
+    properties=None,
+    source=None,
+    raster_transform=None,
+    crs=None,
+    local_projection=None,
+    georeference=None,
 ):
     """Describe a result's axis as a JSON-serialisable dict (schema in the module docstring).
 
@@ -159,6 +167,11 @@ def axis_to_json(
         For a geographic input computed in metres, the local projection the coordinates
         are in (:func:`~.georef.local_projection_member`), written as ``local_projection``
         (left out when None).
+    georeference : dict, optional
+        For a GeoTIFF in map coordinates, its CRS and pixel-to-map affine
+        (``{"crs": str, "affine": [a, b, c, d, e, f]}``, GDAL order), written as
+        ``georeference`` (left out when None), so that a reloaded result is placed on the
+        map again.
 
     Returns
     -------
@@ -226,6 +239,8 @@ def axis_to_json(
         out["crs"] = crs
     if local_projection is not None:
         out["local_projection"] = local_projection
+    if georeference is not None:
+        out["georeference"] = georeference
     return out
 
 

@@ -222,6 +222,7 @@ def _render(fmt, result, shape, grid):
         from .georef import local_projection_member
 
         member = local_projection_member(georef) if local else None
+        placed = georef is not None and not local and georef.transform is not None
         return _dumps(
             axis_to_json(
                 result,
@@ -230,6 +231,9 @@ def _render(fmt, result, shape, grid):
                 raster_transform=grid,
                 crs=crs,
                 local_projection=member,
+                georeference={"crs": georef.crs, "affine": [float(v) for v in georef.transform]}
+                if placed
+                else None,
             )
         )
     if fmt == "geojson":

@@ -287,15 +287,35 @@ def _all_edges(axis):
 
 
 def _local_georef(doc, path):
-    """The Georef of a ``local_projection`` member (a lon/lat input in metres), or None."""
+    """The Georef of a ``local_projection`` member (a lon/lat input in metres), or None.
+
+    Without one, that of a ``georeference`` member (a GeoTIFF in map coordinates).
+    """
     from .georef import Georef
 
     member = doc.get("local_projection")
     if member is None:
-        return None
+        return _map_georef(doc, path)
     grid = _pixel_grid(doc, path)
     try:
         lon, lat = (float(v) for v in member["center"])
         return Georef(str(member["crs"]), center=(lon, lat), pixel_grid=grid)
     except (TypeError, ValueError, KeyError) as exc:
         raise _fail(path, f"malformed local_projection: {exc!r}") from None
+
+
+def _map_georef(doc, path):
+    """The Georef of a ``georeference`` member (a GeoTIFF in map coordinates), or None."""
+    from .georef import Georef
+
+    member = doc.get("georeference")
+    if member is None:
+        return None
+    try:
+        affine = tuple(float(v) for v in member["affine"])
+        crs = member["crs"]
+    except (TypeError, ValueError, KeyError) as exc:
+        raise _fail(path, f"malformed georeference: {exc!r}") from None
+    if len(affine) != 6 or not (crs is None or isinstance(crs, str)):
+        raise _fail(path, "malformed georeference: a crs string and 6 affine numbers")
+    return Georef(crs, transform=affine)

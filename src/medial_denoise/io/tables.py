@@ -34,8 +34,9 @@ _LONLAT = {
 def output_crs(shape):
     """The CRS of `shape`'s vector outputs, or None.
 
-    Its georef's; for GeoJSON and WKT the name in its legacy ``crs`` member (a WKT's
-    ``SRID=N;`` prefix), else CRS84 (RFC 7946) for GeoJSON, None for WKT.
+    Its georef's; for GeoJSON, WKT and a result reloaded from ``STEM.axis.json`` the name in
+    its legacy ``crs`` member (a WKT's ``SRID=N;`` prefix), else CRS84 (RFC 7946) for
+    GeoJSON, None for the others.
 
     Parameters
     ----------
@@ -63,7 +64,7 @@ def output_crs(shape):
     georef = getattr(shape, "georef", None)
     if georef is not None:
         return georef.crs
-    if shape.reader not in ("geojson", "wkt"):
+    if shape.reader not in ("geojson", "wkt", "axis-json"):  # axis-json: read_axis_json's
         return None
     legacy = getattr(shape, "crs", None)
     name = (legacy.get("properties") or {}).get("name") if isinstance(legacy, dict) else None
