@@ -172,3 +172,47 @@ def test_projected_geotiff_reloaded_stays_on_the_map(tmp_path, pixel, labels):
     again = write_outputs(saved.result, saved.shape, tmp_path / "again", formats="geojson,gpkg")
     for written in again:
         assert written.read_bytes() == (out / written.name).read_bytes(), written.name
+
+
+def lonlat_box(lon0, lon1, lat0, lat1):
+    return [[[lon0, lat0], [lon1, lat0], [lon1, lat1], [lon0, lat1], [lon0, lat0]]]
+
+
+@pytest.mark.parametrize("lat", [10.0, -45.0])
+def test_centerlines_layer_has_one_line_type_across_the_antimeridian(tmp_path, lat):
+    # A lake crossing 180 degrees has its axis cut there (MultiLineStrings) beside other
+    # features' LineStrings: centerlines.geojson mixed the two, a layer of type Unknown to
+    # OGR, while the GeoPackage's centerlines layer came out MultiLineString.
+    pyogrio = pytest.importorskip("pyogrio")
+    pytest.importorskip("pyproj")
+    from click.testing import CliRunner
+
+    from medial_denoise.cli import main
+
+    features = [
+        {
+            "type": "Feature",
+            "properties": {"name": n},
+            "geometry": {"type": "Polygon", "coordinates": c},
+        }
+        for n, c in [
+            ("across", lonlat_box(179.6, -179.6, lat, lat + 0.3)),
+            ("plain", lonlat_box(10.0, 10.5, lat, lat + 0.1)),
+        ]
+    ]
+    path = tmp_path / "am.geojson"
+    path.write_text(json.dumps({"type": "FeatureCollection", "features": features}))
+    out = tmp_path / "out"
+    args = ["denoise", str(path), "-o", str(out), "-f", "geojson,gpkg"]
+    assert CliRunner().invoke(main, args).exit_code == 0
+    lines = pyogrio.read_dataframe(out / "am.centerlines.geojson")
+    layer = pyogrio.read_dataframe(out / "am.gpkg", layer="centerlines")
+    kinds = set(lines.geom_type)
+    assert kinds == {"MultiLineString"} == set(layer.geom_type)
+    assert pyogrio.read_info(out / "am.centerlines.geojson")["geometry_type"] == "MultiLineString"
+    assert len(lines) == len(layer)
+    for a, b in zip(lines.geometry, layer.geometry, strict=True):
+        assert a.equals_exact(b, 1e-12)
+    # one of the lines is cut at the antimeridian, the others whole
+    parts = shapely.get_num_geometries(lines.geometry.to_numpy())
+    assert parts.max() >= 2 and parts.min() == 1

@@ -3,7 +3,8 @@
 * ``STEM.centerlines.geojson`` and ``STEM.shapes.geojson`` (format ``geojson`` for an input
   with several features): every feature's branches, and every feature's shape, as one
   FeatureCollection each, rows as in :mod:`.tables`; shapes are MultiPolygons, as in the
-  GeoPackage, so that a GIS tool sees one geometry type per layer. Top-level members: ``schema``
+  GeoPackage, so that a GIS tool sees one geometry type per layer (and centerlines are
+  MultiLineStrings when one of them is cut at the antimeridian). Top-level members: ``schema``
   (:data:`TABLES_GEOJSON_SCHEMA`), ``source``, ``coordinate_system`` and, unless the data
   are RFC 7946 longitude and latitude, a legacy ``crs`` member naming the CRS (for a plain
   image, :data:`~.georef.PIXEL_CRS_WKT`, so GIS tools do not take pixels for degrees).
@@ -93,7 +94,15 @@ def tables_geojson(tables, which, *, source=None):
     }
     if tables.crs not in (None, CRS84):
         doc["crs"] = crs_member(tables.crs)
-    doc["features"] = [_feature(g, p) for g, p in getattr(tables, which)]
+    rows = getattr(tables, which)
+    if {g.geom_type for g, _ in rows} == {"LineString", "MultiLineString"}:
+        # lines cut at the antimeridian beside whole ones: all MultiLineStrings, as the
+        # GeoPackage's centerlines layer then is, so that the layer has one geometry type
+        import shapely
+
+        rows = [(shapely.multilinestrings([g]) if g.geom_type == "LineString" else g, p)
+                for g, p in rows]  # fmt: skip
+    doc["features"] = [_feature(g, p) for g, p in rows]
     return doc
 
 
