@@ -30,6 +30,7 @@ __all__ = [
     "Failures",
     "Interrupted",
     "captured_warnings",
+    "check_out_dir",
     "denoise_and_write",
     "progress",
     "set_verbosity",
@@ -213,6 +214,39 @@ def denoise_and_write(
     if on_result is not None:
         on_result(shape, result)
     return written
+
+
+def check_out_dir(out_dir):
+    """Exit with one line of error, status 1, if `out_dir` can be neither used nor created.
+
+    Checked once, before any input is read: otherwise each input is computed and then fails
+    to be written, one error line per input naming the input instead of the folder. Nothing
+    is created here (the writers create the folder when there is something to write).
+
+    Parameters
+    ----------
+    out_dir : str
+        The ``--out-dir`` argument.
+    """
+    import os
+    import pathlib
+
+    folder = pathlib.Path(out_dir)
+    existing = next((p for p in (folder, *folder.parents) if os.path.lexists(p)), None)
+    existing = pathlib.Path(".") if existing is None else existing
+    if not existing.exists():
+        problem = f"{existing} is a broken symbolic link"
+    elif not existing.is_dir():
+        problem = f"{existing} is a file, not a folder"
+    elif not os.access(existing, os.W_OK | os.X_OK):
+        problem = f"{existing} is not writable"
+    else:
+        return
+    click.echo(
+        f"medial-denoise: error: {out_dir}: cannot use it as the output folder ({problem})",
+        err=True,
+    )
+    click.get_current_context().exit(1)
 
 
 def unique_name(name, used):

@@ -14,6 +14,7 @@ from ._process import (
     Failures,
     Interrupted,
     captured_warnings,
+    check_out_dir,
     denoise_and_write,
     progress,
     show_progress,
@@ -37,6 +38,7 @@ def demo_command(obj, out_dir, threshold, sub_verbose, sub_quiet):
     show_bar = show_progress(level_of_detail)
     failures = Failures(verbosity=level_of_detail, clear_line=show_bar)
     kwargs = threshold.as_kwargs()
+    check_out_dir(out_dir)
     figures, n_files = [], 0
     try:
         with progress(SAMPLE_NAMES, show=show_bar, label="Demo") as bar:

@@ -22,6 +22,7 @@ from ._process import (
     Failures,
     Interrupted,
     captured_warnings,
+    check_out_dir,
     denoise_and_write,
     progress,
     show_progress,
@@ -359,6 +360,7 @@ def denoise_command(
     except Exception as exc:  # the geo extra is missing: nothing is read or written
         failures.report("--formats", exc)
         click.get_current_context().exit(1)
+    check_out_dir(out_dir)
     used, written, n_shapes = set(), [], 0
     try:
         with progress(inputs, show=show_bar, label="Denoising") as bar:
