@@ -5,11 +5,12 @@ one line on stderr, no traceback, the usual exit status, and only complete files
 """
 
 import os
+import subprocess
 from pathlib import Path
 
 import pytest
 
-from test_cli import files, invoke, save_png, spur_mask
+from test_cli import executable, files, invoke, save_png, spur_mask
 
 COMMANDS = {
     "denoise": ["denoise", "{inputs}", "-o", "{out}", "-f", "mask"],
@@ -85,3 +86,27 @@ def test_a_missing_output_folder_is_still_created(pngs, tmp_path, depth):
     result = invoke("denoise", pngs[0], "-o", out, "-f", "mask")
     assert result.exit_code == 0, result.stderr
     assert files(out) == ["rect0.mask.png"]
+
+
+# --- a stdout that cannot be written ------------------------------------------------------
+
+
+@pytest.mark.skipif(not Path("/dev/full").exists(), reason="needs /dev/full")
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["denoise", "{png}", "-o", "{out}", "-f", "mask"],
+        ["batch", "{png}", "-o", "{out}", "-f", "mask", "-j", "1"],
+        ["denoise", "--help"],
+        ["--version"],
+    ],
+    ids=["denoise", "batch", "help", "version"],
+)
+def test_stdout_on_a_full_disk_is_one_line_and_status_1(pngs, tmp_path, args):
+    args = [a.replace("{png}", str(pngs[0])).replace("{out}", str(tmp_path / "o")) for a in args]
+    with open("/dev/full", "w") as full:
+        run = subprocess.run(
+            [executable(), *args], stdout=full, stderr=subprocess.PIPE, text=True, check=False
+        )
+    assert run.returncode == 1
+    assert run.stderr.splitlines() == ["medial-denoise: error: No space left on device"]

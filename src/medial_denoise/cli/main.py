@@ -6,12 +6,15 @@ shows errors only, the default shows warnings, ``-v`` information (such as the r
 for each input) and ``-vv`` debugging messages; ``-v``/``-q`` may also follow the
 subcommand. Log records go to stderr through :func:`click.echo` as
 ``medial-denoise: LEVEL: message`` (lower case); a record logged with ``extra={"once": KEY}``
-is shown only the first time for each KEY. Ctrl-C exits with status 130.
+is shown only the first time for each KEY. Ctrl-C exits with status 130. A stream that cannot
+be written (stdout on a full disk) is one line of error, status 1.
 """
 
 from __future__ import annotations
 
+import contextlib
 import logging
+import os
 import sys
 
 import click
@@ -83,6 +86,14 @@ def configure_logging(verbosity):
 _NO_ARGS_IS_HELP = getattr(click.exceptions, "NoArgsIsHelpError", ())
 
 
+def _silence_stdout():
+    """Point a failed stdout at /dev/null, so the interpreter's last flush does not fail too."""
+    with contextlib.suppress(AttributeError, ValueError, OSError):
+        fd = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(fd, sys.stdout.fileno())
+        os.close(fd)
+
+
 class _Group(click.Group):
     """A click group that prints usage errors on one line of stderr (exit status 2)."""
 
@@ -106,6 +117,12 @@ class _Group(click.Group):
         except click.Abort:  # Ctrl-C outside an input loop (click turns it into Abort)
             click.echo("medial-denoise: interrupted", err=True)
             code = 130
+        except OSError as exc:  # a stream that cannot be written (stdout on a full disk)
+            where = f"{exc.filename}: " if exc.filename else ""
+            _silence_stdout()
+            with contextlib.suppress(OSError):
+                click.echo(f"medial-denoise: error: {where}{exc.strerror or exc}", err=True)
+            code = 1
         sys.exit(code if isinstance(code, int) else 0)
 
 
