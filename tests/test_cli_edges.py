@@ -4,11 +4,16 @@ Output folders that cannot be used, a stdout that cannot be written, SIGTERM mid
 one line on stderr, no traceback, the usual exit status, and only complete files left.
 """
 
+import csv
 import os
+import signal
 import subprocess
+import time
 from pathlib import Path
 
+import numpy as np
 import pytest
+from PIL import Image
 
 from test_cli import executable, files, invoke, save_png, spur_mask
 
@@ -110,3 +115,61 @@ def test_stdout_on_a_full_disk_is_one_line_and_status_1(pngs, tmp_path, args):
         )
     assert run.returncode == 1
     assert run.stderr.splitlines() == ["medial-denoise: error: No space left on device"]
+
+
+# --- SIGTERM mid-run ----------------------------------------------------------------------
+
+
+def slow_pngs(folder, n):
+    """`n` masks that take about a second each: a disc under 2 % of random specks."""
+    folder.mkdir()
+    rng = np.random.default_rng(0)
+    yy, xx = np.mgrid[:400, :400]
+    disc = (yy - 200) ** 2 + (xx - 200) ** 2 < 160**2
+    paths = []
+    for i in range(n):
+        mask = disc | (rng.random(disc.shape) < 0.02)
+        paths.append(folder / f"s{i}.png")
+        Image.fromarray(np.where(mask, 255, 0).astype(np.uint8)).save(paths[-1])
+    return paths
+
+
+def terminate_once_written(args, out, *, timeout=120):
+    """Run the command, send SIGTERM once its first file is written; return the run."""
+    proc = subprocess.Popen(
+        [executable(), *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
+    deadline = time.monotonic() + timeout
+    while not (out.exists() and any(p.suffix == ".png" for p in out.iterdir())):
+        assert proc.poll() is None, proc.communicate()
+        assert time.monotonic() < deadline, "no file written in time"
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGTERM)
+    stdout, stderr = proc.communicate(timeout=timeout)
+    return proc.returncode, stdout, stderr
+
+
+@pytest.mark.parametrize("name", ["denoise", "batch"])
+def test_sigterm_stops_as_ctrl_c_does_with_status_143(tmp_path, name):
+    inputs = slow_pngs(tmp_path / "in", 8)
+    out = tmp_path / "out"
+    code, stdout, stderr = terminate_once_written(command(name, inputs, out), out)
+    assert code == 128 + signal.SIGTERM
+    (line,) = stderr.splitlines()
+    left = files(out)
+    assert not [f for f in left if f.startswith(".") or f.endswith(".tmp")]
+    written = sorted(f for f in left if f != "manifest.csv")
+    assert 0 < len(written) < len(inputs)
+    if name == "denoise":  # the files written are listed, as after Ctrl-C
+        listed = sorted(Path(p).name for p in stdout.splitlines())
+    else:  # the manifest's rows name files that are there, complete
+        with open(out / "manifest.csv", newline="") as fh:
+            rows = list(csv.DictReader(fh))
+        assert all(r["status"] == "ok" for r in rows)
+        listed = sorted(f for r in rows for f in r["outputs"].split(";"))
+    assert set(listed) <= set(written)
+    s = "" if len(listed) == 1 else "s"
+    assert line == f"medial-denoise: interrupted; {len(listed)} file{s} written before that"
+    for f in listed:
+        with Image.open(out / f) as image:
+            assert image.size == (400, 400)

@@ -20,7 +20,14 @@ import time
 
 import click
 
-from ._process import Failures, progress, show_progress, spare_input, unique_name
+from ._process import (
+    Failures,
+    Interrupted,
+    progress,
+    show_progress,
+    spare_input,
+    unique_name,
+)
 from .denoise import denoise_command
 from .options import out_dir_option, warn_small_area
 from .options import verbosity as _verbosity
@@ -216,6 +223,8 @@ def batch_command(obj, inputs, out_dir, jobs, scheduler, force, **params):
     except (SchedulerError, MissingDependencyError) as exc:
         click.echo(f"medial-denoise: error: {exc}", err=True)
         ctx.exit(1)
+    except KeyboardInterrupt:  # Ctrl-C or SIGTERM: the rows so far are in the manifest
+        raise Interrupted(n_written) from None
     finally:
         manifest.finish(order=[task.key for task in tasks])
     if verbosity >= 0:

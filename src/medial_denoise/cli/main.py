@@ -6,8 +6,9 @@ shows errors only, the default shows warnings, ``-v`` information (such as the r
 for each input) and ``-vv`` debugging messages; ``-v``/``-q`` may also follow the
 subcommand. Log records go to stderr through :func:`click.echo` as
 ``medial-denoise: LEVEL: message`` (lower case); a record logged with ``extra={"once": KEY}``
-is shown only the first time for each KEY. Ctrl-C exits with status 130. A stream that cannot
-be written (stdout on a full disk) is one line of error, status 1.
+is shown only the first time for each KEY. Ctrl-C exits with status 130; SIGTERM (``kill``,
+``timeout``) takes the same way out, with status 143. A stream that cannot be written (stdout
+on a full disk) is one line of error, status 1.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ from __future__ import annotations
 import contextlib
 import logging
 import os
+import signal
 import sys
 
 import click
@@ -85,6 +87,37 @@ def configure_logging(verbosity):
 
 _NO_ARGS_IS_HELP = getattr(click.exceptions, "NoArgsIsHelpError", ())
 
+#: Exit status after SIGTERM: 128 + the signal's number, as the shell reports a killed command.
+TERMINATED = 128 + signal.SIGTERM
+
+
+class _Terminated:
+    """A SIGTERM handler that raises KeyboardInterrupt, so ``kill`` stops as Ctrl-C does.
+
+    Ctrl-C's way out lists the files written and removes the staged ones; Python's default
+    for SIGTERM ends the process at once, silently, leaving the staged ``.tmp`` files.
+    """
+
+    def __init__(self):
+        self.received = False
+
+    def __call__(self, signum, frame):
+        self.received = True
+        raise KeyboardInterrupt
+
+    @contextlib.contextmanager
+    def installed(self):
+        """Handle SIGTERM in the block (only the main thread can set a handler)."""
+        try:
+            previous = signal.signal(signal.SIGTERM, self)
+        except ValueError:  # not the main thread (an embedding application's worker)
+            yield
+            return
+        try:
+            yield
+        finally:
+            signal.signal(signal.SIGTERM, previous)
+
 
 def _silence_stdout():
     """Point a failed stdout at /dev/null, so the interpreter's last flush does not fail too."""
@@ -101,8 +134,10 @@ class _Group(click.Group):
         """Run the command line; see :meth:`click.Command.main`."""
         if not standalone_mode:
             return super().main(args, prog_name, complete_var, False, **extra)
+        terminated = _Terminated()
         try:
-            code = super().main(args, prog_name, complete_var, False, **extra)
+            with terminated.installed():
+                code = super().main(args, prog_name, complete_var, False, **extra)
         except _NO_ARGS_IS_HELP as exc:  # click >= 8.2: bare 'medial-denoise' shows the help
             exc.show()
             code = exc.exit_code
@@ -123,6 +158,8 @@ class _Group(click.Group):
             with contextlib.suppress(OSError):
                 click.echo(f"medial-denoise: error: {where}{exc.strerror or exc}", err=True)
             code = 1
+        if terminated.received and code == 130:
+            code = TERMINATED
         sys.exit(code if isinstance(code, int) else 0)
 
 
