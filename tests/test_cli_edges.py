@@ -173,3 +173,55 @@ def test_sigterm_stops_as_ctrl_c_does_with_status_143(tmp_path, name):
     for f in listed:
         with Image.open(out / f) as image:
             assert image.size == (400, 400)
+
+
+# --- long file names ----------------------------------------------------------------------
+
+
+def stem_of(size, char):
+    """A file stem of `size` bytes in UTF-8 made of `char` (one or two bytes)."""
+    width = len(char.encode())
+    assert size % width == 0
+    return char * (size // width)
+
+
+@pytest.mark.parametrize("char", ["a", "é"])
+@pytest.mark.parametrize("name", ["denoise", "batch"])
+def test_an_output_name_of_255_bytes_is_written(tmp_path, char, name):
+    # STEM.mask.png is exactly 255 bytes, the longest name most file systems take; the
+    # temporary file beside it has a longer name unless its prefix is cut.
+    stem = stem_of(255 - len(".mask.png"), char)
+    png = save_png(tmp_path / f"{stem}.png", spur_mask())
+    out = tmp_path / "out"
+    result = invoke(*command(name, [png], out))
+    assert result.exit_code == 0, result.stderr
+    assert [f for f in files(out) if f != "manifest.csv"] == [f"{stem}.mask.png"]
+
+
+@pytest.mark.parametrize("char", ["a", "é"])
+def test_an_output_name_too_long_is_one_line_naming_it(tmp_path, char):
+    stem = stem_of(256 - len(".mask.png") + (len(char.encode()) - 1), char)
+    target = save_png(tmp_path / f"{stem}.png", spur_mask())
+    out = tmp_path / "out"
+    result = invoke("denoise", target, "-o", out, "-f", "mask")
+    assert result.exit_code == 1
+    (line,) = result.stderr.splitlines()
+    size = len(f"{stem}.mask.png".encode())
+    assert f"File name too long ({size} bytes; at most 255)" in line
+    assert line.endswith(f"'{out / stem}.mask.png'")  # the output's name, not a .tmp one
+    assert files(out) == []
+
+
+@pytest.mark.parametrize("size", [200, 246, 255])
+@pytest.mark.parametrize("char", ["a", "é", "漢"])
+def test_a_staged_file_fits_and_is_recognised_as_a_leftover(tmp_path, size, char):
+    from medial_denoise._atomic import stage_bytes
+    from medial_denoise.cli.batch import _STALE
+
+    width = len(char.encode())
+    stem = char * ((size - len(".mask.png")) // width)
+    path = tmp_path / f"{stem}.mask.png"
+    tmp = stage_bytes(path, b"data")
+    assert len(os.fsencode(tmp.name)) <= 255
+    assert tmp.name.startswith(".") and tmp.name.endswith(".tmp") and _STALE.match(tmp.name)
+    assert tmp.read_bytes() == b"data" and not path.exists()

@@ -1,8 +1,14 @@
-"""Write files atomically: into a temporary file beside the target, then rename."""
+"""Write files atomically: into a temporary file beside the target, then rename.
+
+The temporary file is named ``.NAME.RANDOM.tmp`` (hidden, and recognisable as a leftover of
+a killed run); when that would be longer than the file system allows although ``NAME`` is
+not, the middle of ``NAME`` is cut (its last suffix, such as ``.png``, is kept).
+"""
 
 from __future__ import annotations
 
 import contextlib
+import errno
 import os
 import pathlib
 import tempfile
@@ -16,6 +22,41 @@ def _file_mode():
     umask = os.umask(0o022)
     os.umask(umask)
     return 0o666 & ~umask
+
+
+#: Bytes of the random part of a name from :func:`tempfile.mkstemp`, and of ``.tmp``.
+_RANDOM, _SUFFIX = 8, ".tmp"
+
+
+def _name_max(folder):
+    """The longest file name, in bytes, that `folder`'s file system takes (255 if unknown)."""
+    try:
+        return os.pathconf(folder, "PC_NAME_MAX")
+    except (OSError, ValueError, AttributeError):
+        return 255
+
+
+def _prefix(path):
+    """The temporary file's prefix for `path`: ``.NAME.``, its middle cut if too long.
+
+    Raises OSError (ENAMETOOLONG, naming `path`) when `path`'s own name is too long.
+    """
+    name_max = _name_max(path.parent if str(path.parent) else ".")
+    size = len(os.fsencode(path.name))
+    if size > name_max:
+        raise OSError(
+            errno.ENAMETOOLONG,
+            f"File name too long ({size} bytes; at most {name_max})",
+            str(path),
+        )
+    room = name_max - _RANDOM - len(_SUFFIX)
+    prefix = f".{path.name}."
+    if len(os.fsencode(prefix)) <= room:
+        return prefix
+    stem, tail = path.name[: -len(path.suffix)] if path.suffix else path.name, path.suffix
+    while stem and len(os.fsencode(f".{stem}~{tail}.")) > room:
+        stem = stem[:-1]
+    return f".{stem}~{tail}."
 
 
 def stage_bytes(path, data):
@@ -33,8 +74,14 @@ def stage_bytes(path, data):
     pathlib.Path
         The temporary file, to be renamed onto `path` with :func:`os.replace`. It is
         removed again if writing fails.
+
+    Raises
+    ------
+    OSError
+        When the file cannot be written; ``ENAMETOOLONG`` naming `path` (not the temporary
+        file) when `path`'s name is longer than its file system allows.
     """
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=_prefix(path), suffix=_SUFFIX)
     try:
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
