@@ -225,3 +225,30 @@ def test_a_staged_file_fits_and_is_recognised_as_a_leftover(tmp_path, size, char
     assert len(os.fsencode(tmp.name)) <= 255
     assert tmp.name.startswith(".") and tmp.name.endswith(".tmp") and _STALE.match(tmp.name)
     assert tmp.read_bytes() == b"data" and not path.exists()
+
+
+# --- batch into its input's own folder -----------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("pattern", "out_name"),
+    [("in", "in"), ("in/*.png", "in"), ("in/**/*.png", "in/out"), ("in", "in/out")],
+)
+def test_a_batch_rerun_into_its_input_folder_reads_no_output_back(tmp_path, pattern, out_name):
+    folder = tmp_path / "in"
+    folder.mkdir()
+    for i in range(2):
+        save_png(folder / f"rect{i}.png", spur_mask())
+    out = tmp_path / out_name
+    args = ["batch", str(tmp_path / pattern), "-o", out, "-f", "mask,skeleton", "-j", "1"]
+    first = invoke(*args)
+    assert first.exit_code == 0, first.stderr
+    after_first = files(out)
+    assert [f for f in after_first if f.endswith(".png") and "." in f[:-4]] == [
+        "rect0.mask.png", "rect0.skeleton.png", "rect1.mask.png", "rect1.skeleton.png",
+    ]  # fmt: skip
+    for _ in range(2):
+        again = invoke(*args)
+        assert again.exit_code == 0, again.stderr
+        assert again.stdout.startswith("batch: 0 ok, 2 skipped, 0 failed;")
+        assert files(out) == after_first

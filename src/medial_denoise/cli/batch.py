@@ -52,6 +52,24 @@ def _denoise_kwargs(params):
     return kwargs
 
 
+def _not_outputs(paths, manifest):
+    """`paths` but the files an earlier batch wrote into this output folder (its manifest's).
+
+    ``batch in -o in`` would otherwise read its own ``STEM.mask.png``, ``STEM.figure.png``...
+    back as inputs on every rerun, each rerun adding outputs of outputs.
+    """
+    written = {
+        (pathlib.Path(manifest.out_dir) / name).resolve()
+        for row in manifest.previous.values()
+        for name in row.output_names
+    }
+    kept = [p for p in paths if pathlib.Path(p).resolve() not in written]
+    if len(kept) < len(paths):
+        logger.info("%d input file(s) left out: outputs of an earlier batch into %s",
+                    len(paths) - len(kept), manifest.out_dir)  # fmt: skip
+    return kept
+
+
 def _remove_stale(out_dir):
     for path in pathlib.Path(out_dir).iterdir():
         if _STALE.match(path.name) and path.is_file():
@@ -162,7 +180,7 @@ def batch_command(obj, inputs, out_dir, jobs, scheduler, force, **params):
     n_written = 0
     tasks = []
     try:
-        paths = expand_inputs(inputs, exclude=[out_dir], on_error=failed)
+        paths = _not_outputs(expand_inputs(inputs, exclude=[out_dir], on_error=failed), manifest)
         tasks = collect_tasks(
             paths,
             foreground=foreground,
