@@ -134,27 +134,32 @@ def slow_pngs(folder, n):
     return paths
 
 
-def terminate_once_written(args, out, *, timeout=120):
-    """Run the command, send SIGTERM once its first file is written; return the run."""
+def terminate_once_written(args, out, *, signum=signal.SIGTERM, timeout=120, preexec_fn=None):
+    """Run the command, send `signum` once its first file is written; return the run."""
     proc = subprocess.Popen(
-        [executable(), *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+        [executable(), *args],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=preexec_fn,
     )
     deadline = time.monotonic() + timeout
     while not (out.exists() and any(p.suffix == ".png" for p in out.iterdir())):
         assert proc.poll() is None, proc.communicate()
         assert time.monotonic() < deadline, "no file written in time"
         time.sleep(0.05)
-    proc.send_signal(signal.SIGTERM)
+    proc.send_signal(signum)
     stdout, stderr = proc.communicate(timeout=timeout)
     return proc.returncode, stdout, stderr
 
 
+@pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGHUP], ids=["TERM", "HUP"])
 @pytest.mark.parametrize("name", ["denoise", "batch"])
-def test_sigterm_stops_as_ctrl_c_does_with_status_143(tmp_path, name):
+def test_a_stop_signal_stops_as_ctrl_c_does(tmp_path, name, signum):
     inputs = slow_pngs(tmp_path / "in", 8)
     out = tmp_path / "out"
-    code, stdout, stderr = terminate_once_written(command(name, inputs, out), out)
-    assert code == 128 + signal.SIGTERM
+    code, stdout, stderr = terminate_once_written(command(name, inputs, out), out, signum=signum)
+    assert code == 128 + signum
     (line,) = stderr.splitlines()
     left = files(out)
     assert not [f for f in left if f.startswith(".") or f.endswith(".tmp")]
@@ -173,6 +178,19 @@ def test_sigterm_stops_as_ctrl_c_does_with_status_143(tmp_path, name):
     for f in listed:
         with Image.open(out / f) as image:
             assert image.size == (400, 400)
+
+
+def test_an_ignored_sigterm_stays_ignored(tmp_path):
+    # nohup and some supervisors start a command with a signal ignored: it must stay so.
+    inputs = slow_pngs(tmp_path / "in", 2)
+    out = tmp_path / "out"
+    code, stdout, stderr = terminate_once_written(
+        command("denoise", inputs, out),
+        out,
+        preexec_fn=lambda: signal.signal(signal.SIGTERM, signal.SIG_IGN),
+    )
+    assert code == 0, stderr
+    assert sorted(Path(p).name for p in stdout.splitlines()) == ["s0.mask.png", "s1.mask.png"]
 
 
 # --- long file names ----------------------------------------------------------------------

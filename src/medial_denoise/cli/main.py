@@ -7,8 +7,8 @@ for each input) and ``-vv`` debugging messages; ``-v``/``-q`` may also follow th
 subcommand. Log records go to stderr through :func:`click.echo` as
 ``medial-denoise: LEVEL: message`` (lower case); a record logged with ``extra={"once": KEY}``
 is shown only the first time for each KEY. Ctrl-C exits with status 130; SIGTERM (``kill``,
-``timeout``) takes the same way out, with status 143. A stream that cannot be written (stdout
-on a full disk) is one line of error, status 1.
+``timeout``) and SIGHUP (a closed terminal) take the same way out, with status 143 and 129. A
+stream that cannot be written (stdout on a full disk) is one line of error, status 1.
 """
 
 from __future__ import annotations
@@ -87,36 +87,46 @@ def configure_logging(verbosity):
 
 _NO_ARGS_IS_HELP = getattr(click.exceptions, "NoArgsIsHelpError", ())
 
-#: Exit status after SIGTERM: 128 + the signal's number, as the shell reports a killed command.
-TERMINATED = 128 + signal.SIGTERM
+#: The signals that stop a command as Ctrl-C does: ``kill``, ``timeout`` and job schedulers
+#: send SIGTERM, a closed terminal or SSH session SIGHUP. The exit status is 128 + the
+#: signal's number (143, 129), as the shell reports a command killed by it.
+STOP_SIGNALS = tuple(
+    getattr(signal, name) for name in ("SIGTERM", "SIGHUP") if hasattr(signal, name)
+)
 
 
-class _Terminated:
-    """A SIGTERM handler that raises KeyboardInterrupt, so ``kill`` stops as Ctrl-C does.
+class _Stopped:
+    """A handler of :data:`STOP_SIGNALS` that raises KeyboardInterrupt, once.
 
     Ctrl-C's way out lists the files written and removes the staged ones; Python's default
-    for SIGTERM ends the process at once, silently, leaving the staged ``.tmp`` files.
+    for these signals ends the process at once, silently, leaving the staged ``.tmp`` files.
+    A signal ignored when the command starts (``nohup``) stays ignored; a second signal
+    during the cleanup is ignored too.
     """
 
     def __init__(self):
-        self.received = False
+        self.received = None
 
     def __call__(self, signum, frame):
-        self.received = True
-        raise KeyboardInterrupt
+        if self.received is None:
+            self.received = signum
+            raise KeyboardInterrupt
 
     @contextlib.contextmanager
     def installed(self):
-        """Handle SIGTERM in the block (only the main thread can set a handler)."""
+        """Handle the signals in the block (only the main thread can set a handler)."""
+        previous = {}
         try:
-            previous = signal.signal(signal.SIGTERM, self)
+            for signum in STOP_SIGNALS:
+                if signal.getsignal(signum) is signal.SIG_DFL:
+                    previous[signum] = signal.signal(signum, self)
         except ValueError:  # not the main thread (an embedding application's worker)
-            yield
-            return
+            pass
         try:
             yield
         finally:
-            signal.signal(signal.SIGTERM, previous)
+            for signum, handler in previous.items():
+                signal.signal(signum, handler)
 
 
 def _silence_stdout():
@@ -134,9 +144,9 @@ class _Group(click.Group):
         """Run the command line; see :meth:`click.Command.main`."""
         if not standalone_mode:
             return super().main(args, prog_name, complete_var, False, **extra)
-        terminated = _Terminated()
+        stopped = _Stopped()
         try:
-            with terminated.installed():
+            with stopped.installed():
                 code = super().main(args, prog_name, complete_var, False, **extra)
         except _NO_ARGS_IS_HELP as exc:  # click >= 8.2: bare 'medial-denoise' shows the help
             exc.show()
@@ -158,8 +168,8 @@ class _Group(click.Group):
             with contextlib.suppress(OSError):
                 click.echo(f"medial-denoise: error: {where}{exc.strerror or exc}", err=True)
             code = 1
-        if terminated.received and code == 130:
-            code = TERMINATED
+        if stopped.received is not None and code == 130:
+            code = 128 + stopped.received
         sys.exit(code if isinstance(code, int) else 0)
 
 
