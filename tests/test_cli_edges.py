@@ -117,6 +117,34 @@ def test_stdout_on_a_full_disk_is_one_line_and_status_1(pngs, tmp_path, args):
     assert run.stderr.splitlines() == ["medial-denoise: error: No space left on device"]
 
 
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["denoise", "{png}", "-o", "{out}", "-f", "mask"],
+        ["batch", "{png}", "-o", "{out}", "-f", "mask", "-j", "1"],
+        ["demo", "-o", "{out}"],
+        ["denoise", "--help"],
+    ],
+    ids=["denoise", "batch", "demo", "help"],
+)
+def test_a_pipe_closed_early_is_quiet_and_the_files_are_written(pngs, tmp_path, args):
+    # 'medial-denoise ... | head -1': the reader has gone before the listing is printed.
+    out = tmp_path / "o"
+    args = [a.replace("{png}", str(pngs[0])).replace("{out}", str(out)) for a in args]
+    read_end, write_end = os.pipe()
+    os.close(read_end)
+    try:
+        run = subprocess.run(
+            [executable(), *args], stdout=write_end, stderr=subprocess.PIPE, text=True, check=False
+        )
+    finally:
+        os.close(write_end)
+    assert run.returncode == 1
+    assert run.stderr == ""
+    if "--help" not in args:
+        assert files(out) and not [f for f in files(out) if f.endswith(".tmp")]
+
+
 # --- SIGTERM mid-run ----------------------------------------------------------------------
 
 
