@@ -298,3 +298,26 @@ def test_a_batch_rerun_into_its_input_folder_reads_no_output_back(tmp_path, patt
         assert again.exit_code == 0, again.stderr
         assert again.stdout.startswith("batch: 0 ok, 2 skipped, 0 failed;")
         assert files(out) == after_first
+
+
+# --- view's own errors ---------------------------------------------------------------------
+
+
+def test_view_with_no_readable_input_says_so_in_the_usual_form(tmp_path):
+    result = invoke("view", tmp_path / "nope.png", "--no-browser")
+    assert result.exit_code == 1
+    assert result.stderr.splitlines()[-1] == "medial-denoise: error: no input could be read"
+    assert "Error:" not in result.stderr
+
+
+def test_view_on_a_busy_port_says_so_in_the_usual_form(pngs):
+    import socket
+
+    with socket.socket() as busy:
+        busy.bind(("127.0.0.1", 0))
+        busy.listen()
+        port = busy.getsockname()[1]
+        result = invoke("view", pngs[0], "--no-browser", "--port", port)
+    assert result.exit_code == 1
+    (line,) = result.stderr.splitlines()
+    assert line.startswith(f"medial-denoise: error: cannot listen on 127.0.0.1:{port}: ")

@@ -157,7 +157,11 @@ class _Group(click.Group):
             click.echo(f"{where}: error: {message} (see '{where} --help')", err=True)
             code = exc.exit_code
         except click.ClickException as exc:
-            exc.show()
+            if type(exc).show is click.ClickException.show:  # not click's "Error: ..."
+                message = " ".join(exc.format_message().split())
+                click.echo(f"medial-denoise: error: {message}", err=True)
+            else:
+                exc.show()
             code = exc.exit_code
         except click.Abort:  # Ctrl-C outside an input loop (click turns it into Abort)
             click.echo("medial-denoise: interrupted", err=True)
