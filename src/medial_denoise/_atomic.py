@@ -2,7 +2,8 @@
 
 The temporary file is named ``.NAME.RANDOM.tmp`` (hidden, and recognisable as a leftover of
 a killed run); when that would be longer than the file system allows although ``NAME`` is
-not, the middle of ``NAME`` is cut (its last suffix, such as ``.png``, is kept).
+not, the end of ``NAME``'s stem is cut and marked ``~`` (its last suffix, such as ``.png``,
+is kept: ``.STE~.png.RANDOM.tmp``).
 """
 
 from __future__ import annotations
@@ -37,7 +38,7 @@ def _name_max(folder):
 
 
 def _prefix(path):
-    """The temporary file's prefix for `path`: ``.NAME.``, its middle cut if too long.
+    """The temporary file's prefix for `path`: ``.NAME.``, or ``.STE~.SUFFIX.`` if too long.
 
     Raises OSError (ENAMETOOLONG, naming `path`) when `path`'s own name is too long.
     """
