@@ -321,3 +321,33 @@ def test_view_on_a_busy_port_says_so_in_the_usual_form(pngs):
     assert result.exit_code == 1
     (line,) = result.stderr.splitlines()
     assert line.startswith(f"medial-denoise: error: cannot listen on 127.0.0.1:{port}: ")
+
+
+# --- --formats repeated ----------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("args", "suffixes"),
+    [
+        (["-f", "mask", "-f", "axis"], [".axis.json", ".mask.png"]),
+        (["-f", "axis", "-f", "mask,axis"], [".axis.json", ".mask.png"]),
+        (["-f", "svg", "-f", " svg ,branches", "-f", "svg"], [".branches.csv", ".svg"]),
+        (["-f", "mask"], [".mask.png"]),
+    ],
+)
+@pytest.mark.parametrize("name", ["denoise", "batch"])
+def test_repeated_formats_are_all_written(pngs, tmp_path, args, suffixes, name):
+    out = tmp_path / "out"
+    extra = ["-j", "1"] if name == "batch" else []
+    result = invoke(name, pngs[0], "-o", out, *args, *extra)
+    assert result.exit_code == 0, result.stderr
+    assert [f for f in files(out) if f != "manifest.csv"] == [f"rect0{s}" for s in suffixes]
+
+
+@pytest.mark.parametrize("value", ["", ",", " , "])
+def test_a_repeated_formats_with_an_empty_value_is_a_usage_error(pngs, tmp_path, value):
+    result = invoke("denoise", pngs[0], "-o", tmp_path / "out", "-f", "mask", "-f", value)
+    assert result.exit_code == 2
+    (line,) = result.stderr.splitlines()
+    assert "no format given" in line
+    assert files(tmp_path / "out") == []

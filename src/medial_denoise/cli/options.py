@@ -278,14 +278,27 @@ def verbosity(obj, sub_verbose, sub_quiet):
 
 
 def formats_option():
-    """Return the ``--formats`` option; its choices come from :data:`medial_denoise.io.FORMATS`."""
+    """Return the ``--formats`` option; its choices come from :data:`medial_denoise.io.FORMATS`.
+
+    It may be repeated; the formats of all its values are written.
+    """
     from ..io.outputs import DEFAULT_FORMATS, FORMATS
 
     return click.option(
         "--formats",
         "-f",
         type=FormatsType(FORMATS),
-        default=",".join(DEFAULT_FORMATS),
+        multiple=True,
+        default=[",".join(DEFAULT_FORMATS)],
         show_default=True,
-        help="Comma list of the outputs to write, or 'all' (gpkg needs the geo extra).",
+        callback=_all_formats,
+        help=(
+            "Comma list of the outputs to write, or 'all' (gpkg needs the geo extra); "
+            "repeatable: -f mask -f axis is -f mask,axis."
+        ),
     )
+
+
+def _all_formats(ctx, param, value):
+    """Join the values of a repeated ``--formats`` (``-f mask -f axis``), without repeats."""
+    return tuple(dict.fromkeys(name for names in value for name in names))
