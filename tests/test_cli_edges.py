@@ -253,8 +253,10 @@ def test_an_output_name_too_long_is_one_line_naming_it(tmp_path, char):
     assert result.exit_code == 1
     (line,) = result.stderr.splitlines()
     size = len(f"{stem}.mask.png".encode())
-    assert f"File name too long ({size} bytes; at most 255)" in line
-    assert line.endswith(f"'{out / stem}.mask.png'")  # the output's name, not a .tmp one
+    assert line.endswith(  # the output's name, not a .tmp one
+        f"{out / stem}.mask.png: the file name is too long ({size} bytes; its file system "
+        "takes at most 255)"
+    )
     assert files(out) == []
 
 

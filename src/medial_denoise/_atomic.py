@@ -9,7 +9,6 @@ is kept: ``.STE~.png.RANDOM.tmp``).
 from __future__ import annotations
 
 import contextlib
-import errno
 import os
 import pathlib
 import tempfile
@@ -40,15 +39,16 @@ def _name_max(folder):
 def _prefix(path):
     """The temporary file's prefix for `path`: ``.NAME.``, or ``.STE~.SUFFIX.`` if too long.
 
-    Raises OSError (ENAMETOOLONG, naming `path`) when `path`'s own name is too long.
+    Raises InputError, naming `path`, when `path`'s own name is too long.
     """
     name_max = _name_max(path.parent if str(path.parent) else ".")
     size = len(os.fsencode(path.name))
     if size > name_max:
-        raise OSError(
-            errno.ENAMETOOLONG,
-            f"File name too long ({size} bytes; at most {name_max})",
-            str(path),
+        from .errors import InputError
+
+        raise InputError(
+            f"{path}: the file name is too long ({size} bytes; its file system takes at "
+            f"most {name_max})"
         )
     room = name_max - _RANDOM - len(_SUFFIX)
     prefix = f".{path.name}."
@@ -78,9 +78,11 @@ def stage_bytes(path, data):
 
     Raises
     ------
+    InputError
+        When `path`'s name is longer than its file system allows (naming `path`, not the
+        temporary file).
     OSError
-        When the file cannot be written; ``ENAMETOOLONG`` naming `path` (not the temporary
-        file) when `path`'s name is longer than its file system allows.
+        When the file cannot be written.
     """
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=_prefix(path), suffix=_SUFFIX)
     try:

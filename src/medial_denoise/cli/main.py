@@ -110,7 +110,7 @@ class _Stopped:
     def __call__(self, signum, frame):
         if self.received is None:
             self.received = signum
-            raise KeyboardInterrupt
+            signal.default_int_handler(signum, frame)  # Ctrl-C's: raises KeyboardInterrupt
 
     @contextlib.contextmanager
     def installed(self):
