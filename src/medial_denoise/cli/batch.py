@@ -20,7 +20,14 @@ import time
 
 import click
 
-from ._process import Failures, progress, show_progress, spare_input, unique_name
+from ._process import (
+    Failures,
+    Interrupted,
+    progress,
+    show_progress,
+    spare_input,
+    unique_name,
+)
 from .denoise import denoise_command
 from .options import out_dir_option, warn_small_area
 from .options import verbosity as _verbosity
@@ -43,6 +50,24 @@ def _denoise_kwargs(params):
     params["connectivity"] = int(params["connectivity"])
     kwargs.update(params)
     return kwargs
+
+
+def _not_outputs(paths, manifest):
+    """`paths` but the files an earlier batch wrote into this output folder (its manifest's).
+
+    ``batch in -o in`` would otherwise read its own ``STEM.mask.png``, ``STEM.figure.png``...
+    back as inputs on every rerun, each rerun adding outputs of outputs.
+    """
+    written = {
+        (pathlib.Path(manifest.out_dir) / name).resolve()
+        for row in manifest.previous.values()
+        for name in row.output_names
+    }
+    kept = [p for p in paths if pathlib.Path(p).resolve() not in written]
+    if len(kept) < len(paths):
+        logger.info("%d input file(s) left out: outputs of an earlier batch into %s",
+                    len(paths) - len(kept), manifest.out_dir)  # fmt: skip
+    return kept
 
 
 def _remove_stale(out_dir):
@@ -155,7 +180,7 @@ def batch_command(obj, inputs, out_dir, jobs, scheduler, force, **params):
     n_written = 0
     tasks = []
     try:
-        paths = expand_inputs(inputs, exclude=[out_dir], on_error=failed)
+        paths = _not_outputs(expand_inputs(inputs, exclude=[out_dir], on_error=failed), manifest)
         tasks = collect_tasks(
             paths,
             foreground=foreground,
@@ -216,6 +241,8 @@ def batch_command(obj, inputs, out_dir, jobs, scheduler, force, **params):
     except (SchedulerError, MissingDependencyError) as exc:
         click.echo(f"medial-denoise: error: {exc}", err=True)
         ctx.exit(1)
+    except KeyboardInterrupt:  # Ctrl-C or SIGTERM: the rows so far are in the manifest
+        raise Interrupted(n_written) from None
     finally:
         manifest.finish(order=[task.key for task in tasks])
     if verbosity >= 0:

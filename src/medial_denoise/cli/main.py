@@ -6,12 +6,17 @@ shows errors only, the default shows warnings, ``-v`` information (such as the r
 for each input) and ``-vv`` debugging messages; ``-v``/``-q`` may also follow the
 subcommand. Log records go to stderr through :func:`click.echo` as
 ``medial-denoise: LEVEL: message`` (lower case); a record logged with ``extra={"once": KEY}``
-is shown only the first time for each KEY. Ctrl-C exits with status 130.
+is shown only the first time for each KEY. Ctrl-C exits with status 130; SIGTERM (``kill``,
+``timeout``) and SIGHUP (a closed terminal) take the same way out, with status 143 and 129. A
+stream that cannot be written (stdout on a full disk) is one line of error, status 1.
 """
 
 from __future__ import annotations
 
+import contextlib
 import logging
+import os
+import signal
 import sys
 
 import click
@@ -82,6 +87,55 @@ def configure_logging(verbosity):
 
 _NO_ARGS_IS_HELP = getattr(click.exceptions, "NoArgsIsHelpError", ())
 
+#: The signals that stop a command as Ctrl-C does: ``kill``, ``timeout`` and job schedulers
+#: send SIGTERM, a closed terminal or SSH session SIGHUP. The exit status is 128 + the
+#: signal's number (143, 129), as the shell reports a command killed by it.
+STOP_SIGNALS = tuple(
+    getattr(signal, name) for name in ("SIGTERM", "SIGHUP") if hasattr(signal, name)
+)
+
+
+class _Stopped:
+    """A handler of :data:`STOP_SIGNALS` that raises KeyboardInterrupt, once.
+
+    Ctrl-C's way out lists the files written and removes the staged ones; Python's default
+    for these signals ends the process at once, silently, leaving the staged ``.tmp`` files.
+    A signal ignored when the command starts (``nohup``) stays ignored; a second signal
+    during the cleanup is ignored too.
+    """
+
+    def __init__(self):
+        self.received = None
+
+    def __call__(self, signum, frame):
+        if self.received is None:
+            self.received = signum
+            signal.default_int_handler(signum, frame)  # Ctrl-C's: raises KeyboardInterrupt
+
+    @contextlib.contextmanager
+    def installed(self):
+        """Handle the signals in the block (only the main thread can set a handler)."""
+        previous = {}
+        try:
+            for signum in STOP_SIGNALS:
+                if signal.getsignal(signum) is signal.SIG_DFL:
+                    previous[signum] = signal.signal(signum, self)
+        except ValueError:  # not the main thread (an embedding application's worker)
+            pass
+        try:
+            yield
+        finally:
+            for signum, handler in previous.items():
+                signal.signal(signum, handler)
+
+
+def _silence_stdout():
+    """Point a failed stdout at /dev/null, so the interpreter's last flush does not fail too."""
+    with contextlib.suppress(AttributeError, ValueError, OSError):
+        fd = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(fd, sys.stdout.fileno())
+        os.close(fd)
+
 
 class _Group(click.Group):
     """A click group that prints usage errors on one line of stderr (exit status 2)."""
@@ -90,8 +144,10 @@ class _Group(click.Group):
         """Run the command line; see :meth:`click.Command.main`."""
         if not standalone_mode:
             return super().main(args, prog_name, complete_var, False, **extra)
+        stopped = _Stopped()
         try:
-            code = super().main(args, prog_name, complete_var, False, **extra)
+            with stopped.installed():
+                code = super().main(args, prog_name, complete_var, False, **extra)
         except _NO_ARGS_IS_HELP as exc:  # click >= 8.2: bare 'medial-denoise' shows the help
             exc.show()
             code = exc.exit_code
@@ -101,11 +157,23 @@ class _Group(click.Group):
             click.echo(f"{where}: error: {message} (see '{where} --help')", err=True)
             code = exc.exit_code
         except click.ClickException as exc:
-            exc.show()
+            if type(exc).show is click.ClickException.show:  # not click's "Error: ..."
+                message = " ".join(exc.format_message().split())
+                click.echo(f"medial-denoise: error: {message}", err=True)
+            else:
+                exc.show()
             code = exc.exit_code
         except click.Abort:  # Ctrl-C outside an input loop (click turns it into Abort)
             click.echo("medial-denoise: interrupted", err=True)
             code = 130
+        except OSError as exc:  # a stream that cannot be written (stdout on a full disk)
+            where = f"{exc.filename}: " if exc.filename else ""
+            _silence_stdout()
+            with contextlib.suppress(OSError):
+                click.echo(f"medial-denoise: error: {where}{exc.strerror or exc}", err=True)
+            code = 1
+        if stopped.received is not None and code == 130:
+            code = 128 + stopped.received
         sys.exit(code if isinstance(code, int) else 0)
 
 
