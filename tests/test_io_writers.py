@@ -27,6 +27,8 @@ from medial_denoise.io import (
 )
 
 SVG = "{http://www.w3.org/2000/svg}"
+ALL_NAMES = ["blob.mask.png", "blob.axis.json", "blob.axis.geojson", "blob.svg",
+             "blob.figure.png", "blob.branches.csv", "blob.skeleton.png", "blob.gpkg"]  # fmt: skip
 
 
 def blob_mask():
@@ -400,6 +402,9 @@ def test_write_outputs_writes_all(tmp_path, mask_case):
         (["svg", "mask"], ["blob.mask.png", "blob.svg"]),
         ("axis, geojson", ["blob.axis.json", "blob.axis.geojson"]),
         (("figure", "figure"), ["blob.figure.png"]),
+        # "all", as the command line takes it (write_outputs raised on it)
+        ("all", ALL_NAMES),
+        (["all"], ALL_NAMES),
     ],
 )
 def test_write_outputs_subset(tmp_path, mask_case, formats, names):

@@ -104,7 +104,8 @@ def check_formats(formats):
     Parameters
     ----------
     formats : str or sequence of str
-        Names out of :data:`FORMATS`; a string is split at commas (``"mask,svg"``).
+        Names out of :data:`FORMATS`, or ``"all"`` for every one of them (as on the command
+        line); a string is split at commas (``"mask,svg"``).
 
     Returns
     -------
@@ -121,6 +122,8 @@ def check_formats(formats):
     ('mask', 'svg')
     >>> check_formats(["axis", "mask", "axis"])
     ('axis', 'mask')
+    >>> check_formats("all") == FORMATS
+    True
     >>> check_formats("mask,png")
     Traceback (most recent call last):
         ...
@@ -129,6 +132,8 @@ def check_formats(formats):
     if isinstance(formats, str):
         formats = [f.strip() for f in formats.split(",") if f.strip()]
     formats = tuple(dict.fromkeys(formats))
+    if formats == ("all",):
+        return FORMATS
     bad = [f for f in formats if f not in FORMATS]
     if bad:
         raise InputError(
