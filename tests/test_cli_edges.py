@@ -353,3 +353,35 @@ def test_a_repeated_formats_with_an_empty_value_is_a_usage_error(pngs, tmp_path,
     (line,) = result.stderr.splitlines()
     assert "no format given" in line
     assert files(tmp_path / "out") == []
+
+
+@pytest.mark.parametrize("command_name", ["denoise", "batch"])
+def test_a_file_name_that_is_not_utf8_is_written_inside_as_u_fffd(tmp_path, command_name):
+    """A Latin-1 name ('caf\\xe9.png') failed every text output with an internal
+    UnicodeEncodeError; the files keep the input's bytes in their names."""
+    import json
+    import xml.etree.ElementTree as ET
+
+    pyogrio = pytest.importorskip("pyogrio")
+    folder = os.fsencode(tmp_path)
+    png = os.fsdecode(folder + b"/caf\xe9.png")
+    save_png(Path(png), spur_mask())
+    out = tmp_path / "out"
+    where = ["-o", out] if command_name == "denoise" else ["--out-dir", out]
+    result = invoke(command_name, png, *where, "-f", "all")
+    assert result.exit_code == 0, result.output
+    stem = os.fsencode(out) + b"/caf\xe9"
+    for suffix in (b".mask.png", b".axis.json", b".axis.geojson", b".svg", b".gpkg"):
+        assert os.path.isfile(stem + suffix), suffix
+    doc = json.loads(Path(os.fsdecode(stem + b".axis.json")).read_bytes().decode("utf-8"))
+    assert doc["source"].endswith("caf\ufffd.png")
+    ET.fromstring(Path(os.fsdecode(stem + b".svg")).read_bytes())
+    plain = tmp_path / "plain.gpkg"  # GDAL takes UTF-8 paths only
+    plain.write_bytes(Path(os.fsdecode(stem + b".gpkg")).read_bytes())
+    assert len(pyogrio.read_dataframe(plain, layer="shapes")) == 1
+    if command_name == "batch":  # the manifest names the input by its bytes, and a rerun
+        assert folder + b"/caf\xe9.png" in (out / "manifest.csv").read_bytes()
+        again = invoke(command_name, png, *where, "-f", "all")
+        assert again.exit_code == 0 and "skipped" in (out / "manifest.csv").read_text(
+            errors="replace"
+        )

@@ -143,7 +143,8 @@ class Manifest:
 
     def _load(self):
         try:
-            text = self.path.read_bytes().decode("utf-8", errors="replace")
+            # surrogateescape: a file name that is not UTF-8 comes back as it was written
+            text = self.path.read_bytes().decode("utf-8", errors="surrogateescape")
         except FileNotFoundError:
             return {}
         rows = {}
@@ -184,7 +185,7 @@ class Manifest:
         """Append `row` to the manifest now (one ``write``), and keep it for :meth:`finish`."""
         self._rows[row.key] = row
         if self._fd is not None:
-            os.write(self._fd, _csv_line(astuple(row)).encode("utf-8"))
+            os.write(self._fd, _csv_line(astuple(row)).encode("utf-8", "surrogateescape"))
 
     def finish(self, order=()):
         """Close the log and rewrite the manifest atomically: this run's rows, then the rest.
@@ -215,4 +216,5 @@ class Manifest:
         from .._atomic import write_bytes_atomic
 
         text = _csv_line(COLUMNS) + "".join(_csv_line(astuple(r)) for r in rows)
-        write_bytes_atomic(self.path, text.encode("utf-8"))
+        # a file name that is not UTF-8 is written as its bytes, as ls prints it
+        write_bytes_atomic(self.path, text.encode("utf-8", "surrogateescape"))

@@ -12,6 +12,7 @@ written so far.
 from __future__ import annotations
 
 import logging
+import os
 
 import click
 
@@ -433,7 +434,11 @@ def denoise_command(
 
 
 def _list(written, level_of_detail):
-    """Print the written paths on stdout (not with ``-q``)."""
+    """Print the written paths on stdout (not with ``-q``).
+
+    As bytes: a name that is not UTF-8 is printed as it is on disk (for ``xargs``), where a
+    text stream could not encode it.
+    """
     if level_of_detail >= 0:
         for path in written:
-            click.echo(str(path))
+            click.echo(os.fsencode(path))

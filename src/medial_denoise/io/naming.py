@@ -18,7 +18,7 @@ import re
 
 from ..errors import ReadError
 
-__all__ = ["MAX_NAME_BYTES", "name_by_field", "safe_name"]
+__all__ = ["MAX_NAME_BYTES", "for_content", "name_by_field", "safe_name"]
 
 logger = logging.getLogger("medial_denoise.io")
 
@@ -112,3 +112,45 @@ def name_by_field(shapes, field, *, stem, source):
             continue
         out.append(dataclasses.replace(shape, name=f"{stem}.{suffix}"))
     return out
+
+
+def for_content(shape):
+    r"""`shape` with its name and source fit to be written inside a file (UTF-8 text).
+
+    A file name that is not UTF-8 (Latin-1 bytes on Linux) reaches Python with its bad bytes
+    as lone surrogates, which keep the output files' names right but cannot be encoded into
+    their JSON, SVG or GeoPackage text; inside the files each such byte is written as U+FFFD.
+    Names that are UTF-8 come back unchanged (and `shape` itself).
+
+    Parameters
+    ----------
+    shape : InputShape
+
+    Returns
+    -------
+    InputShape
+
+    Examples
+    --------
+    >>> import os
+    >>> import numpy as np
+    >>> from medial_denoise.io import InputShape
+    >>> shape = InputShape(os.fsdecode(b"caf\xe9"), np.ones((3, 3), bool), "mask")
+    >>> for_content(shape).name
+    'caf�'
+    >>> for_content(InputShape("café", shape.data, "mask")).name
+    'café'
+    """
+    import dataclasses
+
+    name, source = content_text(shape.name), content_text(shape.source)
+    if name == shape.name and source == shape.source:
+        return shape
+    return dataclasses.replace(shape, name=name, source=source)
+
+
+def content_text(value):
+    """`value` with the lone surrogates of undecodable file-name bytes as U+FFFD (or as is)."""
+    if not isinstance(value, str):
+        return value
+    return value.encode("utf-8", "surrogateescape").decode("utf-8", "replace")

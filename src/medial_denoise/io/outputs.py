@@ -203,8 +203,11 @@ def _dumps(obj):
 def _render(fmt, result, shape, grid):
     from .axis_geojson import axis_to_geojson
     from .axis_json import axis_to_json
+    from .naming import for_content
     from .raster import mask_png_bytes, rasterize_geometry
     from .svg import axis_to_svg
+
+    shape = for_content(shape)  # the text inside the files; their names keep the input's
 
     props = dict(getattr(shape, "properties", None) or {})
     source = getattr(shape, "source", None) or None

@@ -271,9 +271,11 @@ def write_input_tables(pairs, name, out_dir, *, formats, source=None):
     import os
 
     from .._atomic import stage_bytes
+    from .naming import content_text, for_content
     from .tables import input_tables
 
-    tables = input_tables(pairs)
+    tables = input_tables([(for_content(shape), result) for shape, result in pairs])
+    source = content_text(source)  # file names keep the input's bytes; the text cannot
     out = pathlib.Path(out_dir)
     contents = {}
     if "geojson" in formats:
