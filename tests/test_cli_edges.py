@@ -163,7 +163,17 @@ def slow_pngs(folder, n):
 
 
 def terminate_once_written(args, out, *, signum=signal.SIGTERM, timeout=120, preexec_fn=None):
-    """Run the command, send `signum` once its first file is written; return the run."""
+    """Run the command, send `signum` once its first file is written; return the run.
+
+    The command starts with `signum` at its default disposition (unless `preexec_fn` says
+    otherwise): a test run itself under ``nohup`` (as a CI job may be) would otherwise pass
+    SIGHUP on ignored, and the command rightly keeps it ignored.
+    """
+    if preexec_fn is None:
+
+        def preexec_fn():
+            signal.signal(signum, signal.SIG_DFL)
+
     proc = subprocess.Popen(
         [executable(), *args],
         stdout=subprocess.PIPE,
