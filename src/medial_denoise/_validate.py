@@ -28,7 +28,7 @@ def check_choice(name, value, choices):
     for choice in choices:
         if isinstance(value, bool | np.bool_) and not isinstance(choice, bool):
             continue
-        if isinstance(value, str | np.str_) != isinstance(choice, str):
+        if isinstance(value, str) != isinstance(choice, str):  # np.str_ is a str
             continue
         try:
             if bool(value == choice):
