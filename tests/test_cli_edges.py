@@ -395,3 +395,23 @@ def test_a_file_name_that_is_not_utf8_is_written_inside_as_u_fffd(tmp_path, comm
         assert again.exit_code == 0 and "skipped" in (out / "manifest.csv").read_text(
             errors="replace"
         )
+
+
+@pytest.mark.parametrize("name", ["denoise", "batch"])
+def test_a_stop_just_after_a_file_is_staged_leaves_no_staged_file(pngs, tmp_path, name,
+                                                                 monkeypatch):  # fmt: skip
+    """A stop between staging a file and its writer holding it left ``.NAME.RANDOM.tmp``
+    (a batch stopped by SIGTERM left one in one run of the signal test)."""
+    import medial_denoise._atomic as atomic
+
+    real = atomic.stage_bytes
+
+    def stage_then_stop(path, data):
+        real(path, data)
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(atomic, "stage_bytes", stage_then_stop)
+    out = tmp_path / "out"
+    result = invoke(*command(name, pngs, out))
+    assert result.exit_code == 130
+    assert not [f for f in files(out) if f.startswith(".") or f.endswith(".tmp")]

@@ -11,9 +11,20 @@ from __future__ import annotations
 import contextlib
 import os
 import pathlib
+import signal
 import tempfile
 
-__all__ = ["stage_bytes", "write_bytes_atomic"]
+__all__ = ["remove_staged", "stage_bytes", "write_bytes_atomic", "write_files_atomic"]
+
+#: The temporary files this process has staged and not yet renamed or removed. A stop
+#: (Ctrl-C, SIGTERM) can fall between two steps of a write, after a file is staged and before
+#: its writer has it in hand to remove; :func:`remove_staged` deletes what is left.
+_STAGED = set()
+#: The signals the command line turns into KeyboardInterrupt: held back while a temporary
+#: file is created and recorded, so that none is made without being recorded.
+_STOPS = {
+    getattr(signal, name) for name in ("SIGINT", "SIGTERM", "SIGHUP") if hasattr(signal, name)
+}
 
 
 def _file_mode():
@@ -84,7 +95,10 @@ def stage_bytes(path, data):
     OSError
         When the file cannot be written.
     """
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=_prefix(path), suffix=_SUFFIX)
+    prefix = _prefix(path)
+    with _stops_held():
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=prefix, suffix=_SUFFIX)
+        _STAGED.add(tmp)
     try:
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
@@ -92,10 +106,58 @@ def stage_bytes(path, data):
             os.fsync(fh.fileno())
         os.chmod(tmp, _file_mode())
     except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
+        _remove(tmp)
         raise
     return pathlib.Path(tmp)
+
+
+@contextlib.contextmanager
+def _stops_held():
+    """Hold back :data:`_STOPS` in the block (where the platform can): they arrive after it."""
+    if not hasattr(signal, "pthread_sigmask"):  # pragma: no cover - not on POSIX
+        yield
+        return
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, _STOPS)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+
+
+def _remove(tmp):
+    with contextlib.suppress(OSError):
+        os.unlink(tmp)
+    _STAGED.discard(str(tmp))
+
+
+def _commit(tmp, path):
+    os.replace(tmp, path)
+    _STAGED.discard(str(tmp))
+
+
+def remove_staged():
+    """Remove the temporary files this process staged and left (a write that was stopped).
+
+    Returns
+    -------
+    int
+        How many were still there.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     staged = stage_bytes(pathlib.Path(tmp) / "a.txt", b"x")  # then a stop
+    ...     remove_staged(), staged.exists()
+    (1, False)
+    """
+    left = 0
+    for tmp in list(_STAGED):
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(tmp)
+            left += 1
+        _STAGED.discard(tmp)
+    return left
 
 
 def write_bytes_atomic(path, data):
@@ -114,11 +176,46 @@ def write_bytes_atomic(path, data):
         `path`.
     """
     path = pathlib.Path(path)
-    tmp = stage_bytes(path, data)
-    try:
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        raise
+    write_files_atomic({path: data})
     return path
+
+
+def write_files_atomic(contents):
+    """Write several files all or nothing: every one is staged before any is renamed.
+
+    Parameters
+    ----------
+    contents : dict of pathlib.Path to bytes
+        Each destination (its directory must exist) and its whole content.
+
+    Returns
+    -------
+    list of pathlib.Path
+        The destinations, in the order given.
+
+    Raises
+    ------
+    InputError, OSError
+        As :func:`stage_bytes`; no temporary file is left, and no destination is touched
+        unless every file could be staged.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     a, b = pathlib.Path(tmp) / "a.txt", pathlib.Path(tmp) / "b.txt"
+    ...     written = write_files_atomic({a: b"1", b: b"2"})
+    ...     [p.read_bytes() for p in written], sorted(p.name for p in a.parent.iterdir())
+    ([b'1', b'2'], ['a.txt', 'b.txt'])
+    """
+    staged = {}
+    try:
+        for path, data in contents.items():
+            staged[path] = stage_bytes(path, data)
+        for path in contents:
+            _commit(staged[path], path)
+            del staged[path]
+    finally:
+        for tmp in staged.values():
+            _remove(tmp)
+    return list(contents)

@@ -174,6 +174,9 @@ class _Group(click.Group):
             code = 1
         if stopped.received is not None and code == 130:
             code = 128 + stopped.received
+        from .._atomic import remove_staged
+
+        remove_staged()  # a stop between two steps of a write left a staged file behind
         sys.exit(code if isinstance(code, int) else 0)
 
 

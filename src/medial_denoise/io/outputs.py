@@ -376,19 +376,7 @@ def write_outputs(result, shape, out_dir, *, formats=DEFAULT_FORMATS, raster_tra
     if grid is None and {"mask", "axis", "skeleton"} & set(ordered):
         grid = _grid(result, shape)
     contents = {f: _render(f, result, shape, grid) for f in ordered}
-    from .._atomic import stage_bytes
+    from .._atomic import write_files_atomic
 
-    out = pathlib.Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    staged = {}
-    try:
-        for f in ordered:
-            staged[f] = stage_bytes(paths[f], contents[f])
-        for f in ordered:
-            os.replace(staged[f], paths[f])
-            del staged[f]
-    finally:
-        for tmp in staged.values():
-            with contextlib.suppress(OSError):
-                os.unlink(tmp)
-    return [paths[f] for f in ordered]
+    pathlib.Path(out_dir).mkdir(parents=True, exist_ok=True)
+    return write_files_atomic({paths[f]: contents[f] for f in ordered})

@@ -267,10 +267,7 @@ def write_input_tables(pairs, name, out_dir, *, formats, source=None):
     >>> [p.name for p in written], names == sorted(p.name for p in written)
     (['strip.centerlines.geojson', 'strip.shapes.geojson', 'strip.gpkg'], True)
     """
-    import contextlib
-    import os
-
-    from .._atomic import stage_bytes
+    from .._atomic import write_files_atomic
     from .naming import content_text, for_content
     from .tables import input_tables
 
@@ -288,14 +285,4 @@ def write_input_tables(pairs, name, out_dir, *, formats, source=None):
     if "gpkg" in formats:
         contents[out / f"{name}.gpkg"] = gpkg_bytes(tables)
     out.mkdir(parents=True, exist_ok=True)
-    staged = {}
-    try:
-        for path, data in contents.items():
-            staged[path] = stage_bytes(path, data)
-        for path in contents:
-            os.replace(staged.pop(path), path)
-    finally:
-        for tmp in staged.values():
-            with contextlib.suppress(OSError):
-                os.unlink(tmp)
-    return list(contents)
+    return write_files_atomic(contents)
