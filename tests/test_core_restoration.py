@@ -142,3 +142,22 @@ def test_min_gain_drops_the_spokes_restored_inside_round_coins():
     assert (base.mask != lean.mask).sum() < restored.sum()
     with pytest.raises(md.InputError, match="min_gain"):
         md.denoise(mask, min_gain=-1)
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+@pytest.mark.parametrize("rule", [{}, {"restoration": "paper"}, {"chains": "all"}])
+@pytest.mark.parametrize("name", ["star", "pencil", "leaf", "holes", "animal"])
+def test_restoration_only_adds_to_the_pruned_shape(name, rule, seed):
+    # Restored nodes join the kept ones, and the reconstruction is the union of the
+    # selected circles: whatever a rule restores, the shape holds every pixel of the pruned
+    # shape. So noise or protrusions left by pruning alone are a floor for any rule
+    # (BENCHMARKS.md, Quality: the protrusion goal of issue 8 is below that floor on the
+    # synthetic set).
+    s = make_synthetic(name, resolution=256, count=10, size=(3, 6), rng=seed)
+    pruned = md.denoise(s.noisy_mask, threshold=0.005, restore=False)
+    restored = md.denoise(s.noisy_mask, threshold=0.005, **rule)
+    assert (restored.status == md.RESTORED).any()
+    assert not (pruned.mask & ~restored.mask).any()
+    # The polygons agree up to their flattening of the circles (spacing / 10 by default).
+    within = restored.geometry.buffer(restored.axis.boundary.spacings[0] / 10 + 1e-9)
+    assert shapely.difference(pruned.geometry, within).is_empty

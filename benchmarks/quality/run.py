@@ -788,6 +788,18 @@ Why, as far as we can tell:
   separates corner chains from noise chains better than 0.86, and gradient boosting on all
   of them, cross-validated by class, needs 10 % added noise for 80 % of the corners
   (`benchmarks/quality/separability.py`, "Restoration research: separability").
+- **Floors under every restoration rule.** Restored nodes only join the kept ones and the
+  shape is the union of the selected circles, so a restored shape holds every pixel of the
+  pruned one: over the 21 synthetic and 209 MPEG-7 cases, 0 pixels of the prune-only masks
+  are missing from the default's, the paper's rule's or `chains='all'`'s
+  (`python benchmarks/quality/floors.py`, 21 s; `tests/test_core_restoration.py` checks it).
+  What pruning leaves is therefore left by every rule. "Noise left no more than
+  prune-only's" asks a rule to restore no noise pixel at all. "At most 2 % of protrusions
+  left" is below the synthetic set's floor: prune-only already leaves 4.9 % there (9 of 203
+  protrusions, pooled 4.4 %). They are remnants of 1-10 pixels on the thin pencil, leaf
+  and star, half of whose pixels lie under the caps of the kept circles at their base; of
+  the 318 noise pixels prune-only leaves there, 306 lie within 1.5 px of the clean outline
+  (MPEG-7: 3144 of 3715). No rule on top of this pruning can meet that goal, on that set.
 - **IoU.** The median MPEG-7 IoU (0.9893) is 0.0002 below that of 0.1.0's default (segment
   test, tolerance 0.2: 0.9896), and lower on 102 of the 209 shapes (higher on 85, equal on
   22). The largest losses (frog-2, pocket-1 to -3, children-3, truck-01: 0.004-0.006) are
