@@ -330,6 +330,21 @@ def test_same_stem_twice_is_not_overwritten(tmp_path):
     assert np.asarray(Image.open(out / "x-2.mask.png")).shape == big.shape
 
 
+@pytest.mark.parametrize("command", ["denoise", "batch"])
+def test_one_file_named_twice_is_read_once(tmp_path, monkeypatch, command):
+    save_png(tmp_path / "x.png", spur_mask())
+    (tmp_path / "y.png").symlink_to(tmp_path / "x.png")  # another name: outputs of its own
+    monkeypatch.chdir(tmp_path)
+    out = tmp_path / "out"
+    names = ("x.png", "./x.png", tmp_path / "x.png", "y.png", "x.png")
+    result = invoke(command, *names, "-o", out, "-f", "mask")
+    assert result.exit_code == 0, result.stderr
+    assert [f for f in files(out) if f != "manifest.csv"] == ["x.mask.png", "y.mask.png"]
+    if command == "denoise":
+        lines = result.stderr.splitlines()
+        assert len(lines) == 3 and all("named twice (first as 'x.png')" in t for t in lines)
+
+
 # --- many inputs, failures, verbosity ------------------------------------------------------
 
 

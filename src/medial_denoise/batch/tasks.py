@@ -229,8 +229,8 @@ def expand_inputs(inputs, *, exclude=(), on_error=None):
     seen, out = set(), []
 
     def add(path):
-        if path not in seen:
-            seen.add(path)
+        if os.path.abspath(path) not in seen:  # ``a.png`` and ``./a.png`` are one file
+            seen.add(os.path.abspath(path))
             out.append(path)
 
     for text in inputs:

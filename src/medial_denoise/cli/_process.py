@@ -16,6 +16,7 @@ from __future__ import annotations
 import contextlib
 import dataclasses
 import logging
+import os
 import sys
 import traceback
 import warnings
@@ -30,6 +31,7 @@ __all__ = [
     "Failures",
     "Interrupted",
     "captured_warnings",
+    "distinct_inputs",
     "check_out_dir",
     "denoise_and_write",
     "progress",
@@ -247,6 +249,24 @@ def check_out_dir(out_dir):
         err=True,
     )
     click.get_current_context().exit(1)
+
+
+def distinct_inputs(paths, failures):
+    """Return `paths` without a second mention of one path, warning for each one dropped.
+
+    ``a.png ./a.png`` names one file: a second read would only write the same outputs again
+    under ``STEM-2``. Paths are compared as absolute paths, as ``batch`` compares them; a
+    link to a file is another name, with outputs of its own.
+    """
+    seen, kept = {}, []
+    for path in paths:
+        key = os.path.abspath(path)
+        if key in seen:
+            failures.warn(path, f"named twice (first as {seen[key]!r}): read once")
+            continue
+        seen[key] = path
+        kept.append(path)
+    return kept
 
 
 def unique_name(name, used):

@@ -25,6 +25,7 @@ from ._process import (
     captured_warnings,
     check_out_dir,
     denoise_and_write,
+    distinct_inputs,
     progress,
     show_progress,
     spare_input,
@@ -362,6 +363,7 @@ def denoise_command(
         failures.report("--formats", exc)
         click.get_current_context().exit(1)
     check_out_dir(out_dir)
+    inputs = distinct_inputs(inputs, failures)
     used, written, n_shapes = set(), [], 0
     try:
         with progress(inputs, show=show_bar, label="Denoising") as bar:
