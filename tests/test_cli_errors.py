@@ -148,8 +148,12 @@ def test_usage_error_exits_2_with_one_line(tmp_path, case):
 def test_out_dir_that_is_a_file(tmp_path):
     good = good_png(tmp_path / "good.png")
     result = runner().invoke(main, ["denoise", str(good), "-o", str(good)])
-    assert result.exit_code == 2
-    assert "--out-dir" in check_one_line(result)
+    # the file system refuses it, as for a folder below a file (README, --out-dir): status 1
+    assert result.exit_code == 1
+    assert check_one_line(result) == (
+        f"medial-denoise: error: {good}: cannot use it as the output folder "
+        f"({good} is a file, not a folder)"
+    )
     assert outputs(tmp_path) == ["good.png"]
 
 

@@ -23,6 +23,7 @@ import click
 from ._process import (
     Failures,
     Interrupted,
+    check_out_dir,
     progress,
     show_progress,
     spare_input,
@@ -134,6 +135,7 @@ def batch_command(obj, inputs, out_dir, jobs, scheduler, force, **params):
     ctx = click.get_current_context()
     if out_dir is None:
         raise click.UsageError("Missing option '--out-dir' / '-o'.", ctx)
+    check_out_dir(out_dir)
     verbosity = _verbosity(obj, params.pop("sub_verbose"), params.pop("sub_quiet"))
     warn_small_area(params["threshold"])
     show_bar = show_progress(verbosity)

@@ -224,11 +224,17 @@ class FormatsType(click.ParamType):
 
 
 def out_dir_option(default):
-    """Return the ``--out-dir`` option with the given default directory."""
+    """Return the ``--out-dir`` option with the given default directory.
+
+    The path is not checked here: `check_out_dir` refuses a file, a broken link or a folder
+    that cannot be written in the same one line (exit status 1) whether the folder exists
+    or not, where click's own check would answer a usage error (exit status 2) for an
+    existing file only.
+    """
     return click.option(
         "--out-dir",
         "-o",
-        type=click.Path(file_okay=False, writable=True, path_type=str),
+        type=click.Path(path_type=str),
         default=default,
         show_default=True,
         help="Directory the outputs are written to (created if missing).",
