@@ -1,11 +1,12 @@
 """Per-input outputs of the command line: the formats that gather every feature of an input.
 
-For a vector input with several features (a FeatureCollection, a GeoPackage layer...), the
+For a vector input of features (a FeatureCollection, a GeoPackage layer..., even of one), the
 formats ``geojson`` and ``gpkg`` are written once per input (``STEM.centerlines.geojson``
 and ``STEM.shapes.geojson``; ``STEM.gpkg``) with every feature that succeeded, after its
 features are done; with ``--split`` they are written per feature (``STEM.ID.axis.geojson``,
-``STEM.ID.gpkg``) like the other formats. An input with one shape always writes them per
-shape. See :mod:`medial_denoise.io.write_tables`.
+``STEM.ID.gpkg``) like the other formats. An input read as one shape (a bare GeoJSON
+geometry, a WKT, an SVG, an image) writes them per shape.
+See :mod:`medial_denoise.io.write_tables`.
 """
 
 from __future__ import annotations

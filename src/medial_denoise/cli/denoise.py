@@ -87,7 +87,7 @@ logger = logging.getLogger("medial_denoise.cli")
         "How a regrown chain is tested: on the gradient averaged from its end node, stopping "
         "where circles grow (average), segment by segment (segment), or the paper's rule "
         "exactly (paper: segment test, tolerance 0, chains from end nodes only, no slope "
-        "ceiling, no spread test)."
+        "ceiling, no spread test, no limb test)."
     ),
 )
 @click.option(
@@ -317,9 +317,10 @@ def denoise_command(
     """Denoise the medial axis of each shape in INPUT... and write the outputs.
 
     INPUT is an image (PNG, GIF, TIFF, BMP, JPEG), a NumPy .npy mask, a GeoJSON file (one
-    result per feature), a GeoPackage, Shapefile or FlatGeobuf layer, or a WKT file. For
-    each shape STEM the outputs are STEM.mask.png, STEM.axis.json, STEM.axis.geojson,
-    STEM.svg and STEM.figure.png in --out-dir. Longitude and latitude (GeoJSON, WKT with
+    result per feature), a GeoPackage, Shapefile or FlatGeobuf layer, a WKT file or an SVG
+    drawing. For each shape STEM the outputs are STEM.mask.png, STEM.axis.json,
+    STEM.axis.geojson, STEM.svg, STEM.figure.png, STEM.branches.csv and STEM.skeleton.png in
+    --out-dir (see --formats). Longitude and latitude (GeoJSON, WKT with
     SRID=4326;, layers and GeoTIFFs in a geographic CRS) are computed in metres per feature
     unless --planar is given.
 

@@ -1,0 +1,430 @@
+"""README.md's checkable statements, held against the code.
+
+Each test names the README section whose claim it checks. Where the README lists names
+(options, columns, JSON members, extensions), the list is read from README.md itself, so the
+test fails when either side changes without the other.
+"""
+
+import base64
+import csv
+import hashlib
+import inspect
+import json
+import re
+import threading
+import urllib.request
+from pathlib import Path
+
+import click
+import numpy as np
+import pytest
+
+import medial_denoise as md
+from medial_denoise.cli import main
+from test_cli import files, invoke, save_png, spur_mask
+
+README = Path(__file__).resolve().parents[1] / "README.md"
+TEXT = README.read_text(encoding="utf-8")
+
+
+def section(heading):
+    """The text of the README section (any level) under `heading`, up to the next heading."""
+    match = re.search(rf"^#+ {re.escape(heading)}\n(.*?)(?=^#+ |\Z)", TEXT, re.M | re.S)
+    assert match, f"no section {heading!r} in README.md"
+    return match.group(1)
+
+
+def table_rows(text, first_header):
+    """The rows (lists of cells) of the Markdown table of `text` whose first header is given."""
+    match = re.search(rf"^\| {re.escape(first_header)} \|.*\n\|[-|]+\|\n((?:\|.*\n)+)", text, re.M)
+    assert match, f"no table headed {first_header!r}"
+    return [
+        [c.strip() for c in row.strip().strip("|").split(" | ")] for row in match[1].splitlines()
+    ]
+
+
+def long_options(command):
+    """The ``--long`` option names of a subcommand of the command line."""
+    return {o for p in main.commands[command].params for o in p.opts if o.startswith("--")}
+
+
+def option_row(name):
+    """The meaning cell of the row of README's "Command line" option table naming `name`."""
+    rows = table_rows(section("Command line"), "option")
+    (row,) = [r for r in rows if name in re.findall(r"`(--[a-z-]+)", r[0])]
+    return row[1]
+
+
+# --- "Command line": the synopsis and the option tables -----------------------------------
+
+SYNOPSIS = re.search(
+    r"```sh\n(medial-denoise denoise .*?)^medial-denoise --version", TEXT, re.S | re.M
+)[1]
+
+
+@pytest.mark.parametrize("command", ["denoise", "batch", "demo", "view"])
+def test_command_line_synopsis_names_every_option(command):
+    # "Command line": the synopsis; batch lists its own options and "every option of denoise"
+    blocks = re.split(r"^medial-denoise (?=\w)", SYNOPSIS, flags=re.M)
+    (block,) = [b for b in blocks if b.startswith(command + " ")]
+    named = set(re.findall(r"(?<![\w-])(--[a-z-]+|-[a-z]{1,2})\b", block))
+    if command == "batch":
+        assert "[every option of denoise]" in block
+    params = [p for p in main.commands[command].params if isinstance(p, click.Option)]
+    if command == "batch":
+        named |= {o for p in main.commands["denoise"].params for o in p.opts}
+    missing = [p.opts for p in params if not named & set(p.opts) and p.name != "help"]
+    assert missing == []
+    known = {o for p in params for o in p.opts} | {"-vv"}
+    named -= set(main.commands["denoise"].params[0].opts)  # the argument INPUTS
+    assert named <= known
+
+
+def test_command_line_option_table_has_a_row_per_denoise_option():
+    # "Command line": the table of options (-v / -q have a row of their own, as short options)
+    rows = table_rows(section("Command line"), "option")
+    named = {o for r in rows for o in re.findall(r"`(--[a-z-]+)", r[0])}
+    assert named == long_options("denoise") - {"--verbose", "--quiet"}
+
+
+def test_batch_takes_every_denoise_option_the_readme_lists():
+    # "`batch`: many inputs...": "all `denoise` options" lists them; --split is implied
+    (row,) = [r for r in table_rows(section("`batch`: many inputs, in parallel, resumable"),
+                                    "option") if r[0] == "all `denoise` options"]  # fmt: skip
+    listed = set(re.findall(r"`(--[a-z-]+)`", row[1]))
+    assert listed == long_options("denoise") - {"--out-dir", "--split", "--verbose", "--quiet"}
+    assert "always writes per feature, as `denoise --split`" in row[1]
+    assert listed <= long_options("batch")
+
+
+@pytest.mark.parametrize(
+    ("option", "phrase", "param", "default"),
+    [
+        ("--threshold", "Default `0.5%`", "threshold", "0.5%"),
+        ("--tolerance", "(default 0.15)", "tolerance", 0.15),
+        ("--restoration", "`average` (default)", "restoration", "average"),
+        ("--chains", "`departure` (default)", "chains", "departure"),
+        ("--follow", "`smooth` (default", "follow", "smooth"),
+        ("--ligature", "default: none rejected (`none`)", "ligature", None),
+        ("--max-slope", "default `0.9`", "max_slope", 0.9),
+        ("--min-gain", "(default 0: none)", "min_gain", 0.0),
+        ("--min-turn", "default 0: no test", "min_turn", 0.0),
+        ("--min-spread", "default 50", "min_spread", 50.0),
+        ("--spread-at", "`links` (default)", "spread_at", "links"),
+        ("--limb-length", "(default 1;", "limb_length", 1.0),
+        ("--limb-ratio", "(default 0.5;", "limb_ratio", 0.5),
+        ("--connectivity", "`2` (default)", "connectivity", "2"),
+        ("--foreground", "`auto` (default", "foreground", "auto"),
+        ("--max-samples", "(default 2,000,000;", "max_samples", 2_000_000),
+        ("--out-dir", "(default `.` for `denoise`", "out_dir", "."),
+    ],
+)
+def test_command_line_defaults_are_the_readme_s(option, phrase, param, default):
+    # "Command line": each option's stated default is the command's and the library's
+    assert phrase in option_row(option)
+    (p,) = [p for p in main.commands["denoise"].params if p.name == param]
+    if param != "max_samples":  # None on the command line: the library's default
+        assert p.default == default or str(p.default) == str(default)
+    library = inspect.signature(md.denoise).parameters
+    if param == "threshold":  # the CLI's 0.5% is the library's fraction 0.005
+        assert md.DenoiseOptions().threshold == md.denoise(spur_mask()).options.threshold == 0.005
+    elif param == "connectivity":
+        assert library[param].default == int(default)
+    elif param in library:
+        assert library[param].default == default
+
+
+def test_demo_writes_into_demo_output_by_default():
+    # "Command line": "`demo-output` for `demo`"
+    assert "`demo-output` for `demo`" in option_row("--out-dir")
+    (p,) = [p for p in main.commands["demo"].params if p.name == "out_dir"]
+    assert p.default == "demo-output"
+
+
+# --- "Command line": an output folder that cannot be used ---------------------------------
+
+
+def unusable(tmp_path, kind):
+    """(the --out-dir, the path the message blames, what is wrong with it)."""
+    if kind == "a file":
+        (tmp_path / "afile").write_text("x")
+        return tmp_path / "afile", tmp_path / "afile", "is a file, not a folder"
+    if kind == "below a file":
+        (tmp_path / "afile").write_text("x")
+        return tmp_path / "afile" / "sub", tmp_path / "afile", "is a file, not a folder"
+    (tmp_path / "link").symlink_to(tmp_path / "nowhere")
+    return tmp_path / "link", tmp_path / "link", "is a broken symbolic link"
+
+
+@pytest.mark.parametrize("command", ["denoise", "batch", "demo"])
+@pytest.mark.parametrize("kind", ["a file", "below a file", "a broken link"])
+def test_an_unusable_output_folder_is_one_line_and_exit_status_1(tmp_path, command, kind):
+    # "Command line", --out-dir: "one line, `OUT: cannot use it as the output folder (afile
+    # is a file, not a folder)`, exit status 1", before any input is read
+    assert "`OUT: cannot use it as the output folder (afile is a file, not a folder)`, exit " \
+           "status 1" in option_row("--out-dir")  # fmt: skip
+    png = save_png(tmp_path / "rect.png", spur_mask())
+    out, culprit, problem = unusable(tmp_path, kind)
+    before = files(tmp_path)
+    args = {"denoise": ["denoise", png], "batch": ["batch", png, "-j", "1"], "demo": ["demo"]}
+    result = invoke(*args[command], "-o", out)
+    assert result.exit_code == 1
+    assert result.stderr.splitlines() == [
+        f"medial-denoise: error: {out}: cannot use it as the output folder ({culprit} {problem})"
+    ]
+    assert result.stdout == ""
+    assert files(tmp_path) == before
+
+
+@pytest.mark.parametrize("value", ["-1", "150%", "abc"])
+def test_a_bad_threshold_is_a_usage_error_on_one_line(tmp_path, value):
+    # "Command line": "**2** usage error (a bad option value such as `--threshold -1`,
+    # `150%` or `abc` ...), printed on one line"
+    assert f"`--threshold {value}`" in TEXT or f"`{value}`" in TEXT
+    png = save_png(tmp_path / "rect.png", spur_mask())
+    result = invoke("denoise", png, "-t", value, "-o", tmp_path / "out")
+    assert result.exit_code == 2
+    (line,) = result.stderr.splitlines()
+    assert "--threshold" in line and repr(value) in line
+    assert not (tmp_path / "out").exists()
+
+
+def test_an_area_below_one_is_taken_as_given_with_a_warning(tmp_path):
+    # "Command line", --threshold: "one between 0 and 1 is taken as given with a warning"
+    png = save_png(tmp_path / "rect.png", spur_mask())
+    result = invoke("denoise", png, "-t", "0.005", "-f", "axis", "-o", tmp_path)
+    assert result.exit_code == 0
+    (line,) = result.stderr.splitlines()
+    assert line.startswith("medial-denoise: warning: --threshold 0.005 ") and "0.5%" in line
+    doc = json.loads((tmp_path / "rect.axis.json").read_text())
+    assert doc["options"]["threshold_area"] == 0.005
+
+
+# --- "Inputs" -----------------------------------------------------------------------------
+
+
+def test_inputs_table_lists_every_extension_a_reader_takes():
+    # "Inputs": the extensions column, against the content sniffer's table
+    from medial_denoise.io._sniff import EXTENSIONS
+
+    rows = table_rows(section("Inputs"), "input")
+    listed = {e for r in rows for e in re.findall(r"`(\.[a-z0-9]+)`", r[1])}
+    assert listed == set(EXTENSIONS)
+
+
+@pytest.mark.parametrize("suffix", [".tif", ".tiff", ".jpg", ".jpeg", ".txt", ".dat", ""])
+def test_a_file_is_read_by_its_content_when_its_extension_allows(tmp_path, suffix):
+    # "Inputs": "The content decides the reader (a known extension must agree with it; a
+    # file with another extension, or none, is read by its content ...)"
+    path = tmp_path / f"shape{suffix}"
+    save_png(tmp_path / "shape.png", spur_mask()).rename(path)
+    result = invoke("denoise", path, "-f", "axis", "-o", tmp_path / "out")
+    if suffix in {".tif", ".tiff", ".jpg", ".jpeg", ".txt"}:  # a PNG under another name
+        assert result.exit_code == 1
+        (line,) = result.stderr.splitlines()
+        assert "the content is PNG" in line and repr(suffix) in line
+        assert not (tmp_path / "out").exists()
+    else:
+        assert result.exit_code == 0, result.stderr
+        assert files(tmp_path / "out") == ["shape.axis.json"]
+
+
+# --- "`batch`": the manifest --------------------------------------------------------------
+
+
+def test_batch_manifest_has_the_readme_s_columns_and_a_rerun_skips(tmp_path):
+    # "`batch`": "`OUT/manifest.csv` has one row per task: `input`, `shape` ..."
+    text = section("`batch`: many inputs, in parallel, resumable")
+    sentence = re.search(r"`OUT/manifest.csv` has one row per task: (.*?)\(SHA-256", text, re.S)
+    sentence = unbracketed(sentence[1])
+    columns = [c for group in re.findall(r"`([a-z/]+)`", sentence) for c in group.split("/")]
+    png = save_png(tmp_path / "rect.png", spur_mask())
+    out = tmp_path / "out"
+    first = invoke("batch", png, "-o", out, "-j", "1", "-f", "mask")
+    second = invoke("batch", png, "-o", out, "-j", "1", "-f", "mask")
+    assert first.exit_code == second.exit_code == 0
+    with open(out / "manifest.csv", newline="") as f:
+        rows = list(csv.reader(f))
+    assert rows[0] == columns
+    assert [r[columns.index("status")] for r in rows[1:]] == ["skipped"]
+    assert second.stdout.splitlines()[-1].startswith("batch: 0 ok, 1 skipped, 0 failed; ")
+
+
+# --- "Output files" -----------------------------------------------------------------------
+
+
+def unbracketed(text):
+    """`text` without its parenthesised asides."""
+    while (shorter := re.sub(r"\([^()]*\)", "", text)) != text:
+        text = shorter
+    return text
+
+
+def schema_members():
+    """The top-level members of the README's ``STEM.axis.json`` schema block."""
+    block = re.search(r"^```\n(\{\n  \"schema\".*?)^```", TEXT, re.M | re.S)[1]
+    return re.findall(r'^  "([a-z_]+)":', block, re.M)
+
+
+def listed(text, start, end):
+    """The backquoted names in `text` between the phrases `start` and `end`."""
+    match = re.search(re.escape(start) + "(.*?)" + re.escape(end), text, re.S)
+    assert match, start
+    return re.findall(r'`"?([a-z_]+)"?`|"([a-z_]+)"', match[1])
+
+
+def names(pairs):
+    return [a or b for a, b in pairs]
+
+
+@pytest.fixture(scope="module")
+def written(tmp_path_factory):
+    """The outputs of an image with a hole and of a two-feature lon/lat GeoJSON."""
+    pytest.importorskip("pyproj")
+    tmp = tmp_path_factory.mktemp("written")
+    mask = np.zeros((60, 80), dtype=bool)
+    mask[10:50, 10:70] = True
+    mask[25:35, 30:45] = False
+    save_png(tmp / "holed.png", mask)
+    features = [
+        {
+            "type": "Feature",
+            "properties": {"name": name},
+            "geometry": {
+                "type": "Polygon",
+                "coordinates": [[[x, 50], [x + 0.2, 50], [x + 0.2, 50.05], [x, 50]]],
+            },
+        }  # fmt: skip
+        for name, x in [("a", 10.0), ("b", 11.0)]
+    ]
+    (tmp / "lakes.geojson").write_text(json.dumps({"type": "FeatureCollection",
+                                                   "features": features}))  # fmt: skip
+    (tmp / "one.geojson").write_text(json.dumps({"type": "FeatureCollection",
+                                                 "features": features[:1]}))  # fmt: skip
+    (tmp / "bare.geojson").write_text(json.dumps(features[0]["geometry"]))
+    out = tmp / "out"
+    for name in ("holed.png", "lakes.geojson", "one.geojson", "bare.geojson"):
+        result = invoke("denoise", tmp / name, "-o", out, "-q")
+        assert result.exit_code == 0, result.stderr
+    return out
+
+
+@pytest.mark.parametrize("name", ["holed", "lakes.0", "bare"])
+def test_axis_json_members_are_the_schema_s(written, name):
+    # "`STEM.axis.json` (schema `medial-denoise/axis/2`)": the members, nodes and objects
+    doc = json.loads((written / f"{name}.axis.json").read_text())
+    schema = schema_members()
+    optional = {"crs", "local_projection", "georeference"}  # "only for ..." in the block
+    assert set(schema) - optional <= set(doc) <= set(schema)
+    assert ("local_projection" in doc) == (name != "holed")
+    text = section("`STEM.axis.json` (schema `medial-denoise/axis/2`)")
+    node_keys = re.search(r"Each node is `\{(.*?)\}`", text, re.S)[1]
+    assert re.findall(r"\"(\w+)\"", node_keys) == list(doc["nodes"][0])
+    object_keys = names(listed(text, "Each entry of `objects` holds", "Numbers that are"))
+    assert set(object_keys) - {"removed"} == set(doc["objects"][0])
+    for k in ("holes", "hole_area"):  # "`removed` sums them"
+        total = sum(o[f"{k}_filled"] for o in doc["objects"])
+        assert doc["removed"][k] == pytest.approx(total)
+
+
+def test_branches_csv_columns_are_the_readme_s(written):
+    # "Output files", `branches`: `branch`, `object`, `node_src`, ... `restored`
+    (row,) = [r for r in table_rows(section("Output files"), "format") if r[0] == "`branches`"]
+    text = unbracketed(row[2].split("(`medial_denoise.branch_table`): ")[1])
+    columns = re.findall(r"`([a-z_]+)`", text.split("; a first column")[0])
+    with open(written / "holed.branches.csv", newline="") as f:
+        header = next(csv.reader(f))
+    assert header == columns
+
+
+@pytest.mark.parametrize(
+    ("stem", "expected"),
+    [
+        ("lakes", {"lakes.centerlines.geojson", "lakes.shapes.geojson"}),
+        ("one", {"one.centerlines.geojson", "one.shapes.geojson"}),  # a collection of one
+        ("bare", {"bare.axis.geojson"}),  # a bare geometry: one shape
+        ("holed", {"holed.axis.geojson"}),
+    ],
+)
+def test_geojson_is_gathered_per_collection_whatever_its_size(written, stem, expected):
+    # "Output files": `geojson` for a FeatureCollection or a layer, even of one feature
+    got = {p for p in files(written) if p.endswith(".geojson") and p.split(".")[0] == stem}
+    assert got == expected
+
+
+def test_a_long_feature_name_is_cut_to_100_bytes_with_its_sha256(tmp_path):
+    # "Command line", --id-field: "a value or id over 100 bytes is cut and ends in `-` and
+    # 10 hex digits of its SHA-256"
+    value = "é" * 80  # 160 bytes in UTF-8
+    feature = {"type": "Feature", "id": value, "properties": {},
+               "geometry": {"type": "Polygon", "coordinates": [[[0, 0], [4, 0], [4, 3], [0, 0]]]}}  # fmt: skip # noqa: E501
+    path = tmp_path / "f.geojson"
+    path.write_text(json.dumps({"type": "FeatureCollection", "features": [feature]}))
+    result = invoke("denoise", path, "--planar", "-f", "axis", "-o", tmp_path / "out")
+    assert result.exit_code == 0, result.stderr
+    (name,) = files(tmp_path / "out")
+    cut = name.removeprefix("f.").removesuffix(".axis.json")
+    assert len(cut.encode()) <= 100 and value.startswith(cut[:-11])
+    assert cut[-11:] == "-" + hashlib.sha256(value.encode()).hexdigest()[:10]
+
+
+# --- "`view`": the endpoints --------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def server():
+    from medial_denoise.io import InputShape
+    from medial_denoise.viewer import make_server
+
+    srv = make_server([InputShape("rect", spur_mask(), "mask")], host="127.0.0.1", port=0)
+    thread = threading.Thread(target=srv.serve_forever, daemon=True)
+    thread.start()
+    yield f"http://127.0.0.1:{srv.server_address[1]}"
+    srv.shutdown()
+    srv.server_close()
+    thread.join(timeout=5)
+
+
+def get_json(url):
+    with urllib.request.urlopen(url, timeout=30) as resp:
+        return json.loads(resp.read())
+
+
+def test_view_compact_answer_has_the_members_the_readme_lists(server):
+    # "`view`": "with `&compact=1` only `{"schema", "axis_id", ...}`"
+    text = section("`view`: choose the threshold on a local web page")
+    members = re.search(r"`&compact=1` only `\{(.*?)\}`", text, re.S)[1]
+    members = re.findall(r'"([a-z_]+)"', members)
+    doc = get_json(f"{server}/api/result?input=0&compact=1")
+    assert list(doc) == members
+    assert len(base64.b64decode(doc["status"])) == doc["n_nodes"]
+
+
+def test_view_full_answer_is_the_axis_json_plus_the_readme_s_members(server):
+    # "`view`": "the `STEM.axis.json` document of that view (plus `axis_id`, `counts`,
+    # `y_down` ... and `command`)"
+    text = section("`view`: choose the threshold on a local web page")
+    plus = re.search(r"document of that view \(plus (.*?)\); with", text, re.S)[1]
+    plus = re.findall(r"`([a-z_]{2,})`", plus)
+    doc = get_json(f"{server}/api/result?input=0")
+    extra = [k for k in doc if k not in schema_members()]
+    assert extra == plus
+    assert doc["y_down"] is False and doc["command"].startswith("medial-denoise denoise ")
+
+
+def test_view_options_are_the_library_defaults(server):
+    # "`view`": "every control starting at the library's default (`GET /api/options`, read
+    # from `DenoiseOptions`"
+    defaults = get_json(f"{server}/api/options")["defaults"]
+    options = md.DenoiseOptions()
+    for key, value in defaults.items():
+        if key == "threshold":
+            assert value == "0.5%"
+            continue
+        expected = getattr(options, key)
+        if expected is None:
+            assert value == "none", key
+        elif isinstance(expected, (bool, str)):
+            assert value == expected, key
+        else:
+            assert float(value) == expected, key
