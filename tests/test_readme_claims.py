@@ -7,10 +7,12 @@ test fails when either side changes without the other.
 
 import base64
 import csv
+import glob
 import hashlib
 import inspect
 import json
 import re
+import shlex
 import threading
 import urllib.request
 from pathlib import Path
@@ -428,3 +430,79 @@ def test_view_options_are_the_library_defaults(server):
             assert value == expected, key
         else:
             assert float(value) == expected, key
+
+
+# --- "Command line" and "`batch`": the shell examples, run as written ----------------------
+
+
+def shell_examples():
+    """The command lines of the README's Examples block and of batch's first block."""
+    block = re.search(r"^Examples:\n\n```sh\n(.*?)^```", TEXT, re.M | re.S)[1]
+    batch = re.search(r"^```sh\n(medial-denoise batch .*?)^```", TEXT, re.M | re.S)[1]
+    return [line for line in (block + batch).splitlines() if line.strip()]
+
+
+def shell_words(line):
+    """`line` split as a shell would, expanding unquoted patterns in the current folder."""
+    words = []
+    for word in shlex.split(line, comments=True):
+        quoted = f"'{word}'" in line
+        words += [word] if quoted or "*" not in word else sorted(glob.glob(word))
+    return words
+
+
+@pytest.mark.parametrize("line", shell_examples())
+def test_shell_examples_run_as_written(tmp_path, monkeypatch, line):
+    # "Command line", Examples; "`batch`": its first example
+    monkeypatch.chdir(tmp_path)
+    for folder in ("shapes", "scans/a"):
+        Path(folder).mkdir(parents=True)
+    save_png(Path("shapes/rect.png"), spur_mask())
+    save_png(Path("shapes/ell.png"), spur_mask(50, 50))
+    save_png(Path("scans/a/deep.tif"), spur_mask())
+    np.save("blob.npy", spur_mask())
+    features = [{"type": "Feature", "properties": {"name": str(i)}, "geometry": {
+        "type": "Polygon", "coordinates": [[[i, 0], [i + 0.1, 0], [i, 0.05], [i, 0]]]}}
+        for i in range(2)]  # fmt: skip
+    Path("lakes.geojson").write_text(
+        json.dumps({"type": "FeatureCollection", "features": features})
+    )
+    words = shell_words(line)
+    assert words[0] == "medial-denoise"
+    result = invoke(*words[1:])
+    assert result.exit_code == 0, result.stderr
+    written = [Path(p) for p in result.stdout.splitlines() if not p.startswith("batch: ")]
+    assert all(p.is_file() for p in written) and (written or "batch" in words)
+    if "--no-restore" in words:  # "absolute area, prune-only"
+        doc = json.loads(Path("blob.axis.json").read_text())
+        assert doc["options"]["threshold_area"] == 25 and doc["options"]["restore"] is False
+    if "lakes.geojson" in words and "denoise" in words:  # "one result per feature"
+        names = ["lakes.0.axis.json", "lakes.1.axis.json"]
+        names += ["lakes.centerlines.geojson", "lakes.shapes.geojson"]
+        assert {p.name for p in written} == set(names)
+    if "batch" in words:  # every file of the folder, the pattern's and each feature
+        with open("out/manifest.csv", newline="") as f:
+            rows = list(csv.DictReader(f))
+        inputs = [row["input"] for row in rows]
+        assert all(Path("out", name).is_file() for r in rows for name in r["outputs"].split(";"))
+        assert result.stdout.splitlines()[-1].startswith("batch: 5 ok, 0 skipped, 0 failed; ")
+        assert sorted(inputs) == sorted(["shapes/ell.png", "shapes/rect.png", "scans/a/deep.tif"]
+                                        + ["lakes.geojson"] * 2)  # fmt: skip
+
+
+# --- "GIS": a rectangle of known size ------------------------------------------------------
+
+
+@pytest.mark.parametrize(("crs", "scale"), [("EPSG:32633", 1.0), ("EPSG:4326", 1 / 0.9996)])
+def test_a_strip_measures_its_size_in_metres(crs, scale):
+    # "GIS": "On a 2000 m x 200 m rectangle in EPSG:32633 the middle branch measures 1800 m
+    # and 200 m wide (within 0.05 %); the same rectangle in lon/lat measures 0.04 % more"
+    # (UTM's central-meridian scale factor 0.9996: its strip lies on 15° E, easting 500 km)
+    pytest.importorskip("pyproj")
+    from medial_denoise.geo import denoise_geodataframe
+    from test_geo import L, W, middle, strip
+
+    lines, _ = denoise_geodataframe(strip(crs), threshold=0.01)
+    mid = middle(lines)
+    assert mid["length_m"].sum() == pytest.approx((L - W) * scale, rel=5e-4)
+    assert mid["width_mean_m"].to_numpy() == pytest.approx(W * scale, rel=5e-4)
