@@ -506,3 +506,30 @@ def test_a_strip_measures_its_size_in_metres(crs, scale):
     mid = middle(lines)
     assert mid["length_m"].sum() == pytest.approx((L - W) * scale, rel=5e-4)
     assert mid["width_mean_m"].to_numpy() == pytest.approx(W * scale, rel=5e-4)
+
+
+# --- "Command line", --max-samples: the memory of writing a large axis ---------------------
+
+
+@pytest.mark.parametrize("name", ["kept", "lac été"])  # ASCII and not
+def test_json_outputs_are_json_dumps_bytes_in_a_fraction_of_its_memory(name):
+    # "Command line", --max-samples: "Peak memory is about 2.3 kB per sample with the default
+    # formats, most of it for writing `STEM.axis.json`": json.dumps with an indent holds a
+    # list of every token (9 times the text in this test); the writers' encoder does not
+    import tracemalloc
+
+    from medial_denoise.io.outputs import _dumps
+
+    nodes = [{"id": i, "x": i / 7, "parent": None, "status": name} for i in range(20000)]
+    doc = {"schema": "x", "nodes": nodes, "nan": None}
+    expected = (json.dumps(doc, indent=1, allow_nan=False, ensure_ascii=False) + "\n").encode()
+    tracemalloc.start()
+    try:
+        data = _dumps(doc)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert data == expected
+    assert peak < 4 * len(data)
+    with pytest.raises(ValueError, match="not JSON compliant"):
+        _dumps({"x": float("nan")})

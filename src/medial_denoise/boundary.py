@@ -60,8 +60,10 @@ MAX_COORDINATE = 1e100
 SLIVER_WIDTH_FRACTION = 1e-6
 
 #: Default cap on the number of boundary samples of a geometry input (`max_samples`). Measured
-#: peak memory of ``denoise`` plus ``result.geometry`` on a lake outline is about 1.5 kB per
-#: sample (224 MB at 100k samples, 678 MB at 400k), so 2 million is about 3 GB.
+#: peak resident memory on Lake Huron (Natural Earth 1:50m): ``denoise`` plus
+#: ``result.geometry`` 180 MB at 100k samples, 446 MB at 400k (about 0.9 kB per sample); the
+#: command line with its default formats 313 MB and 1.0 GB (2.3 kB), so 2 million is about
+#: 2 GB in Python and 5 GB on the command line.
 DEFAULT_MAX_SAMPLES = 2_000_000
 
 
@@ -225,7 +227,7 @@ def sample_boundary(shape, *, spacing=None, connectivity=2, max_samples=DEFAULT_
         ``skimage.measure.label`` does by default; 1 joins only pixels sharing an edge (holes
         then follow the opposite rule).
     max_samples : int, optional
-        Largest number of boundary samples a geometry may need (default 2 million, about 3 GB
+        Largest number of boundary samples a geometry may need (default 2 million, about 2 GB
         of memory by the time the axis is built); more raises :class:`SampleLimitError`
         before anything is allocated. The samples of a mask are bounded by its size and
         are not capped.

@@ -136,7 +136,7 @@ def denoise(
         the object around them. Pruning alone never removes a hole.
     max_samples : int, optional
         Geometries: refuse (``SampleLimitError``) an input that needs more boundary samples
-        than this (default 2 million, about 3 GB); see :func:`sample_boundary`. A limit, not
+        than this (default 2 million, about 2 GB); see :func:`sample_boundary`. A limit, not
         an option of the result: it is not recorded in ``result.options``.
 
     Returns

@@ -235,7 +235,7 @@ logger = logging.getLogger("medial_denoise.cli")
     default=None,
     help=(
         f"Polygons: fail an input that needs more boundary samples than this "
-        f"(default {DEFAULT_MAX_SAMPLES:,}, about 3 GB of memory)."
+        f"(default {DEFAULT_MAX_SAMPLES:,}, about 5 GB of memory)."
     ),
 )
 @click.option(

@@ -51,6 +51,7 @@ of that input is created or changed.
 from __future__ import annotations
 
 import contextlib
+import io
 import json
 import os
 import pathlib
@@ -197,7 +198,20 @@ def overwritten_input(paths, source):
 
 
 def _dumps(obj):
-    return (json.dumps(obj, indent=1, allow_nan=False, ensure_ascii=False) + "\n").encode()
+    """`obj` as indented JSON text in UTF-8, ending in a newline: ``json.dumps``'s bytes.
+
+    With an indent, ``json.dumps`` joins a list of every token of the document, tens of
+    millions of small strings for a large axis (1.2 GB above the document itself at 400k
+    boundary samples); the tokens are written into one buffer as they come instead.
+    """
+    encoder = json.JSONEncoder(indent=1, allow_nan=False, ensure_ascii=False)
+    text = io.StringIO()
+    for chunk in encoder.iterencode(obj):
+        text.write(chunk)
+    text.write("\n")
+    value = text.getvalue()
+    text.close()  # its buffer goes before the bytes are made
+    return value.encode()
 
 
 def _render(fmt, result, shape, grid):
