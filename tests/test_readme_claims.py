@@ -533,3 +533,50 @@ def test_json_outputs_are_json_dumps_bytes_in_a_fraction_of_its_memory(name):
     assert peak < 4 * len(data)
     with pytest.raises(ValueError, match="not JSON compliant"):
         _dumps({"x": float("nan")})
+
+
+# --- "Set up and run": the demo -------------------------------------------------------------
+
+
+def test_demo_writes_the_default_formats_of_the_four_samples_and_prints_the_figures(
+    tmp_path, monkeypatch
+):
+    # "Set up and run": "the default output files of every sample (every format but `gpkg`)
+    # ... are written to `demo-output/`, and the figures' paths are printed"
+    from medial_denoise.io.outputs import DEFAULT_FORMATS
+    from medial_denoise.samples import SAMPLE_NAMES as SAMPLES
+
+    assert "every format but `gpkg`" in section("Set up and run")
+    assert "gpkg" not in DEFAULT_FORMATS and len(SAMPLES) == 4
+    monkeypatch.chdir(tmp_path)
+    result = invoke("demo")
+    assert result.exit_code == 0, result.stderr
+    suffixes = {"mask": ".mask.png", "axis": ".axis.json", "geojson": ".axis.geojson",
+                "svg": ".svg", "figure": ".figure.png", "branches": ".branches.csv",
+                "skeleton": ".skeleton.png"}  # fmt: skip
+    assert set(suffixes) == set(DEFAULT_FORMATS)
+    expected = sorted(name + suffix for name in SAMPLES for suffix in suffixes.values())
+    assert files("demo-output") == expected
+    printed = [line.strip() for line in result.stdout.splitlines() if line.startswith("  ")]
+    assert sorted(printed) == sorted(f"demo-output/{name}.figure.png" for name in SAMPLES)
+
+
+@pytest.mark.parametrize("command", ["denoise", "batch", "demo"])
+@pytest.mark.parametrize("where", ["before", "after"])
+def test_quiet_prints_nothing_but_errors(tmp_path, command, where):
+    # "Command line", -q: "errors only: no warnings, no progress bar, and nothing on stdout";
+    # "Accepted before or after the subcommand"
+    png = save_png(tmp_path / "rect.png", spur_mask())
+    inputs = [png, tmp_path / "missing.png"]
+    args = {
+        "denoise": ["denoise", *inputs, "-f", "axis"],
+        "batch": ["batch", *inputs, "-f", "axis", "-j", "1"],
+        "demo": ["demo"],
+    }[command] + ["-t", "0.5", "-o", tmp_path / "out"]
+    loud = invoke(*args)
+    quiet = invoke("-q", *args) if where == "before" else invoke(*args, "-q")
+    assert "warning: --threshold 0.5 " in loud.stderr  # an area below 1, taken as given
+    assert loud.stdout != "" and quiet.stdout == ""
+    assert quiet.exit_code == loud.exit_code == (0 if command == "demo" else 1)
+    errors = [line for line in loud.stderr.splitlines() if "error:" in line]
+    assert quiet.stderr.splitlines() == errors

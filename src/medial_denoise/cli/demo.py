@@ -19,7 +19,13 @@ from ._process import (
     progress,
     show_progress,
 )
-from .options import out_dir_option, threshold_option, verbosity, verbosity_options
+from .options import (
+    out_dir_option,
+    threshold_option,
+    verbosity,
+    verbosity_options,
+    warn_small_area,
+)
 
 __all__ = ["demo_command"]
 
@@ -30,11 +36,12 @@ __all__ = ["demo_command"]
 @verbosity_options
 @click.pass_obj
 def demo_command(obj, out_dir, threshold, sub_verbose, sub_quiet):
-    """Run the method on the shipped sample shapes and write every output and figure."""
+    """Run the method on the shipped sample shapes; write their default outputs and figures."""
     from ..io import DEFAULT_FORMATS
     from ..samples import SAMPLE_NAMES
 
     level_of_detail = verbosity(obj, sub_verbose, sub_quiet)
+    warn_small_area(threshold)  # -t 0.005 is an area here too, not 0.5 %
     show_bar = show_progress(level_of_detail)
     failures = Failures(verbosity=level_of_detail, clear_line=show_bar)
     kwargs = threshold.as_kwargs()
