@@ -14,6 +14,8 @@ import json
 import re
 import shlex
 import threading
+import urllib.error
+import urllib.parse
 import urllib.request
 from pathlib import Path
 
@@ -580,3 +582,92 @@ def test_quiet_prints_nothing_but_errors(tmp_path, command, where):
     assert quiet.exit_code == loud.exit_code == (0 if command == "demo" else 1)
     errors = [line for line in loud.stderr.splitlines() if "error:" in line]
     assert quiet.stderr.splitlines() == errors
+
+
+def test_view_result_parameters_are_the_readme_s(server):
+    # "`view`": "`GET /api/result?input=I&threshold=T&restore=1&...`" and "`&compact=1`"
+    text = section("`view`: choose the threshold on a local web page")
+    query = re.search(r"`GET /api/result\?(.*?)`", text)[1]
+    documented = [pair.split("=")[0] for pair in query.split("&")] + ["compact"]
+    try:
+        urllib.request.urlopen(f"{server}/api/result?input=0&bogus=1", timeout=30)
+    except urllib.error.HTTPError as exc:
+        assert exc.code == 400
+        error = json.loads(exc.read())["error"]
+    valid = error.split("valid: ")[1].split(", ")
+    assert sorted(valid) == sorted(documented)
+    # every one of them, at a value other than the default, is answered
+    values = dict(pair.split("=") for pair in query.split("&"))
+    values.update(input="0", threshold="1%", restore="1", tolerance="0.2", restoration="segment",
+                  chains="ends", follow="heavy", min_gain="1", max_slope="none", ligature="1",
+                  min_turn="5", min_spread="10", spread_at="head", limb_length="none",
+                  limb_ratio="0")  # fmt: skip
+    doc = get_json(f"{server}/api/result?" + urllib.parse.urlencode(values))
+    assert doc["options"]["chains"] == "ends" and doc["options"]["max_slope"] is None
+
+
+# --- the extras: what needs them, and the one line without them ----------------------------
+
+#: Runs the command line with the named top-level modules made unimportable (as if the extra
+#: holding them were not installed): sys.argv[1] is the comma list, the rest the arguments.
+WITHOUT = """
+import sys
+blocked = set(sys.argv[1].split(","))
+class Blocker:
+    def find_spec(self, name, path=None, target=None):
+        if name.split(".")[0] in blocked:
+            raise ModuleNotFoundError(f"No module named {name!r}", name=name)
+sys.meta_path.insert(0, Blocker())
+sys.argv = ["medial-denoise", *sys.argv[2:]]
+from medial_denoise.cli import main
+main()
+"""
+GEO = "geopandas,pyogrio,pyproj,rasterio"
+SVG = (
+    '<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 9 9"><rect width="8" height="3"/></svg>'
+)
+
+
+@pytest.mark.parametrize(
+    ("blocked", "args", "words"),
+    [  # "Inputs" (SVG: svg extra), "GIS" (gpkg; lon/lat), "`batch`" (--scheduler: dask)
+        ("svgelements", ["denoise", "d.svg"], "pip install 'medial-denoise[svg]'"),
+        (GEO, ["denoise", "r.png", "-f", "gpkg"], "pip install 'medial-denoise[geo]'"),
+        (
+            GEO,
+            ["denoise", "lonlat.geojson"],
+            "pip install 'medial-denoise[geo]', or pass --planar",
+        ),
+        ("dask", ["batch", "r.png", "--scheduler", "tcp://127.0.0.1:9"], "[dask]'"),
+        (GEO, ["denoise", "lonlat.geojson", "--planar"], None),  # "--planar ... need nothing"
+        (GEO, ["denoise", "r.png", "plain.wkt"], None),  # "images and WKT ... need nothing"
+        ("svgelements," + GEO, ["batch", "r.png", "-j", "1"], None),
+    ],
+)
+def test_an_extra_is_needed_only_where_the_readme_says(tmp_path, blocked, args, words):
+    import subprocess
+    import sys
+
+    save_png(tmp_path / "r.png", spur_mask())
+    (tmp_path / "d.svg").write_text(SVG)
+    (tmp_path / "plain.wkt").write_text("POLYGON ((0 0, 10 0, 10 4, 0 4, 0 0))")
+    ring = [[10, 50], [10.2, 50], [10.2, 50.1], [10, 50]]
+    (tmp_path / "lonlat.geojson").write_text(
+        json.dumps({"type": "Polygon", "coordinates": [ring]})
+    )
+    formats = [] if "-f" in args else ["-f", "axis"]
+    proc = subprocess.run(
+        [sys.executable, "-c", WITHOUT, blocked, *args, *formats, "-o", "out"],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    if words is None:
+        assert proc.returncode == 0, proc.stderr
+        assert (tmp_path / "out").is_dir()
+        return
+    assert proc.returncode == 1
+    (line,) = proc.stderr.splitlines()
+    assert line.startswith("medial-denoise: error: ") and words in line
+    assert not (tmp_path / "out").exists()  # nothing written

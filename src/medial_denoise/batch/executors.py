@@ -206,14 +206,22 @@ def workers(*, jobs=1, scheduler=None, pool=None):
             yield lambda fn, items: list(own.map(fn, items))
 
 
-def _client(scheduler):
+def _require_dask():
+    """Raise SchedulerError saying how to install dask if ``dask.distributed`` is missing."""
     try:
-        import dask
-        from distributed import Client
+        import dask  # noqa: F401
+        import distributed  # noqa: F401
     except ImportError:
         raise SchedulerError(
             "--scheduler needs dask: pip install 'medial-denoise[dask]'"
         ) from None
+
+
+def _client(scheduler):
+    _require_dask()
+    import dask
+    from distributed import Client
+
     try:
         timeout = dask.config.get("distributed.comm.timeouts.connect")
         return Client(scheduler, timeout=timeout)

@@ -161,6 +161,14 @@ def batch_command(obj, inputs, out_dir, jobs, scheduler, force, **params):
     except Exception as exc:  # the geo extra is missing: nothing is read or written
         failures.report("--formats", exc)
         ctx.exit(1)
+    if scheduler is not None:
+        from ..batch.executors import _require_dask
+
+        try:  # before the manifest: a missing extra leaves no folder nor file behind
+            _require_dask()
+        except SchedulerError as exc:
+            click.echo(f"medial-denoise: error: {exc}", err=True)
+            ctx.exit(1)
     try:
         manifest = Manifest(out_dir)
         manifest.start()
