@@ -671,3 +671,46 @@ def test_an_extra_is_needed_only_where_the_readme_says(tmp_path, blocked, args, 
     (line,) = proc.stderr.splitlines()
     assert line.startswith("medial-denoise: error: ") and words in line
     assert not (tmp_path / "out").exists()  # nothing written
+
+
+# --- "Command line": warnings and failing features, in denoise and batch alike -------------
+
+
+def mixed_collection(path):
+    """A FeatureCollection whose features succeed, warn or fail (README, "Command line")."""
+    box = [[[0, 0], [4, 0], [4, 2], [0, 2], [0, 0]]]
+    bowtie = [[[0, 0], [2, 2], [2, 0], [0, 2], [0, 0]]]  # invalid: repaired, with a warning
+    geometries = [
+        {"type": "Polygon", "coordinates": box},
+        None,  # "geometry": null
+        {"type": "Polygon", "coordinates": []},  # empty
+        {"type": "Polygon", "coordinates": [[[0, 0], [1, 1], [0, 0], [0, 0]]]},  # < 3 points
+        {"type": "LineString", "coordinates": [[0, 0], [1, 1]]},  # a line
+        {"type": "Polygon", "coordinates": bowtie},
+        {"type": "GeometryCollection", "geometries": [  # a point dropped, with a warning
+            {"type": "Polygon", "coordinates": box}, {"type": "Point", "coordinates": [9, 9]}]},
+    ]  # fmt: skip
+    features = [{"type": "Feature", "properties": {}, "geometry": g} for g in geometries]
+    path.write_text(json.dumps({"type": "FeatureCollection", "features": features}))
+    return path
+
+
+@pytest.mark.parametrize("jobs", ["1", "2"])
+def test_batch_reports_warnings_and_failures_in_one_line_each_as_denoise(tmp_path, jobs):
+    # "Command line": "each feature succeeds or fails on its own (... in one line naming it;
+    # in `batch` too)"; "Warnings are one line each too, `medial-denoise: warning: INPUT:
+    # what happened` (a repaired invalid geometry, the non-polygonal parts dropped from a
+    # GeometryCollection ...); `-q` hides them"
+    path = mixed_collection(tmp_path / "mix.geojson")
+    common = ["--planar", "-f", "axis"]
+    alone = invoke("denoise", path, *common, "-o", tmp_path / "d")
+    batch = invoke("batch", path, *common, "-o", tmp_path / "b", "-j", jobs)
+    quiet = invoke("batch", path, *common, "-o", tmp_path / "q", "-j", jobs, "-q")
+    assert alone.exit_code == batch.exit_code == quiet.exit_code == 1
+    lines = alone.stderr.splitlines()
+    assert sum("warning:" in line for line in lines) == 2
+    assert sum("error:" in line for line in lines) == 4
+    assert all(line.startswith(f"medial-denoise: {kind}: {path}") for line in lines
+               for kind in ["warning" if "warning:" in line else "error"])  # fmt: skip
+    assert sorted(batch.stderr.splitlines()) == sorted(lines)
+    assert sorted(quiet.stderr.splitlines()) == sorted(line for line in lines if "error:" in line)

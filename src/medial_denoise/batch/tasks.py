@@ -20,6 +20,7 @@ import os
 import pathlib
 import re
 import time
+import warnings
 from dataclasses import dataclass, field
 
 from ..errors import MedialDenoiseError, ReadError
@@ -442,7 +443,10 @@ def run_task(task, *, options):
     -------
     dict
         ``seconds`` (float), ``nodes``, ``kept``, ``restored``, ``pruned`` (int: node
-        counts) and ``outputs`` (list of str: the file names written in ``options.out_dir``).
+        counts), ``outputs`` (list of str: the file names written in ``options.out_dir``)
+        and ``warnings`` (list of ``(category, message, filename, lineno)``: the warnings
+        raised, for the caller to report, since a worker process's stderr is not the
+        caller's).
 
     Raises
     ------
@@ -464,16 +468,26 @@ def run_task(task, *, options):
     >>> done["nodes"] == done["kept"] + done["restored"] + done["pruned"], done["pruned"]
     (True, 0)
     """
+    start = time.perf_counter()
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        done = _run(task, options)
+    done["seconds"] = time.perf_counter() - start
+    done["warnings"] = [(w.category, str(w.message), w.filename, w.lineno) for w in caught]
+    return done
+
+
+def _run(task, options):
+    """`run_task` but its warnings and time."""
     import numpy as np
 
     from ..boundary import sample_boundary
     from ..denoise import denoise
+    from ..geo.localize import localize
     from ..io import write_outputs
     from ..result import KEPT, PRUNED, RESTORED
 
-    start = time.perf_counter()
     shape = _read_shape(task, options)
-    from ..geo.localize import localize
 
     if shape.error is not None:  # a feature that could not be read
         raise shape.error
@@ -494,7 +508,6 @@ def run_task(task, *, options):
     written = write_outputs(result, shape, options.out_dir, formats=options.formats)
     counts = np.bincount(result.status, minlength=3)
     return {
-        "seconds": time.perf_counter() - start,
         "nodes": int(len(result.status)),
         "kept": int(counts[KEPT]),
         "restored": int(counts[RESTORED]),

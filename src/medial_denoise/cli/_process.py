@@ -331,7 +331,8 @@ class Failures:
             message = f"internal error ({type(exc).__name__}: {message})"
             if self.verbosity < 1:
                 message += "; rerun with -v for the traceback"
-        if label not in message:
+        source = str(label).rsplit(" [", 1)[0]  # batch's "INPUT [NAME]": INPUT named already
+        if label not in message and not message.startswith(f"{source}: "):
             message = f"{label}: {message}"
         prefix = "\r\x1b[K" if self.clear_line else ""
         click.echo(f"{prefix}medial-denoise: error: {message}", err=True)

@@ -17,12 +17,14 @@ import logging
 import pathlib
 import re
 import time
+import warnings
 
 import click
 
 from ._process import (
     Failures,
     Interrupted,
+    captured_warnings,
     check_out_dir,
     progress,
     show_progress,
@@ -191,14 +193,15 @@ def batch_command(obj, inputs, out_dir, jobs, scheduler, force, **params):
     tasks = []
     try:
         paths = _not_outputs(expand_inputs(inputs, exclude=[out_dir], on_error=failed), manifest)
-        tasks = collect_tasks(
-            paths,
-            foreground=foreground,
-            layer=layer,
-            id_field=id_field,
-            labels=read["labels"],
-            on_error=failed,
-        )
+        with captured_warnings(failures, ""):  # the readers' warnings name their input
+            tasks = collect_tasks(
+                paths,
+                foreground=foreground,
+                layer=layer,
+                id_field=id_field,
+                labels=read["labels"],
+                on_error=failed,
+            )
         _check_projection(tasks, planar)
         used = set()
         for i, task in enumerate(tasks):
@@ -230,6 +233,9 @@ def batch_command(obj, inputs, out_dir, jobs, scheduler, force, **params):
                 except Exception as exc:  # data error or bug: one line, then the next task
                     failed(task.label, exc, task.key, hashes[task.key])
                 else:
+                    with captured_warnings(failures, task.label):  # one line each, as denoise
+                        for category, message, filename, lineno in s["warnings"]:
+                            warnings.warn_explicit(message, category, filename, lineno)
                     counts["ok"] += 1
                     n_written += len(s["outputs"])
                     manifest.record(
