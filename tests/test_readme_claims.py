@@ -714,3 +714,17 @@ def test_batch_reports_warnings_and_failures_in_one_line_each_as_denoise(tmp_pat
                for kind in ["warning" if "warning:" in line else "error"])  # fmt: skip
     assert sorted(batch.stderr.splitlines()) == sorted(lines)
     assert sorted(quiet.stderr.splitlines()) == sorted(line for line in lines if "error:" in line)
+
+
+@pytest.mark.parametrize("command", ["denoise", "batch"])
+def test_a_threshold_that_leaves_only_the_root_circle_warns(tmp_path, command):
+    # "Command line", warnings: "a threshold so large that an object is reduced to its root
+    # circle"
+    png = save_png(tmp_path / "rect.png", spur_mask())
+    extra = ["-j", "1"] if command == "batch" else []
+    result = invoke(command, png, "-t", "99%", "-f", "axis", "-o", tmp_path / "out", *extra)
+    assert result.exit_code == 0
+    (line,) = result.stderr.splitlines()
+    assert line.startswith(f"medial-denoise: warning: {png}: the object is reduced to its root")
+    doc = json.loads((tmp_path / "out" / "rect.axis.json").read_text())
+    assert doc["objects"][0]["kept"] == 1  # the warning is true

@@ -481,6 +481,7 @@ def _run(task, options):
     """`run_task` but its warnings and time."""
     import numpy as np
 
+    from .._root_warning import root_only_warning
     from ..boundary import sample_boundary
     from ..denoise import denoise
     from ..geo.localize import localize
@@ -505,6 +506,9 @@ def _run(task, options):
             max_samples=options.max_samples,
         )
     result = denoise(data, **options.denoise_kwargs)
+    message = root_only_warning(result)
+    if message is not None:  # as the denoise command warns
+        warnings.warn(message, UserWarning, stacklevel=2)
     written = write_outputs(result, shape, options.out_dir, formats=options.formats)
     counts = np.bincount(result.status, minlength=3)
     return {

@@ -23,6 +23,7 @@ import warnings
 
 import click
 
+from .._root_warning import root_only_warning
 from ..errors import MedialDenoiseError
 
 __all__ = [
@@ -111,36 +112,6 @@ def _origin(filename):
     return parts[-1] if parts else "python"
 
 
-#: An object pruned down to its root is worth a warning when the root's disc covers less than
-#: this share of the object's area (an input that is a disc itself stays quiet).
-_DISC_SHARE = 0.9
-
-
-def _root_only_warning(result):
-    """The message for objects the threshold reduced to their root circle, or None."""
-    import numpy as np
-
-    summary = result.object_summary()
-    shrunk = [
-        s
-        for s in summary
-        if s["nodes"] > 1
-        and s["kept"] == 1
-        and s["root"] >= 0
-        and np.pi * float(result.radii[s["root"]]) ** 2 < _DISC_SHARE * s["area"]
-    ]
-    if not shrunk:
-        return None
-    if len(summary) == 1:
-        what = "the object is reduced to its root circle (a disc)"
-    else:
-        what = f"{len(shrunk)} of {len(summary)} objects are reduced to their root circle (a disc)"
-    return (
-        f"{what} by the threshold (area {shrunk[0]['threshold_area']:g}); "
-        "use a smaller --threshold to keep the shape"
-    )
-
-
 def denoise_and_write(
     shape,
     *,
@@ -206,7 +177,7 @@ def denoise_and_write(
         )
     result = md.denoise(data, **denoise_kwargs)
     logger.debug("%s: %r", shape.name, result)
-    message = _root_only_warning(result)
+    message = root_only_warning(result)
     if message is not None:
         warnings.warn(message, UserWarning, stacklevel=2)
     if denoise_kwargs.get("threshold") == "auto":
