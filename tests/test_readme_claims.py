@@ -728,3 +728,27 @@ def test_a_threshold_that_leaves_only_the_root_circle_warns(tmp_path, command):
     assert line.startswith(f"medial-denoise: warning: {png}: the object is reduced to its root")
     doc = json.loads((tmp_path / "out" / "rect.axis.json").read_text())
     assert doc["objects"][0]["kept"] == 1  # the warning is true
+
+
+@pytest.mark.parametrize(
+    ("crs", "carried"),
+    [(None, None), ("urn:ogc:def:crs:OGC:1.3:CRS84", "urn:ogc:def:crs:OGC:1.3:CRS84"),
+     ("EPSG:4326", "EPSG:4326"),
+     ("EPSG:4258", "EPSG:4258"), ("EPSG:3857", "EPSG:3857")],
+)  # fmt: skip
+def test_gis_tables_name_the_crs_unless_it_is_rfc_7946_s(tmp_path, crs, carried):
+    # "GIS": "The GeoJSON collections carry a legacy `crs` member naming the input's CRS,
+    # lon/lat too, unless the input is a GeoJSON without one"
+    pytest.importorskip("pyproj")
+    ring = [[10, 50], [10.2, 50], [10.2, 50.1], [10, 50]]
+    features = [{"type": "Feature", "properties": {}, "geometry": {"type": "Polygon",
+                 "coordinates": [[[x + dx, y] for x, y in ring]]}} for dx in (0, 1)]  # fmt: skip
+    doc = {"type": "FeatureCollection", "features": features}
+    if crs is not None:
+        doc["crs"] = {"type": "name", "properties": {"name": crs}}
+    (tmp_path / "c.geojson").write_text(json.dumps(doc))
+    result = invoke("denoise", tmp_path / "c.geojson", "-f", "geojson", "-o", tmp_path, "-q")
+    assert result.exit_code == 0, result.stderr
+    for which in ("centerlines", "shapes"):
+        out = json.loads((tmp_path / f"c.{which}.geojson").read_text())
+        assert out.get("crs", {}).get("properties", {}).get("name") == carried
