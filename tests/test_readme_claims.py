@@ -752,3 +752,19 @@ def test_gis_tables_name_the_crs_unless_it_is_rfc_7946_s(tmp_path, crs, carried)
     for which in ("centerlines", "shapes"):
         out = json.loads((tmp_path / f"c.{which}.geojson").read_text())
         assert out.get("crs", {}).get("properties", {}).get("name") == carried
+
+
+def test_auto_threshold_values_are_logged_and_written(tmp_path):
+    # "Command line", --threshold: "`auto`: chosen per object from its axis ...; the values
+    # chosen are `objects[].threshold_area` in `STEM.axis.json` and are logged with `-v`"
+    mask = spur_mask(60, 120)
+    mask[30:50, 70:110] = True  # a second object
+    png = save_png(tmp_path / "two.png", mask)
+    result = invoke("-v", "denoise", png, "-t", "auto", "-f", "axis", "-o", tmp_path)
+    assert result.exit_code == 0, result.stderr
+    doc = json.loads((tmp_path / "two.axis.json").read_text())
+    chosen = [o["threshold_area"] for o in doc["objects"]]
+    assert len(chosen) == 2 and doc["options"]["threshold"] == "auto"
+    (line,) = [line for line in result.stderr.splitlines() if "automatic threshold" in line]
+    logged = [float(v) for v in line.split(": ")[-1].split(", ")]
+    assert logged == pytest.approx(chosen, rel=1e-3)
