@@ -768,3 +768,24 @@ def test_auto_threshold_values_are_logged_and_written(tmp_path):
     (line,) = [line for line in result.stderr.splitlines() if "automatic threshold" in line]
     logged = [float(v) for v in line.split(": ")[-1].split(", ")]
     assert logged == pytest.approx(chosen, rel=1e-3)
+
+
+@pytest.mark.parametrize(("name", "unit"), [("holed", ""), ("bare", "_m")])
+def test_axis_geojson_lines_are_the_branches_csv_rows_in_order(written, name, unit):
+    # "Output files", `geojson`: "the kept axis as one `LineString` per branch (the rows of
+    # `STEM.branches.csv`, in order: its `branch` joins the two ...), carrying `radius` per
+    # vertex and `width_mean` / `width_min` / `width_max`, those of `STEM.branches.csv`"
+    doc = json.loads((written / f"{name}.axis.geojson").read_text())
+    with open(written / f"{name}.branches.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    lines = [f for f in doc["features"] if f["properties"].get("kind") != "shape"]
+    (shape,) = [f for f in doc["features"] if f["properties"].get("kind") == "shape"]
+    assert shape["geometry"]["type"] in {"Polygon", "MultiPolygon"}
+    assert len(lines) == len(rows) > 0
+    for row, line in zip(rows, lines, strict=True):
+        props = line["properties"]
+        assert line["geometry"]["type"] == "LineString"
+        assert props["branch"] == int(row["branch"])
+        assert len(props[f"radius{unit}"]) == len(line["geometry"]["coordinates"])
+        for key in ("width_mean", "width_min", "width_max"):
+            assert props[key + unit] == pytest.approx(float(row[key + unit]), rel=1e-12)
