@@ -789,3 +789,21 @@ def test_axis_geojson_lines_are_the_branches_csv_rows_in_order(written, name, un
         assert len(props[f"radius{unit}"]) == len(line["geometry"]["coordinates"])
         for key in ("width_mean", "width_min", "width_max"):
             assert props[key + unit] == pytest.approx(float(row[key + unit]), rel=1e-12)
+
+
+def test_the_paper_rule_overrides_the_options_it_sets(tmp_path):
+    # "Command line", --restoration: "`paper` ...; `--tolerance`, `--chains`, `--max-slope`,
+    # `--min-spread` and `--limb-length` are then ignored, and `STEM.axis.json` records the
+    # values the rule used"
+    from medial_denoise.options import PAPER_RULE
+
+    row = option_row("--restoration")
+    named = set(re.findall(r"`--([a-z-]+)`", row.split("are then ignored")[0].split("; ")[-1]))
+    assert {n.replace("-", "_") for n in named} == set(PAPER_RULE) - {"restoration", "direction"}
+    png = save_png(tmp_path / "rect.png", spur_mask())
+    given = ["--tolerance", "0.5", "--chains", "all", "--max-slope", "0.3", "--min-spread", "10",
+             "--limb-length", "2"]  # fmt: skip
+    result = invoke("denoise", png, "--restoration", "paper", *given, "-f", "axis", "-o", tmp_path)
+    assert result.exit_code == 0, result.stderr
+    options = json.loads((tmp_path / "rect.axis.json").read_text())["options"]
+    assert {k: options[k] for k in PAPER_RULE} == dict(PAPER_RULE)
