@@ -174,6 +174,53 @@ def test_projected_geotiff_reloaded_stays_on_the_map(tmp_path, pixel, labels):
         assert written.read_bytes() == (out / written.name).read_bytes(), written.name
 
 
+@pytest.mark.parametrize("pixel", [10.0, 0.5])
+def test_projected_geotiff_branch_table_is_in_map_units(tmp_path, pixel):
+    # The result of a projected GeoTIFF is in pixels; STEM.axis.geojson and the GeoPackage
+    # give its widths in the CRS's unit, but STEM.branches.csv kept pixels under the same
+    # column names, so a join on `branch` gave widths 1 / pixel times those of the map.
+    rasterio = pytest.importorskip("rasterio")
+    pyogrio = pytest.importorskip("pyogrio")
+    from click.testing import CliRunner
+    from rasterio.transform import Affine
+
+    from medial_denoise.cli import main
+    from medial_denoise.io import read_axis_json
+
+    grid = np.zeros((60, 90), dtype=np.uint8)
+    grid[10:50, 5:45] = 1
+    grid[25:35, 45:85] = 1
+    path = tmp_path / "in.tif"
+    transform = Affine(pixel, 0.0, 500000.0, 0.0, -pixel, 5001000.0)
+    profile = dict(driver="GTiff", height=60, width=90, count=1, dtype="uint8")
+    with rasterio.open(path, "w", crs="EPSG:32633", transform=transform, **profile) as dst:
+        dst.write(grid, 1)
+    out = tmp_path / "out"
+    args = ["denoise", str(path), "-o", str(out), "-f", "axis,geojson,gpkg,branches"]
+    assert CliRunner().invoke(main, args).exit_code == 0
+    table = (out / "in.branches.csv").read_text().splitlines()
+    header = table[0].split(",")
+    rows = [dict(zip(header, line.split(","), strict=True)) for line in table[1:]]
+    pixels = md.denoise(grid > 0).branch_table()
+    lines = pyogrio.read_dataframe(out / "in.gpkg", layer="centerlines")
+    features = json.loads((out / "in.axis.geojson").read_text())["features"]
+    axis = [f["properties"] for f in features if f["properties"]["kind"] == "axis"]
+    assert len(rows) == len(pixels) == len(lines) == len(axis) > 1
+    for row, (_, px), (_, line), props in zip(
+        rows, pixels.iterrows(), lines.iterrows(), axis, strict=True
+    ):
+        assert int(row["branch"]) == px["branch"] == line["branch"] == props["branch"]
+        for name in ("length", "euclidean", "width_mean", "width_min", "width_max"):
+            value = float(row[name])
+            assert value == pytest.approx(px[name] * pixel, rel=1e-12)
+            assert value == pytest.approx(line[f"{name}_m"], rel=1e-12)
+        for name in ("width_mean", "width_min", "width_max"):
+            assert float(row[name]) == pytest.approx(props[name], rel=1e-12)
+    saved = read_axis_json(out / "in.axis.json")  # reloaded, the same table
+    (again,) = write_outputs(saved.result, saved.shape, tmp_path / "again", formats="branches")
+    assert again.read_bytes() == (out / "in.branches.csv").read_bytes()
+
+
 def lonlat_box(lon0, lon1, lat0, lat1):
     return [[[lon0, lat0], [lon1, lat0], [lon1, lat1], [lon0, lat1], [lon0, lat0]]]
 

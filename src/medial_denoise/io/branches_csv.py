@@ -4,7 +4,8 @@ One header line with the columns of :mod:`medial_denoise.branch_table` (``branch
 ``object``, ``node_src``, ``node_dst``, ``type``, ``nodes``, ``length``, ``euclidean``,
 ``width_mean``, ``width_min``, ``width_max``, ``restored``), then one line per branch of the
 kept axis (for a longitude and latitude input computed in metres, the lengths and widths
-are named with their unit: ``length_m``, ``euclidean_m``, ``width_mean_m``...). Floats are
+are named with their unit: ``length_m``, ``euclidean_m``, ``width_mean_m``...; for a
+GeoTIFF in a projected CRS they are in the CRS's unit, as in ``STEM.axis.geojson``). Floats are
 written in Python's shortest round-trip form (``repr``), so the file
 reads back to the same numbers; lines end with a newline. When the input carries a ``label``
 (a label image, ``--labels``), a first column ``label`` repeats it on every row.
@@ -20,7 +21,7 @@ import numpy as np
 __all__ = ["branches_csv"]
 
 
-def branches_csv(result, *, label=None, unit=""):
+def branches_csv(result, *, label=None, unit="", scale=1.0):
     """Return the branch table of `result` as CSV text.
 
     Parameters
@@ -31,6 +32,9 @@ def branches_csv(result, *, label=None, unit=""):
     unit : str, optional
         A unit suffix for the length and width columns (``'m'``: ``length_m``...; see
         :func:`medial_denoise.geo.rows.measure_names`); default none.
+    scale : float, optional
+        Factor from the result's units to the file's (a GeoTIFF's pixel size: the result is
+        in pixels, the file in map units); applied to the length and width columns.
 
     Returns
     -------
@@ -50,7 +54,12 @@ def branches_csv(result, *, label=None, unit=""):
     cols = branch_columns(result)
     from ..geo.rows import MEASURED, measure_names
 
-    values = [np.asarray(cols[c]).tolist() for c in BRANCH_COLUMNS]
+    values = [
+        (
+            np.asarray(cols[c]) * scale if scale != 1.0 and c in MEASURED else np.asarray(cols[c])
+        ).tolist()
+        for c in BRANCH_COLUMNS
+    ]
     renamed = dict(zip(MEASURED, measure_names(unit), strict=True))
     names = [renamed.get(c, c) for c in BRANCH_COLUMNS]
     if label is not None:

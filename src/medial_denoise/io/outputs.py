@@ -261,7 +261,10 @@ def _render(fmt, result, shape, grid):
     if fmt == "branches":
         from .branches_csv import branches_csv
 
-        return branches_csv(result, label=props.get("label"), unit="m" if local else "").encode()
+        # A GeoTIFF's result is in pixels; its table, as its axis.geojson, in map units.
+        scale = georef.scale if georef is not None and not local else 1.0
+        unit = "m" if local else ""
+        return branches_csv(result, label=props.get("label"), unit=unit, scale=scale).encode()
     if fmt == "skeleton":
         from ..skeleton import skeleton_image
 
