@@ -62,9 +62,10 @@ _parsed.feed(resources.files("medial_denoise.viewer").joinpath("page.html").read
 #: The page's controls, ``{id: kind}`` (``text``, ``checkbox``, ``range``, ``select``,
 #: ``textarea``, ``button``), as ``page.html`` lists them.
 CONTROLS = _parsed.controls
-#: The download formats the page offers, as ``page.html`` lists them.
-PAGE_FORMATS = tuple(_parsed.formats)
 DEFAULTS = defaults_document()
+#: The download formats the page offers, as ``page.html`` lists them, less those this
+#: server cannot write (``gpkg`` without the geo extra: page.js removes it).
+PAGE_FORMATS = tuple(f for f in _parsed.formats if f in DEFAULTS["formats"])
 
 #: Valid values each control is set to, one case each, from the defaults (``on``/``off`` for
 #: a checkbox, the slider's position for the range). Every choice of a select but its default
@@ -336,6 +337,10 @@ def test_the_page_has_the_controls_this_file_drives(opened):
             assert page.is_checked(f"#{id_}") is text, id_
         else:
             assert page.input_value(f"#{id_}") == text, id_
+    # the download formats: those the server can write (gpkg only with the geo extra)
+    shown = page.eval_on_selector("#format", "(el) => [...el.options].map((o) => o.value)")
+    assert shown == [f for f in PAGE_FORMATS if f in DEFAULTS["formats"]]
+    assert set(DEFAULTS["formats"]) <= set(PAGE_FORMATS), "formats the page cannot offer"
 
 
 @pytest.mark.parametrize(("control", "value"), list(_valid_cases()))

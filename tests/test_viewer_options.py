@@ -299,3 +299,23 @@ def test_under_paper_the_pinned_values_change_neither_the_view_nor_the_command(s
     np.testing.assert_array_equal(plain, moved)
     assert moved_doc["command"] == plain_doc["command"]
     assert shlex.split(moved_doc["command"])[3:] == ["--restoration", "paper", "--follow", "heavy"]
+
+
+@pytest.mark.parametrize("missing", [None, "geopandas", "pyogrio"])
+def test_download_formats_offer_gpkg_only_with_the_geo_extra(monkeypatch, missing):
+    import importlib.util
+
+    from medial_denoise.io import FORMATS
+    from medial_denoise.viewer.params import defaults_document
+
+    real = importlib.util.find_spec
+    monkeypatch.setattr(
+        importlib.util, "find_spec", lambda name, *a: None if name == missing else real(name, *a)
+    )
+    formats = defaults_document()["formats"]
+    if missing is None:
+        pytest.importorskip("geopandas")
+        pytest.importorskip("pyogrio")
+        assert formats == list(FORMATS)
+    else:
+        assert formats == [f for f in FORMATS if f != "gpkg"]

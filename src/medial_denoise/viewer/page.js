@@ -306,6 +306,9 @@ $("copy").addEventListener("click", () => {
     [state.inputs, options] = await Promise.all([getJSON("api/inputs"), getJSON("api/options")]);
   } catch (err) { $("error").textContent = String(err.message || err); return; }
   setControls(options);
+  for (const opt of [...$("format").options]) {  // gpkg only with the geo extra
+    if (!options.formats.includes(opt.value)) opt.remove();
+  }
   for (const item of state.inputs) {
     const opt = document.createElement("option");
     opt.value = String(item.index); opt.textContent = item.name;

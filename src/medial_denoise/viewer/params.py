@@ -42,6 +42,7 @@ __all__ = [
     "PINNED",
     "ViewerRequestError",
     "defaults_document",
+    "download_formats",
     "parse_download_query",
     "parse_result_query",
 ]
@@ -133,8 +134,10 @@ def defaults_document():
     -------
     dict
         ``{"defaults": {name: text or bool}, "choices": {name: [values]},
-        "pinned": {restoration: [names]}}``: `pinned` lists, for a restoration rule that
-        fixes some options (``'paper'``), the options it fixes (:data:`PINNED`).
+        "pinned": {restoration: [names]}, "formats": [names]}``: `pinned` lists, for a
+        restoration rule that fixes some options (``'paper'``), the options it fixes
+        (:data:`PINNED`); `formats` the download formats this server can write
+        (:func:`download_formats`).
 
     Examples
     --------
@@ -161,7 +164,32 @@ def defaults_document():
         "defaults": defaults,
         "choices": {name: list(valid) for name, valid in _CHOICES},
         "pinned": {rule: list(names) for rule, names in PINNED.items()},
+        "formats": download_formats(),
     }
+
+
+def download_formats():
+    """The formats ``/api/download`` can write here: all, but ``gpkg`` only with the extra.
+
+    Whether GeoPandas and pyogrio are installed is looked up without importing them.
+
+    Returns
+    -------
+    list of str
+        In :data:`medial_denoise.io.FORMATS` order.
+
+    Examples
+    --------
+    >>> formats = download_formats()
+    >>> formats[:2], "gpkg" not in formats or formats[-1] == "gpkg"
+    (['mask', 'axis'], True)
+    """
+    from importlib.util import find_spec
+
+    from ..io import FORMATS
+
+    geo = all(find_spec(name) is not None for name in ("geopandas", "pyogrio"))
+    return [f for f in FORMATS if f != "gpkg" or geo]
 
 
 def parse_result_query(query, n_inputs):
