@@ -119,6 +119,21 @@ def test_scaling_a_polygon_scales_the_result():
     assert scaled.symmetric_difference(b.geometry).area < 1e-4 * b.geometry.area
 
 
+@pytest.mark.parametrize("k", [-40, -20, 20, 40])
+@pytest.mark.parametrize("name", ["star", "leaf", "animal"])
+def test_a_polygon_of_any_size_gives_the_same_axis(name, k):
+    # Scaling by 2**k is exact in floating point, so every relative test gives the same
+    # answer. A shape under about 1e-10 wide (2**-40 is 9e-13) lost its restored chains:
+    # the gradients counted a step shorter than an absolute 1e-12 as no step at all.
+    poly = make_synthetic(name, resolution=128, count=6, size=(2, 4), rng=3).noisy
+    s = 2.0**k
+    a = md.denoise(poly)
+    b = md.denoise(shapely.affinity.scale(poly, s, s, origin=(0, 0)))
+    assert (a.status == md.RESTORED).any()
+    np.testing.assert_array_equal(a.status, b.status)
+    np.testing.assert_array_equal(a.radii * s, b.radii)
+
+
 def test_results_are_bit_identical_between_runs():
     mask = MASKS["animal"]
     a = md.denoise(mask, threshold=0.005)

@@ -76,7 +76,7 @@ def edge_gradients(centers, radii, edges):
     """
     a, b = edges[:, 0], edges[:, 1]
     d = np.hypot(*(centers[b] - centers[a]).T)
-    nz = d > 1e-12 * np.maximum(1.0, radii[b])
+    nz = d > 1e-12 * radii[b]  # relative, so that the gradients do not depend on scale
     out = np.zeros(len(edges))
     out[nz] = (radii[b] - radii[a])[nz] / d[nz]
     return out

@@ -551,7 +551,7 @@ def _traverse(n, edges, roots, centers, radii, holed):
     gradients = np.zeros(n)
     d = np.hypot(*(centers[child] - centers[parents[child]]).T)
     dr = radii[child] - radii[parents[child]]
-    nz = d > 1e-12 * np.maximum(1.0, radii[child])
+    nz = d > 1e-12 * radii[child]  # relative, so that the gradients do not depend on scale
     gradients[child[nz]] = dr[nz] / d[nz]
     # Non-tree edges close cycles: protect their ends and every ancestor of them.
     tree = np.zeros(len(edges), dtype=bool)

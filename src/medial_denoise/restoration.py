@@ -74,7 +74,7 @@ def _branch_scales(axis, kept, direction):
     if direction == "stretch":
         reach = np.maximum(axis.radii[p], 2.0 * spacing)
     else:
-        reach = np.full(len(p), 1e-12) * np.maximum(1.0, axis.radii[p])
+        reach = 1e-12 * axis.radii[p]  # the next node that is not at the same centre
     up = axis.parents.copy()
     back = _walk(axis, axis.parents[p], p, up, reach)
     fwd = _walk(axis, child, p, _heaviest_child(axis, kept), reach)
@@ -137,7 +137,7 @@ def _axial_gradients(axis, gradient):
     a = _walk(axis, axis.parents[v], v, axis.parents, reach)
     d = np.hypot(*(axis.centers[v] - axis.centers[a]).T)
     dr = axis.radii[v] - axis.radii[a]
-    nz = d > 1e-12 * np.maximum(1.0, axis.radii[v])
+    nz = d > 1e-12 * axis.radii[v]  # relative: a shape 1e-12 wide has gradients too
     out[v[nz]] = dr[nz] / d[nz]
     return out
 
