@@ -134,32 +134,43 @@ def test_split_axis_geojson_of_a_projected_layer_names_its_crs(tmp_path, driver,
         assert again.read_bytes() == (out / again.name).read_bytes(), again.name
 
 
+def utm_geotiff_outputs(tmp_path, grid, pixel, extra=()):
+    """Write `grid` as a UTM GeoTIFF of `pixel` m pixels, run the CLI on it; the out folder."""
+    rasterio = pytest.importorskip("rasterio")
+    pytest.importorskip("pyogrio")
+    from click.testing import CliRunner
+    from rasterio.transform import Affine
+
+    from medial_denoise.cli import main
+
+    path = tmp_path / "in.tif"
+    transform = Affine(pixel, 0.0, 500000.0, 0.0, -pixel, 5001000.0)
+    profile = dict(driver="GTiff", height=grid.shape[0], width=grid.shape[1], count=1)
+    with rasterio.open(
+        path, "w", crs="EPSG:32633", transform=transform, dtype="uint8", **profile
+    ) as dst:
+        dst.write(grid, 1)
+    out = tmp_path / "out"
+    args = ["denoise", str(path), "-o", str(out), "-f", "axis,geojson,gpkg,branches", *extra]
+    result = CliRunner().invoke(main, args)
+    assert result.exit_code == 0, result.output
+    return out
+
+
 @pytest.mark.parametrize("labels", [False, True])
 @pytest.mark.parametrize("pixel", [10.0, 0.5])
 def test_projected_geotiff_reloaded_stays_on_the_map(tmp_path, pixel, labels):
     # STEM.axis.json of a GeoTIFF in UTM kept neither its CRS nor its affine: reloaded and
     # written again, STEM.axis.geojson and STEM.gpkg came out in pixel numbers, labelled as
     # image pixels, instead of the map coordinates the first run wrote.
-    rasterio = pytest.importorskip("rasterio")
     pyogrio = pytest.importorskip("pyogrio")
-    from click.testing import CliRunner
-    from rasterio.transform import Affine
-
-    from medial_denoise.cli import main
     from medial_denoise.io import read_axis_json
 
     grid = np.zeros((60, 90), dtype=np.uint8)
     grid[10:50, 5:45] = 3
     grid[25:35, 45:85] = 3
     grid[22:30, 18:26] = 0  # a hole
-    path = tmp_path / "in.tif"
-    transform = Affine(pixel, 0.0, 500000.0, 0.0, -pixel, 5001000.0)
-    profile = dict(driver="GTiff", height=60, width=90, count=1, dtype="uint8")
-    with rasterio.open(path, "w", crs="EPSG:32633", transform=transform, **profile) as dst:
-        dst.write(grid, 1)
-    out = tmp_path / "out"
-    args = ["denoise", str(path), "-o", str(out), "-f", "axis,geojson,gpkg,branches"]
-    assert CliRunner().invoke(main, args + (["--labels"] if labels else [])).exit_code == 0
+    out = utm_geotiff_outputs(tmp_path, grid, pixel, ["--labels"] if labels else [])
     (axis_path,) = out.glob("*.axis.json")
     stem = axis_path.name.removesuffix(".axis.json")
     res = md.denoise(grid > 0)
@@ -179,25 +190,13 @@ def test_projected_geotiff_branch_table_is_in_map_units(tmp_path, pixel):
     # The result of a projected GeoTIFF is in pixels; STEM.axis.geojson and the GeoPackage
     # give its widths in the CRS's unit, but STEM.branches.csv kept pixels under the same
     # column names, so a join on `branch` gave widths 1 / pixel times those of the map.
-    rasterio = pytest.importorskip("rasterio")
     pyogrio = pytest.importorskip("pyogrio")
-    from click.testing import CliRunner
-    from rasterio.transform import Affine
-
-    from medial_denoise.cli import main
     from medial_denoise.io import read_axis_json
 
     grid = np.zeros((60, 90), dtype=np.uint8)
     grid[10:50, 5:45] = 1
     grid[25:35, 45:85] = 1
-    path = tmp_path / "in.tif"
-    transform = Affine(pixel, 0.0, 500000.0, 0.0, -pixel, 5001000.0)
-    profile = dict(driver="GTiff", height=60, width=90, count=1, dtype="uint8")
-    with rasterio.open(path, "w", crs="EPSG:32633", transform=transform, **profile) as dst:
-        dst.write(grid, 1)
-    out = tmp_path / "out"
-    args = ["denoise", str(path), "-o", str(out), "-f", "axis,geojson,gpkg,branches"]
-    assert CliRunner().invoke(main, args).exit_code == 0
+    out = utm_geotiff_outputs(tmp_path, grid, pixel)
     table = (out / "in.branches.csv").read_text().splitlines()
     header = table[0].split(",")
     rows = [dict(zip(header, line.split(","), strict=True)) for line in table[1:]]
