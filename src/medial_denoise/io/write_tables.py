@@ -23,6 +23,7 @@ import math
 import numbers
 import pathlib
 import tempfile
+import threading
 import warnings
 
 __all__ = [
@@ -196,7 +197,11 @@ def gpkg_bytes(tables):
     gpd = require("geopandas", "GeoPackage output")
     require("pyogrio", "GeoPackage output")
     crs = None if tables.crs == PIXEL_CRS_WKT else tables.crs
-    with tempfile.TemporaryDirectory(prefix="medial-denoise-") as tmp, warnings.catch_warnings():
+    with (
+        _GPKG_LOCK,
+        tempfile.TemporaryDirectory(prefix="medial-denoise-") as tmp,
+        warnings.catch_warnings(),
+    ):
         # pixels have no CRS: say nothing about it (the README does)
         warnings.filterwarnings("ignore", message="'crs' was not provided", category=UserWarning)
         path = pathlib.Path(tmp) / "out.gpkg"
@@ -206,6 +211,12 @@ def gpkg_bytes(tables):
 
 #: The time stamp written in a GeoPackage's tables, so that the same rows give the same bytes.
 GPKG_TIMESTAMP = "2000-01-01T00:00:00.000Z"
+
+# GDAL's configuration (the time stamp) and the warning filters are process-wide: two threads
+# writing at once (a Dask worker with several threads, the viewer's downloads) could each
+# restore what the other had set while it was still writing, and a GeoPackage got the clock's
+# time. One GeoPackage is written at a time.
+_GPKG_LOCK = threading.Lock()
 
 
 def _write_gpkg_layers(gpd, tables, crs, path):
