@@ -21,7 +21,9 @@ LNCS 2351, pp. 672-686 (figures 6 to 9 use this layout).
 
 from __future__ import annotations
 
+import contextlib
 import io as _io
+import threading
 
 import numpy as np
 
@@ -485,6 +487,10 @@ def plot_figure(result, *, original=None, path=None, dpi=150, linewidth=0.8, y_d
 def render_figure(result, *, original=None, format="png", dpi=150, linewidth=0.8, y_down=False):
     """Return the four-panel figure of :func:`plot_figure` as file content (Agg backend).
 
+    It is drawn in matplotlib's default style, whatever the ``matplotlibrc`` or ``rcParams``
+    in effect, so that a result gives the same bytes in every session (``STEM.figure.png``);
+    :func:`plot_figure` draws in the style in effect.
+
     Parameters
     ----------
     result : DenoiseResult
@@ -521,9 +527,28 @@ def render_figure(result, *, original=None, format="png", dpi=150, linewidth=0.8
     >>> render_figure(md.denoise(mask), format="svg", dpi=50).startswith(b"<?xml")
     True
     """
-    fig = _new_figure(result, pyplot=False, dpi=dpi)
-    _draw_panels(fig, result, original, linewidth, y_down)
-    return figure_bytes(fig, format=format, dpi=dpi)
+    with _default_style():
+        fig = _new_figure(result, pyplot=False, dpi=dpi)
+        _draw_panels(fig, result, original, linewidth, y_down)
+        return figure_bytes(fig, format=format, dpi=dpi)
+
+
+# matplotlib's settings (rcParams) are process-wide: one figure is rendered at a time, so that
+# a thread's style change cannot reach another's figure midway.
+_STYLE_LOCK = threading.Lock()
+
+
+@contextlib.contextmanager
+def _default_style():
+    """Draw in matplotlib's own defaults, whatever matplotlibrc or rcParams say.
+
+    A user's ``matplotlibrc`` (``MATPLOTLIBRC``, ``MPLCONFIGDIR``) or ``rcParams`` set in the
+    session changed the bytes of ``STEM.figure.png``: fonts, line widths, colours.
+    """
+    import matplotlib.style
+
+    with _STYLE_LOCK, matplotlib.style.context("default"):
+        yield
 
 
 def figure_bytes(fig, *, format="png", dpi=150):
