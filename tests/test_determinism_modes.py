@@ -1,14 +1,15 @@
 """The same input and options give the same bytes, whatever way the job is run.
 
-One input of each kind (a PNG mask with a hole and a speck, a ``.npy`` mask, a label PNG, a
-lon/lat GeoJSON FeatureCollection with a holed feature, a GeoPackage layer in UTM, an SVG, an
-EWKT file, a UTM and a lon/lat GeoTIFF) is written ``-f all`` by ``denoise --split``, the
-reference, and then by every other way of running the same job: ``batch`` on each executor,
-the Python API, a rerun into the same folder, the inputs in reverse order, another working
-directory, a fresh interpreter under other ``PYTHONHASHSEED``, ``OMP_NUM_THREADS``, ``TZ``,
-``LC_ALL`` and matplotlib settings, and threads. Every file must be the reference's, byte for
-byte; the one member that is meant to differ, ``source`` (the input path as given, see README
-"Output files"), is checked to be the only difference where paths are written differently.
+One input of each kind (a PNG mask with a hole and a speck, a ``.npy`` mask, a lon/lat GeoJSON
+FeatureCollection with a holed feature, a GeoPackage layer in UTM, an SVG, an EWKT file, a UTM
+and a lon/lat GeoTIFF) is written ``-f all`` by ``denoise --split``, the reference, and then
+by every other way of running the same job: ``batch`` on each executor (a threaded Dask
+worker too), the Python API, a rerun into the same folder from another directory, the inputs
+in reverse order, and a fresh interpreter under other ``PYTHONHASHSEED``,
+``OMP_NUM_THREADS``, ``TZ``, ``LC_ALL`` and a ``matplotlibrc``. Every file must be the
+reference's, byte for byte. A label PNG is run with ``--labels``. The one member meant to
+differ, ``source`` (the input path as given, README "Output files"), is checked to be the
+only difference a relative path makes; two inputs of one stem are named in the order given.
 """
 
 import inspect
