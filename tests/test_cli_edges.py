@@ -5,6 +5,7 @@ one line on stderr, no traceback, the usual exit status, and only complete files
 """
 
 import csv
+import json
 import os
 import signal
 import subprocess
@@ -415,3 +416,31 @@ def test_a_stop_just_after_a_file_is_staged_leaves_no_staged_file(pngs, tmp_path
     result = invoke(*command(name, pngs, out))
     assert result.exit_code == 130
     assert not [f for f in files(out) if f.startswith(".") or f.endswith(".tmp")]
+
+
+@pytest.mark.parametrize("command_name", ["denoise", "batch"])
+def test_a_name_the_file_system_cannot_encode_is_one_line(tmp_path, command_name):
+    # Under a plain POSIX locale (no UTF-8 coercion), file names are ASCII: a feature named
+    # by --id-field 'Zürich' failed with an internal UnicodeEncodeError.
+    feature = {
+        "type": "Feature",
+        "properties": {"name": "Zürich"},
+        "geometry": {
+            "type": "Polygon",
+            "coordinates": [[[8.5, 47.3], [8.6, 47.3], [8.6, 47.4], [8.5, 47.4], [8.5, 47.3]]],
+        },
+    }
+    path = tmp_path / "lakes.geojson"
+    path.write_text(json.dumps({"type": "FeatureCollection", "features": [feature]}))
+    out = tmp_path / "out"
+    env = dict(os.environ, LC_ALL="POSIX", PYTHONCOERCECLOCALE="0", PYTHONUTF8="0")
+    args = [command_name, str(path), "--id-field", "name", "-o", str(out), "-f", "mask"]
+    run = subprocess.run(
+        [executable(), *args], capture_output=True, env=env, text=True, errors="replace",
+        check=False,
+    )  # fmt: skip
+    assert run.returncode == 1
+    lines = [t for t in run.stderr.splitlines() if "error" in t]
+    assert len(lines) == 1 and "cannot be written in this system's encoding" in lines[0]
+    assert "internal error" not in run.stderr and "Traceback" not in run.stderr
+    assert not [f for f in files(out) if f.endswith(".png") or f.endswith(".tmp")]

@@ -12,6 +12,7 @@ import contextlib
 import os
 import pathlib
 import signal
+import sys
 import tempfile
 
 __all__ = ["remove_staged", "stage_bytes", "write_bytes_atomic", "write_files_atomic"]
@@ -52,11 +53,17 @@ def _prefix(path):
 
     Raises InputError, naming `path`, when `path`'s own name is too long.
     """
-    name_max = _name_max(path.parent if str(path.parent) else ".")
-    size = len(os.fsencode(path.name))
-    if size > name_max:
-        from .errors import InputError
+    from .errors import InputError
 
+    name_max = _name_max(path.parent if str(path.parent) else ".")
+    try:
+        size = len(os.fsencode(path.name))
+    except UnicodeEncodeError:  # a name from the input (--id-field) under an ASCII locale
+        raise InputError(
+            f"{path}: the file name cannot be written in this system's encoding of file names "
+            f"({sys.getfilesystemencoding()}); run under a UTF-8 locale (LC_ALL=C.UTF-8)"
+        ) from None
+    if size > name_max:
         raise InputError(
             f"{path}: the file name is too long ({size} bytes; its file system takes at "
             f"most {name_max})"
