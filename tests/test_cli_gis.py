@@ -158,6 +158,23 @@ def test_repair_warning_is_one_line_without_python_source(tmp_path):
     ]
 
 
+@pytest.mark.parametrize("jobs", ["1", "2"])
+def test_batch_reports_a_workers_warning_as_one_line(tmp_path, jobs):
+    # Raised in the worker, the warning came out as Python prints it (file, line and the
+    # source line of tasks.py), or, from a worker process or a Dask worker, not at all here.
+    bowtie = {"type": "Polygon", "coordinates": [[[0, 0], [10, 10], [10, 0], [0, 10], [0, 0]]]}
+    path = collection(tmp_path, [bowtie])
+    out = tmp_path / "out"
+    result = invoke("batch", path, "-o", out, "-f", "axis", "-j", jobs)
+    assert result.exit_code == 0, result.stderr
+    assert stderr_lines(result) == [
+        f"medial-denoise: warning: {path} [{path.stem}.f0]: invalid geometry "
+        "(Self-intersection[5 5]) was repaired with shapely.make_valid"
+    ]
+    quiet = invoke("batch", path, "-o", out, "-f", "axis", "-j", jobs, "--force", "-q")
+    assert quiet.exit_code == 0 and stderr_lines(quiet) == []
+
+
 def test_library_runtime_warning_becomes_one_line(tmp_path, monkeypatch):
     import warnings
 

@@ -442,7 +442,9 @@ def run_task(task, *, options):
     -------
     dict
         ``seconds`` (float), ``nodes``, ``kept``, ``restored``, ``pruned`` (int: node
-        counts) and ``outputs`` (list of str: the file names written in ``options.out_dir``).
+        counts), ``outputs`` (list of str: the file names written in ``options.out_dir``)
+        and ``warnings`` (list of str: the warnings raised, each once, on one line; the
+        command line reports them as ``denoise`` does).
 
     Raises
     ------
@@ -466,15 +468,33 @@ def run_task(task, *, options):
     """
     import numpy as np
 
-    from ..boundary import sample_boundary
-    from ..denoise import denoise
-    from ..io import write_outputs
+    from .._recorded import recorded_warnings
     from ..result import KEPT, PRUNED, RESTORED
 
     start = time.perf_counter()
-    shape = _read_shape(task, options)
-    from ..geo.localize import localize
+    texts = []
+    with recorded_warnings(texts):
+        result, written = _denoise_task(task, options)
+    counts = np.bincount(result.status, minlength=3)
+    return {
+        "seconds": time.perf_counter() - start,
+        "nodes": int(len(result.status)),
+        "kept": int(counts[KEPT]),
+        "restored": int(counts[RESTORED]),
+        "pruned": int(counts[PRUNED]),
+        "outputs": [p.name for p in written],
+        "warnings": texts,
+    }
 
+
+def _denoise_task(task, options):
+    """Read, denoise and write one task: its result and the paths written."""
+    from ..boundary import sample_boundary
+    from ..denoise import denoise
+    from ..geo.localize import localize
+    from ..io import write_outputs
+
+    shape = _read_shape(task, options)
     if shape.error is not None:  # a feature that could not be read
         raise shape.error
     if shape.name != task.name:
@@ -491,13 +511,4 @@ def run_task(task, *, options):
             max_samples=options.max_samples,
         )
     result = denoise(data, **options.denoise_kwargs)
-    written = write_outputs(result, shape, options.out_dir, formats=options.formats)
-    counts = np.bincount(result.status, minlength=3)
-    return {
-        "seconds": time.perf_counter() - start,
-        "nodes": int(len(result.status)),
-        "kept": int(counts[KEPT]),
-        "restored": int(counts[RESTORED]),
-        "pruned": int(counts[PRUNED]),
-        "outputs": [p.name for p in written],
-    }
+    return result, write_outputs(result, shape, options.out_dir, formats=options.formats)

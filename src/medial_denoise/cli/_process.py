@@ -87,28 +87,15 @@ def captured_warnings(failures, label):
     Each distinct message is reported once, on one line, after the block (also when it
     raises). Warnings are not shown with ``-q``.
     """
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        try:
+    from .._recorded import recorded_warnings
+
+    texts = []
+    try:
+        with recorded_warnings(texts):
             yield
-        finally:
-            seen = set()
-            for w in caught:
-                text = _one_line(w.message) or w.category.__name__
-                if isinstance(w.message, RuntimeWarning) and "invalid value" in text:
-                    text = f"{text} (in a {w.category.__name__} from {_origin(w.filename)})"
-                if text not in seen:
-                    seen.add(text)
-                    failures.warn(label, text)
-
-
-def _origin(filename):
-    """The package a warning came from (shapely, numpy...), from its file name."""
-    parts = str(filename).replace("\\", "/").split("/")
-    for pkg in ("shapely", "numpy", "scipy", "skimage", "medial_denoise"):
-        if pkg in parts:
-            return pkg
-    return parts[-1] if parts else "python"
+    finally:
+        for text in texts:
+            failures.warn(label, text)
 
 
 #: An object pruned down to its root is worth a warning when the root's disc covers less than

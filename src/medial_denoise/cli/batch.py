@@ -220,6 +220,8 @@ def batch_command(obj, inputs, out_dir, jobs, scheduler, force, **params):
                 except Exception as exc:  # data error or bug: one line, then the next task
                     failed(task.label, exc, task.key, hashes[task.key])
                 else:
+                    for text in s["warnings"]:  # raised in the worker, reported here
+                        failures.warn(task.label, text)
                     counts["ok"] += 1
                     n_written += len(s["outputs"])
                     manifest.record(
