@@ -194,11 +194,12 @@ def test_library_runtime_warning_becomes_one_line(tmp_path, monkeypatch):
     assert stderr_lines(invoke("denoise", png, "-o", tmp_path, "-f", "axis", "-q")) == []
 
 
+@pytest.mark.parametrize("command", ["denoise", "batch"])  # batch did not warn
 @pytest.mark.parametrize("threshold", ["1e12", "99%"])
-def test_threshold_that_leaves_only_the_root_warns(tmp_path, threshold):
+def test_threshold_that_leaves_only_the_root_warns(tmp_path, threshold, command):
     wkt = tmp_path / "sq.wkt"
     wkt.write_text("POLYGON ((0 0, 10 0, 10 10, 0 10, 0 0))")
-    result = invoke("denoise", wkt, "-t", threshold, "-o", tmp_path, "-f", "axis")
+    result = invoke(command, wkt, "-t", threshold, "-o", tmp_path / "out", "-f", "axis")
     assert result.exit_code == 0
     (line,) = stderr_lines(result)
     assert line.startswith(f"medial-denoise: warning: {wkt}: the object is reduced to its root")

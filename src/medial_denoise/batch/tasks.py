@@ -12,7 +12,6 @@ changed.
 
 from __future__ import annotations
 
-import dataclasses
 import glob
 import hashlib
 import json
@@ -488,27 +487,19 @@ def run_task(task, *, options):
 
 
 def _denoise_task(task, options):
-    """Read, denoise and write one task: its result and the paths written."""
-    from ..boundary import sample_boundary
-    from ..denoise import denoise
-    from ..geo.localize import localize
-    from ..io import write_outputs
+    """Read, denoise and write one task, as ``denoise`` does: its result and the paths."""
+    from .._shape_run import denoise_and_write
 
     shape = _read_shape(task, options)
-    if shape.error is not None:  # a feature that could not be read
-        raise shape.error
-    if shape.name != task.name:
-        shape = dataclasses.replace(shape, name=task.name)
-    connectivity = options.denoise_kwargs.get("connectivity", 2)
-    shape = localize(shape, planar=options.planar, connectivity=connectivity)
-    data = shape.data
-    if options.max_samples is not None:  # as the denoise command does
-        kwargs = options.denoise_kwargs
-        data = sample_boundary(
-            data,
-            spacing=kwargs.get("spacing"),
-            connectivity=kwargs.get("connectivity", 2),
-            max_samples=options.max_samples,
-        )
-    result = denoise(data, **options.denoise_kwargs)
-    return result, write_outputs(result, shape, options.out_dir, formats=options.formats)
+    results = []
+    written = denoise_and_write(
+        shape,
+        denoise_kwargs=options.denoise_kwargs,
+        out_dir=options.out_dir,
+        formats=options.formats,
+        name=task.name,
+        max_samples=options.max_samples,
+        on_result=lambda _, result: results.append(result),
+        planar=options.planar,
+    )
+    return results[0], written
