@@ -40,6 +40,7 @@ pytest.importorskip("svgelements")
 from rasterio.transform import Affine  # noqa: E402
 
 from medial_denoise.geo.localize import localize  # noqa: E402
+from test_cli_geotiff_lonlat import write_geotiff  # noqa: E402
 
 #: The inputs of the main matrix: distinct stems, so that no output name depends on order.
 NAMES = (
@@ -150,15 +151,6 @@ def label_image():
     return lab
 
 
-def write_geotiff(path, mask, crs, transform):
-    h, w = mask.shape
-    with rasterio.open(
-        path, "w", driver="GTiff", width=w, height=h, count=1, dtype="uint8",
-        crs=crs, transform=transform,
-    ) as dst:  # fmt: skip
-        dst.write(mask.astype(np.uint8), 1)
-
-
 def make_inputs(folder):
     """Write one input of each kind into `folder`; return it."""
     folder.mkdir(parents=True, exist_ok=True)
@@ -184,8 +176,8 @@ def make_inputs(folder):
     t[5:35, 5:45] = 1
     t[15:22, 15:25] = 0
     t[20:22, 45:48] = 1
-    write_geotiff(folder / "utm.tif", t, "EPSG:32633", Affine(10.0, 0, 500000, 0, -10.0, 5500000))
-    write_geotiff(folder / "lonlat.tif", t, "EPSG:4326", Affine(0.0005, 0, 10.0, 0, -0.0005, 60.0))
+    write_geotiff(folder / "utm.tif", t, Affine(10.0, 0, 500000, 0, -10.0, 5500000), "EPSG:32633")
+    write_geotiff(folder / "lonlat.tif", t, Affine(0.0005, 0, 10.0, 0, -0.0005, 60.0))
     return folder
 
 
