@@ -12,7 +12,6 @@ changed.
 
 from __future__ import annotations
 
-import dataclasses
 import glob
 import hashlib
 import json
@@ -20,7 +19,6 @@ import os
 import pathlib
 import re
 import time
-import warnings
 from dataclasses import dataclass, field
 
 from ..errors import MedialDenoiseError, ReadError
@@ -444,9 +442,8 @@ def run_task(task, *, options):
     dict
         ``seconds`` (float), ``nodes``, ``kept``, ``restored``, ``pruned`` (int: node
         counts), ``outputs`` (list of str: the file names written in ``options.out_dir``)
-        and ``warnings`` (list of ``(category, message, filename, lineno)``: the warnings
-        raised, for the caller to report, since a worker process's stderr is not the
-        caller's).
+        and ``warnings`` (list of str: the warnings raised, each once, on one line; the
+        command line reports them as ``denoise`` does).
 
     Raises
     ------
@@ -468,53 +465,41 @@ def run_task(task, *, options):
     >>> done["nodes"] == done["kept"] + done["restored"] + done["pruned"], done["pruned"]
     (True, 0)
     """
-    start = time.perf_counter()
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        done = _run(task, options)
-    done["seconds"] = time.perf_counter() - start
-    done["warnings"] = [(w.category, str(w.message), w.filename, w.lineno) for w in caught]
-    return done
-
-
-def _run(task, options):
-    """`run_task` but its warnings and time."""
     import numpy as np
 
-    from .._root_warning import root_only_warning
-    from ..boundary import sample_boundary
-    from ..denoise import denoise
-    from ..geo.localize import localize
-    from ..io import write_outputs
+    from .._recorded import recorded_warnings
     from ..result import KEPT, PRUNED, RESTORED
 
-    shape = _read_shape(task, options)
-
-    if shape.error is not None:  # a feature that could not be read
-        raise shape.error
-    if shape.name != task.name:
-        shape = dataclasses.replace(shape, name=task.name)
-    connectivity = options.denoise_kwargs.get("connectivity", 2)
-    shape = localize(shape, planar=options.planar, connectivity=connectivity)
-    data = shape.data
-    if options.max_samples is not None:  # as the denoise command does
-        kwargs = options.denoise_kwargs
-        data = sample_boundary(
-            data,
-            spacing=kwargs.get("spacing"),
-            connectivity=kwargs.get("connectivity", 2),
-            max_samples=options.max_samples,
-        )
-    result = denoise(data, **options.denoise_kwargs)
-    message = root_only_warning(result)
-    if message is not None:  # as the denoise command warns
-        warnings.warn(message, UserWarning, stacklevel=2)
-    written = write_outputs(result, shape, options.out_dir, formats=options.formats)
+    start = time.perf_counter()
+    texts = []
+    with recorded_warnings(texts):
+        result, written = _denoise_task(task, options)
     counts = np.bincount(result.status, minlength=3)
     return {
+        "seconds": time.perf_counter() - start,
         "nodes": int(len(result.status)),
         "kept": int(counts[KEPT]),
         "restored": int(counts[RESTORED]),
         "pruned": int(counts[PRUNED]),
         "outputs": [p.name for p in written],
+        "warnings": texts,
     }
+
+
+def _denoise_task(task, options):
+    """Read, denoise and write one task, as ``denoise`` does: its result and the paths."""
+    from .._shape_run import denoise_and_write
+
+    shape = _read_shape(task, options)
+    results = []
+    written = denoise_and_write(
+        shape,
+        denoise_kwargs=options.denoise_kwargs,
+        out_dir=options.out_dir,
+        formats=options.formats,
+        name=task.name,
+        max_samples=options.max_samples,
+        on_result=lambda _, result: results.append(result),
+        planar=options.planar,
+    )
+    return results[0], written

@@ -17,7 +17,6 @@ import logging
 import pathlib
 import re
 import time
-import warnings
 
 import click
 
@@ -233,9 +232,8 @@ def batch_command(obj, inputs, out_dir, jobs, scheduler, force, **params):
                 except Exception as exc:  # data error or bug: one line, then the next task
                     failed(task.label, exc, task.key, hashes[task.key])
                 else:
-                    with captured_warnings(failures, task.label):  # one line each, as denoise
-                        for category, message, filename, lineno in s["warnings"]:
-                            warnings.warn_explicit(message, category, filename, lineno)
+                    for text in s["warnings"]:  # raised in the worker, reported here
+                        failures.warn(task.label, text)
                     counts["ok"] += 1
                     n_written += len(s["outputs"])
                     manifest.record(
