@@ -200,9 +200,10 @@ def overwritten_input(paths, source):
 def _dumps(obj):
     """`obj` as indented JSON text in UTF-8, ending in a newline: ``json.dumps``'s bytes.
 
-    With an indent, ``json.dumps`` joins a list of every token of the document, tens of
-    millions of small strings for a large axis (1.2 GB above the document itself at 400k
-    boundary samples); the tokens are written into one buffer as they come instead.
+    With an indent, ``json.dumps`` joins a list of every token of the document, millions of
+    small strings for a large axis; the tokens are written into one buffer as they come
+    instead (``-f axis`` on Lake Huron at 400k boundary samples: a peak of 0.94 GB instead
+    of 1.66 GB, the same bytes).
     """
     encoder = json.JSONEncoder(indent=1, allow_nan=False, ensure_ascii=False)
     text = io.StringIO()
