@@ -487,3 +487,37 @@ def test_geojson_integer_and_float_positions_are_read():
     ring = [[0, 0], [100, 0.5], [100.25, 40], [0, 40], [0, 0]]
     geom = geometry_from_geojson({"type": "Polygon", "coordinates": [ring]})
     assert geom.area == pytest.approx(shapely.Polygon(ring).area)
+
+
+def _npy(path, mask):
+    np.save(path, mask)
+    return path
+
+
+def _geotiff(path, mask):
+    rasterio = pytest.importorskip("rasterio")
+    from rasterio.transform import Affine
+
+    profile = dict(driver="GTiff", height=mask.shape[0], width=mask.shape[1], count=1)
+    transform = Affine(10.0, 0.0, 500000.0, 0.0, -10.0, 5000000.0)
+    with rasterio.open(
+        path, "w", crs="EPSG:32633", transform=transform, dtype="uint8", **profile
+    ) as dst:
+        dst.write(mask.astype(np.uint8), 1)
+    return path
+
+
+@pytest.mark.parametrize(
+    "given", [{"level": 200}, {"level": "otsu"}, {"foreground": "black"}, {"foreground": "white"}]
+)
+@pytest.mark.parametrize("write", [_npy, _geotiff], ids=["npy", "geotiff"])
+def test_image_options_given_for_an_array_or_a_geotiff_are_warned_about(tmp_path, write, given):
+    # --level and --foreground only apply to images: a .npy or a GeoTIFF took them silently.
+    mask = np.zeros((30, 40), dtype=bool)
+    mask[5:25, 5:35] = True
+    path = write(tmp_path / ("in.npy" if write is _npy else "in.tif"), mask)
+    plain = read_inputs(path)  # no option given: no warning (pytest makes warnings errors)
+    ((name, value),) = given.items()
+    with pytest.warns(UserWarning, match=rf"{name}={value!r} not used \(images only"):
+        (shape,) = read_inputs(path, **given)
+    np.testing.assert_array_equal(shape.data, plain[0].data)  # and they change nothing

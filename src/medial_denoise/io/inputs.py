@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import os
 import pathlib
+import warnings
 from dataclasses import dataclass, field
 
 from ..errors import InputError
@@ -177,6 +178,7 @@ def read_inputs(
     if kind == "tiff" and is_geotiff(path):
         from .read_geotiff import read_geotiff
 
+        _image_options_unused(path, foreground, level, "band 1 not 0 nor nodata is object")
         mask, georef = read_geotiff(path)
         mask.flags.writeable = False
         return [InputShape(stem, mask, "mask", {}, "geotiff", source, kind, georef=georef)]
@@ -184,6 +186,7 @@ def read_inputs(
         mask = read_image_mask(path, foreground=foreground, level=level)
         return [_mask_shape(stem, mask, "image", source, kind)]
     if kind == "npy":
+        _image_options_unused(path, foreground, level, "non-zero is object")
         return [_mask_shape(stem, read_npy_mask(path), "npy", source, kind)]
     if kind in OGR_KINDS:
         from .read_ogr import read_ogr
@@ -232,6 +235,18 @@ def read_inputs(
         for item in items
     ]
     return name_by_field(shapes, id_field, stem=stem, source=source)
+
+
+def _image_options_unused(path, foreground, level, rule):
+    """Warn that `foreground` and `level`, which only images use, were given for `path`."""
+    given = [f"foreground={foreground!r}"] if foreground != "auto" else []
+    given += [f"level={level!r}"] if level is not None else []
+    if given:
+        warnings.warn(
+            f"{path}: {' and '.join(given)} not used (images only; here {rule})",
+            UserWarning,
+            stacklevel=3,
+        )
 
 
 def _mask_shape(stem, mask, reader, source, kind):
