@@ -521,3 +521,19 @@ def test_image_options_given_for_an_array_or_a_geotiff_are_warned_about(tmp_path
     with pytest.warns(UserWarning, match=rf"{name}={value!r} not used \(images only"):
         (shape,) = read_inputs(path, **given)
     np.testing.assert_array_equal(shape.data, plain[0].data)  # and they change nothing
+
+
+@pytest.mark.parametrize(
+    "values, level, side",
+    [(0, None, "dark"), (255, None, "bright"), (60000, 70000, "dark")],
+    ids=["black", "white", "level above every value"],
+)
+def test_an_image_without_object_says_on_which_side_of_the_level_its_pixels_are(
+    tmp_path, values, level, side
+):
+    # A 16-bit image of 60000s with --level 70000 was said to be "black".
+    dtype = np.uint16 if values > 255 else np.uint8
+    path = tmp_path / "flat.png"
+    Image.fromarray(np.full((10, 12), values, dtype=dtype)).save(path)
+    with pytest.raises(EmptyInputError, match=rf"no object pixels .*; every pixel is {side}\)$"):
+        read_inputs(path, level=level)

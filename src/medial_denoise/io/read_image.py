@@ -185,8 +185,10 @@ def threshold_image(levels, *, full_scale=255, foreground="auto", name="image", 
     mask = bright if foreground == "white" else ~bright
     n = np.count_nonzero(mask)
     if n == 0:
-        colour = "white" if bright.all() else "black" if not bright.any() else "mixed"
-        raise EmptyInputError(f"{name}: no object pixels ({how}; the image is {colour})")
+        # n == 0: every pixel is on the background's side of the level (a level above the
+        # image's largest value makes every pixel dark, not the image black)
+        side = "bright" if bright.all() else "dark"
+        raise EmptyInputError(f"{name}: no object pixels ({how}; every pixel is {side})")
     if n == mask.size:
         raise EmptyInputError(
             f"{name}: every pixel is object ({how}); choose the other foreground colour"
