@@ -228,8 +228,9 @@ def expand_inputs(inputs, *, exclude=(), on_error=None):
     seen, out = set(), []
 
     def add(path):
-        if os.path.abspath(path) not in seen:  # ``a.png`` and ``./a.png`` are one file
-            seen.add(os.path.abspath(path))
+        key = os.path.abspath(path)  # ``a.png`` and ``./a.png`` are one file
+        if key not in seen:
+            seen.add(key)
             out.append(path)
 
     for text in inputs:
