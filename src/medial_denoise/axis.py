@@ -260,15 +260,24 @@ def _triangulate(pts):
 
     An object far from the origin compared with its size (a small island in projected
     coordinates, ~1e6 feet away) is moved to the origin first, by a whole-number offset so
-    that the move is exact; Qhull on the raw coordinates silently loses most triangles.
+    that the move is exact; Qhull on the raw coordinates silently loses most triangles. An
+    object narrower than a unit that is still far from its corner after that move (a shape
+    1e-5 wide at x = 0.5) is moved on by a multiple of a power of two below its extent,
+    which is exact too (Sterbenz: the result is smaller than the coordinate).
     """
     from scipy.spatial import Delaunay, QhullError
 
     if len(pts) < 3:
         return None
     lo, hi = pts.min(axis=0), pts.max(axis=0)
-    if np.abs(lo).max() > FAR_FROM_ORIGIN * max(float((hi - lo).max()), 1e-300):
+    extent = float((hi - lo).max())
+    if np.abs(lo).max() > FAR_FROM_ORIGIN * max(extent, 1e-300):
         pts = pts - np.floor(lo)
+        lo = lo - np.floor(lo)  # the new corner, in [0, 1)
+        far = lo > FAR_FROM_ORIGIN * extent
+        if far.any() and extent > 0:
+            step = 2.0 ** np.floor(np.log2(extent))
+            pts = pts - np.where(far, np.floor(lo / step) * step, 0.0)
     try:
         return Delaunay(pts)
     except QhullError:

@@ -1,0 +1,171 @@
+"""Shapes, sizes and positions at the edges of what the library takes.
+
+Each case gives a result whose invariants hold (finite circles, centres inside their object,
+one tree per triangulated object, a mask within the input dilated by a pixel, a valid
+geometry within a spacing of the input), or a one-line library error.
+"""
+
+import numpy as np
+import pytest
+import shapely
+from scipy import ndimage
+
+import medial_denoise as md
+from medial_denoise.synthetic import make_synthetic
+
+
+def _ring_mask():
+    m = np.zeros((40, 40), bool)
+    m[5:35, 5:35] = True
+    m[6:34, 6:34] = False
+    return m
+
+
+def _line_mask(diagonal):
+    m = np.zeros((30, 60), bool)
+    if diagonal:
+        m[np.arange(30), np.arange(30)] = True
+    else:
+        m[15, 5:55] = True
+    return m
+
+
+def _checkerboard(n):
+    return (np.add.outer(np.arange(n), np.arange(n)) % 2).astype(bool)
+
+
+def _many_holes():
+    m = np.ones((200, 200), bool)
+    m[2:-2:3, 2:-2:3] = False  # 4356 one-pixel holes
+    m[[0, -1], :] = m[:, [0, -1]] = False
+    return m
+
+
+def _spiral():
+    t = np.linspace(0, 6 * np.pi, 2000)
+    return shapely.LineString(np.column_stack([t * np.cos(t), t * np.sin(t)])).buffer(0.8)
+
+
+def _collinear_square():
+    e = np.linspace(0, 100, 1001)[:-1]
+    z, f = np.zeros_like(e), np.full_like(e, 100.0)
+    sides = [(e, z), (f, e), (100 - e, f), (z, 100 - e)]
+    return shapely.Polygon(np.concatenate([np.column_stack(s) for s in sides]))
+
+
+def _two_boxes(gap):
+    return shapely.MultiPolygon([shapely.box(0, 0, 10, 10), shapely.box(10 + gap, 0, 20, 10)])
+
+
+CASES = {
+    "one pixel": lambda: np.pad(np.ones((1, 1), bool), 3),
+    "one pixel in a corner": lambda: np.pad(np.ones((1, 1), bool), ((0, 3), (0, 3))),
+    "1 x 1 image": lambda: np.ones((1, 1), bool),
+    "mask all object": lambda: np.ones((20, 30), bool),
+    "two pixels touching diagonally": lambda: np.pad(np.eye(2, dtype=bool), 2),
+    "one-pixel line": lambda: _line_mask(False),
+    "one-pixel diagonal": lambda: _line_mask(True),
+    "one-pixel ring": _ring_mask,
+    "checkerboard": lambda: _checkerboard(64),
+    "4356 one-pixel holes": _many_holes,
+    "collinear runs": _collinear_square,
+    "spiral": _spiral,
+    "objects 1e-9 apart": lambda: _two_boxes(1e-9),
+    "objects touching": lambda: _two_boxes(0.0),
+    "duplicate vertices": lambda: shapely.Polygon(
+        [(0, 0), (0, 0), (10, 0), (10, 0), (10, 0), (10, 5), (0, 5), (0, 5)]
+    ),
+    "hole touching the shell at a point": lambda: shapely.Polygon(
+        [(0, 0), (10, 0), (10, 10), (0, 10)], [[(0, 5), (5, 3), (5, 7)]]
+    ),
+    "bow tie": lambda: shapely.Polygon([(0, 0), (10, 10), (10, 0), (0, 10)]),
+    "needle 1e6 x 1": lambda: shapely.box(0, 0, 1e6, 1),
+    "1e-10 wide at x = 0.5": lambda: shapely.box(0.5, 0.5, 0.5 + 1e-10, 0.5 + 3e-10),
+    "leaf 8e-6 wide at x = 0.75": lambda: shapely.affinity.translate(
+        shapely.affinity.scale(_leaf(), 2.0**-24, 2.0**-24, origin=(0, 0)), 0.75, 0.25
+    ),
+    "1 x 3 at 1e9": lambda: shapely.box(1e9, 1e9, 1e9 + 1, 1e9 + 3),
+}
+
+
+def _leaf():
+    poly = make_synthetic("leaf", resolution=128, count=6, size=(2, 4), rng=3).noisy
+    return shapely.affinity.translate(poly, -poly.bounds[0], -poly.bounds[1])
+
+
+def _check_invariants(shape, res):
+    assert np.isfinite(res.centers).all() and (res.radii > 0).all()
+    unprocessed = set(res.unprocessed)
+    roots = np.flatnonzero(res.parents < 0)
+    triangulated = [k for k in range(res.n_objects) if k not in unprocessed]
+    assert sorted(res.objects[roots].tolist()) == triangulated, "not one tree per object"
+    child = np.flatnonzero(res.parents >= 0)
+    assert res.kept[res.parents[child[res.kept[child]]]].all(), "a kept node's parent is pruned"
+    for k, loops in enumerate(res.loops):
+        on = res.objects == k
+        if on.any():
+            d = shapely.distance(
+                shapely.Polygon(loops[0], loops[1:]), shapely.points(res.centers[on])
+            )
+            assert d.max() <= res.object_spacings[k], f"object {k}: a centre is outside"
+    geometry = res.geometry
+    assert geometry.is_valid and not geometry.is_empty
+    if isinstance(shape, np.ndarray):
+        near = ndimage.binary_dilation(shape, np.ones((3, 3), bool))
+        assert not (res.mask & ~near).any(), "mask beyond the input dilated by a pixel"
+    else:
+        source = shape if shape.is_valid else shapely.make_valid(shape)
+        reach = source.buffer(float(res.object_spacings.max()))
+        assert geometry.difference(reach).area <= 1e-9 * geometry.area, "geometry outside"
+        assert geometry.intersection(source).area >= 0.9 * source.area, "input lost"
+
+
+@pytest.mark.filterwarnings("ignore::medial_denoise.GeometryRepairWarning")
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_an_extreme_shape_gives_a_result_whose_invariants_hold(name):
+    shape = CASES[name]()
+    _check_invariants(shape, md.denoise(shape))
+
+
+@pytest.mark.parametrize(
+    "shape",
+    [
+        np.zeros((10, 10), bool),
+        np.zeros((0, 5), bool),
+        shapely.Polygon(),
+        shapely.Polygon([(0, 0), (1, 0), (2, 0)]),
+        shapely.box(0, 0, 1e-310, 3e-310),
+        shapely.box(0, 0, 1e300, 3e300),
+        shapely.LineString([(0, 0), (1, 1)]),
+    ],
+    ids=["empty mask", "0 x 5 mask", "empty polygon", "flat", "subnormal", "huge", "line"],
+)
+def test_a_shape_without_an_axis_is_a_one_line_error(shape):
+    with pytest.raises(md.MedialDenoiseError) as info:
+        md.denoise(shape)
+    assert "\n" not in str(info.value) and str(info.value)
+
+
+def _moved_leaf(k, offset):
+    """The leaf scaled by ``2**k`` and that moved by `offset`, exactly (a 2**-10 grid)."""
+    leaf = shapely.set_precision(_leaf(), 2.0**-10)
+    base = shapely.affinity.scale(leaf, 2.0**k, 2.0**k, origin=(0, 0))
+    moved = shapely.affinity.translate(base, *offset)
+    assert np.array_equal(shapely.get_coordinates(moved) - offset, shapely.get_coordinates(base))
+    return base, moved
+
+
+@pytest.mark.parametrize("k", [-24, -30])
+@pytest.mark.parametrize("offset", [(0.5, 0.25), (0.75, 3.0), (2.5, 0.0)])
+def test_a_small_shape_off_the_origin_keeps_the_axis_it_has_at_the_origin(k, offset):
+    # Moving an object to the origin by a whole number moved one at x = 0.75 by 0: a leaf
+    # 8e-6 wide at (0.75, 3) had 152 nodes instead of 856 (16 restored instead of 68), one
+    # 1e-7 wide 42 nodes and 4.8 times its area. Its samples are rounded where it is, so
+    # the axes agree in shape, not bit for bit.
+    base, moved = _moved_leaf(k, offset)
+    a, b = md.denoise(base), md.denoise(moved)
+    assert (a.status == md.RESTORED).any()
+    counts_a, counts_b = np.bincount(a.status, minlength=3), np.bincount(b.status, minlength=3)
+    assert np.abs(counts_a - counts_b).max() <= 0.02 * len(a.status)
+    back = shapely.affinity.translate(b.geometry, -offset[0], -offset[1])
+    assert a.geometry.intersection(back).area >= 0.999 * a.geometry.union(back).area
