@@ -169,3 +169,25 @@ def test_a_small_shape_off_the_origin_keeps_the_axis_it_has_at_the_origin(k, off
     assert np.abs(counts_a - counts_b).max() <= 0.02 * len(a.status)
     back = shapely.affinity.translate(b.geometry, -offset[0], -offset[1])
     assert a.geometry.intersection(back).area >= 0.999 * a.geometry.union(back).area
+
+
+@pytest.mark.parametrize("k", [-40, -30])
+def test_the_snapping_union_does_not_depend_on_the_unit(k, monkeypatch):
+    # When the exact overlay fails the union is retried on a grid of 2**-40 of the largest
+    # coordinate; a floor of 2**-40 snapped a leaf 1.2e-10 wide (k = -40) to about a hundred
+    # cells (area 964.0 instead of 968.19 once scaled back, 234 vertices instead of 780).
+    leaf = _leaf()
+    exact = shapely.union_all
+
+    def snapping_only(geoms, grid_size=None, **kwargs):
+        if grid_size is None:
+            raise shapely.errors.GEOSException("TopologyException: forced for the test")
+        return exact(geoms, grid_size=grid_size, **kwargs)
+
+    monkeypatch.setattr(shapely, "union_all", snapping_only)
+    s = 2.0**k
+    a = md.denoise(leaf).geometry
+    b = md.denoise(shapely.affinity.scale(leaf, s, s, origin=(0, 0))).geometry
+    xy_a, xy_b = shapely.get_coordinates(a), shapely.get_coordinates(b)
+    assert len(xy_a) > 0
+    np.testing.assert_array_equal(xy_a * s, xy_b)

@@ -290,8 +290,10 @@ def _triangle_union(triangles):
 def _robust_union(geoms):
     """``shapely.union_all``, retried on a snapping grid if the exact overlay fails.
 
-    The grid is ``2**-40`` of the largest coordinate magnitude (at least ``2**-40``): about
-    a thousand times the rounding error of the coordinates, far below any sample spacing.
+    The grid is ``2**-40`` of the largest coordinate magnitude, rounded up to a power of two:
+    about a thousand times the rounding error of the coordinates, far below any sample
+    spacing, in any unit (a floor of ``2**-40`` snapped a shape 1e-10 wide to about a
+    hundred cells).
     """
     geoms = np.asarray(geoms, dtype=object)
     try:
@@ -300,7 +302,7 @@ def _robust_union(geoms):
         pass
     coords = shapely.get_coordinates(geoms)
     scale = float(np.abs(coords).max()) if len(coords) else 1.0
-    grid = 2.0 ** np.ceil(np.log2(max(scale, 1.0) * 2.0**-40))
+    grid = 2.0 ** np.ceil(np.log2(max(scale, np.finfo(float).tiny) * 2.0**-40))
     return shapely.union_all(
         shapely.make_valid(shapely.set_precision(geoms, grid)), grid_size=grid
     )
