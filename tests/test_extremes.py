@@ -5,6 +5,8 @@ one tree per triangulated object, a mask within the input dilated by a pixel, a 
 geometry within a spacing of the input), or a one-line library error.
 """
 
+import json
+
 import numpy as np
 import pytest
 import shapely
@@ -191,3 +193,28 @@ def test_the_snapping_union_does_not_depend_on_the_unit(k, monkeypatch):
     xy_a, xy_b = shapely.get_coordinates(a), shapely.get_coordinates(b)
     assert len(xy_a) > 0
     np.testing.assert_array_equal(xy_a * s, xy_b)
+
+
+@pytest.mark.parametrize(
+    "ring",
+    [[(0, 0), (1, 0), (2, 0), (0, 0)], [(10, 50), (10.5, 50.5), (11, 51), (10, 50)]],
+    ids=["along the equator", "a diagonal at 50 N"],
+)
+def test_a_flat_lonlat_polygon_is_refused_as_it_is_in_planar_units(tmp_path, ring):
+    # Projected to metres, a ring with no area got one from rounding (7.6e-7 m² along the
+    # equator) and came out as an object, while --planar refused it.
+    from click.testing import CliRunner
+
+    from medial_denoise.cli import main
+
+    geometry = shapely.geometry.mapping(shapely.Polygon(ring))
+    feature = {"type": "Feature", "properties": {}, "geometry": geometry}
+    path = tmp_path / "flat.geojson"
+    path.write_text(json.dumps({"type": "FeatureCollection", "features": [feature]}))
+    for planar in ([], ["--planar"]):
+        out = tmp_path / f"out{len(planar)}"
+        result = CliRunner().invoke(main, ["-q", "denoise", str(path), "-o", str(out), *planar])
+        assert result.exit_code != 0
+        assert "has no area after repair" in result.output
+        assert "Traceback" not in result.output
+        assert not out.exists() or not any(out.iterdir())

@@ -398,14 +398,15 @@ def _repaired(geom):
     """Repair an invalid geometry in longitude and latitude, before it is projected.
 
     The same repair and message as :func:`medial_denoise.sample_boundary`, which would
-    otherwise report the place in metres. A geometry with no area after repair is left to
-    it to refuse.
+    otherwise report the place in metres. A geometry with no area after repair is refused
+    here, with that function's message: projected, its rounding gives it an area (a flat
+    ring along the equator, 222 km long, became an object of 7.6e-7 m²).
     """
     import warnings
 
     import shapely
 
-    from ..errors import GeometryRepairWarning
+    from ..errors import GeometryError, GeometryRepairWarning
 
     if geom.is_valid:
         return geom
@@ -416,7 +417,7 @@ def _repaired(geom):
         flat = shapely.get_parts(flat)
     parts = [p for p in flat if p.geom_type == "Polygon" and p.area > 0]
     if not parts:
-        return geom
+        raise GeometryError(f"invalid geometry ({reason}) has no area after repair")
     warnings.warn(
         f"invalid geometry ({reason}) was repaired with shapely.make_valid",
         GeometryRepairWarning,
