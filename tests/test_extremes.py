@@ -218,3 +218,17 @@ def test_a_flat_lonlat_polygon_is_refused_as_it_is_in_planar_units(tmp_path, rin
         assert "has no area after repair" in result.output
         assert "Traceback" not in result.output
         assert not out.exists() or not any(out.iterdir())
+
+
+@pytest.mark.parametrize("crs", ["EPSG:4326", "EPSG:32632"])
+def test_a_flat_row_of_a_geodataframe_is_refused_in_any_crs(crs):
+    # In lon/lat the row was projected first and its rounding gave it an area: a result.
+    gpd = pytest.importorskip("geopandas")
+    from medial_denoise.geo import denoise_geodataframe
+
+    rows = [shapely.box(10, 50, 10.01, 50.01), shapely.Polygon([(0, 0), (1, 0), (2, 0)])]
+    frame = gpd.GeoDataFrame({"name": ["lake", "flat"]}, geometry=rows, crs=crs)
+    with pytest.raises(
+        md.GeometryError, match=r"^row 1: invalid geometry .* no area after repair$"
+    ):
+        denoise_geodataframe(frame)

@@ -142,7 +142,7 @@ def denoise_geodataframe(data, **options):
     from ..denoise import denoise
     from .antimeridian import unwrap_longitudes
     from .crs import check_scale, local_projection, unit_suffix
-    from .localize import inverse_valid
+    from .localize import inverse_valid, repaired_parts
     from .rows import branch_rows, shape_row
 
     if isinstance(data, gpd.GeoSeries):
@@ -161,6 +161,8 @@ def denoise_geodataframe(data, **options):
         geom = _check_geometry(geom, label)
         if geographic:
             try:
+                if not geom.is_valid:
+                    repaired_parts(geom)  # no area: refused before rounding gives it one
                 geom = unwrap_longitudes(geom)
             except InputError as exc:
                 raise type(exc)(f"row {label!r}: {exc}") from exc

@@ -399,31 +399,48 @@ def _repaired(geom):
 
     The same repair and message as :func:`medial_denoise.sample_boundary`, which would
     otherwise report the place in metres. A geometry with no area after repair is refused
-    here, with that function's message: projected, its rounding gives it an area (a flat
-    ring along the equator, 222 km long, became an object of 7.6e-7 m²).
+    (:func:`repaired_parts`).
     """
     import warnings
 
     import shapely
 
-    from ..errors import GeometryError, GeometryRepairWarning
+    from ..errors import GeometryRepairWarning
 
     if geom.is_valid:
         return geom
-    reason = shapely.is_valid_reason(geom)
+    parts = repaired_parts(geom)
+    warnings.warn(
+        f"invalid geometry ({shapely.is_valid_reason(geom)}) was repaired with shapely.make_valid",
+        GeometryRepairWarning,
+        stacklevel=3,
+    )
+    return shapely.MultiPolygon(parts)
+
+
+def repaired_parts(geom):
+    """The polygons with an area of ``shapely.make_valid(geom)``, for an invalid `geom`.
+
+    Raises
+    ------
+    GeometryError
+        If there is none, with :func:`medial_denoise.sample_boundary`'s message. Projected,
+        such a geometry's rounding would give it an area (a flat ring along the equator,
+        222 km long, became an object of 7.6e-7 m²), so it is refused before.
+    """
+    import shapely
+
+    from ..errors import GeometryError
+
     repaired = shapely.make_valid(geom)
     flat = shapely.get_parts(repaired)
     while any(g.geom_type in ("MultiPolygon", "GeometryCollection") for g in flat):
         flat = shapely.get_parts(flat)
     parts = [p for p in flat if p.geom_type == "Polygon" and p.area > 0]
     if not parts:
+        reason = shapely.is_valid_reason(geom)
         raise GeometryError(f"invalid geometry ({reason}) has no area after repair")
-    warnings.warn(
-        f"invalid geometry ({reason}) was repaired with shapely.make_valid",
-        GeometryRepairWarning,
-        stacklevel=3,
-    )
-    return shapely.MultiPolygon(parts)
+    return parts
 
 
 @functools.lru_cache(maxsize=64)
