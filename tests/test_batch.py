@@ -423,6 +423,7 @@ def test_an_unreachable_scheduler_is_one_line(tmp_path, inputs):
     assert res.exit_code == 1
     assert len(res.stderr.splitlines()) == 1, res.stderr
     assert "cannot reach the Dask scheduler at tcp://127.0.0.1:9" in res.stderr
+    assert not (tmp_path / "o" / "manifest.csv").exists()  # it was left with a header only
 
 
 class _Unpicklable(Exception):

@@ -163,10 +163,10 @@ def batch_command(obj, inputs, out_dir, jobs, scheduler, force, **params):
         failures.report("--formats", exc)
         ctx.exit(1)
     if scheduler is not None:
-        from ..batch.executors import _require_dask
+        from ..batch.executors import _client
 
-        try:  # before the manifest: a missing extra leaves no folder nor file behind
-            _require_dask()
+        try:  # before the manifest: a missing extra or no scheduler there leaves no file
+            _client(scheduler).close()
         except SchedulerError as exc:
             click.echo(f"medial-denoise: error: {exc}", err=True)
             ctx.exit(1)
