@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["MEASURED", "branch_rows", "measure_names", "shape_row"]
+__all__ = ["MEASURED", "branch_measures", "branch_rows", "measure_names", "shape_row"]
 
 #: The branch table's columns that are lengths, renamed with their unit.
 MEASURED = ("length", "euclidean", "width_mean", "width_min", "width_max")
@@ -36,6 +36,43 @@ def measure_names(unit):
     """
     tail = f"_{unit}" if unit else ""
     return [f"{name}{tail}" for name in MEASURED]
+
+
+def branch_measures(result, *, unit="", scale=1.0):
+    """Return the branch table's columns, its lengths and widths in `unit`.
+
+    Parameters
+    ----------
+    result : DenoiseResult
+    unit : str, optional
+        The unit suffix of the measured columns (:func:`measure_names`).
+    scale : float, optional
+        Factor from the result's units to `unit` (a GeoTIFF's pixel size).
+
+    Returns
+    -------
+    dict of str to list
+        Column name to Python values, in :data:`~medial_denoise.branch_table.BRANCH_COLUMNS`
+        order, the measured ones renamed and scaled.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import medial_denoise as md
+    >>> mask = np.zeros((40, 60), dtype=bool)
+    >>> mask[10:30, 5:55] = True
+    >>> cols = branch_measures(md.denoise(mask), unit="m", scale=2.0)
+    >>> list(cols)[6:8], round(cols["width_mean_m"][-1], 1)
+    (['length_m', 'euclidean_m'], 40.0)
+    """
+    from ..branch_table import BRANCH_COLUMNS, branch_columns
+
+    columns = branch_columns(result)
+    names = dict(zip(MEASURED, measure_names(unit), strict=True))
+    return {
+        names.get(c, c): (np.asarray(columns[c]) * scale if c in names else columns[c]).tolist()
+        for c in BRANCH_COLUMNS
+    }
 
 
 def branch_rows(result, *, unit="", scale=1.0):
@@ -73,7 +110,7 @@ def branch_rows(result, *, unit="", scale=1.0):
     """
     import shapely
 
-    from ..branch_table import BRANCH_COLUMNS, branch_columns, kept_branches
+    from ..branch_table import kept_branches
 
     branches = kept_branches(result)
     if not branches:
@@ -87,12 +124,7 @@ def branch_rows(result, *, unit="", scale=1.0):
     _, index = np.unique(owner[on_line], return_inverse=True)  # line k of the lines: 0, 1...
     geoms[line] = shapely.linestrings(xy[on_line], indices=index)
     geoms[~line] = shapely.points(xy[~on_line])
-    columns = branch_columns(result)
-    names = dict(zip(MEASURED, measure_names(unit), strict=True))
-    out = {
-        names.get(c, c): (columns[c] * scale if c in names else columns[c]).tolist()
-        for c in BRANCH_COLUMNS
-    }
+    out = branch_measures(result, unit=unit, scale=scale)
     records = [dict(zip(out, values, strict=True)) for values in zip(*out.values(), strict=True)]
     return list(zip(geoms.tolist(), records, strict=True))
 

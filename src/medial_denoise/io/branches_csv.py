@@ -16,8 +16,6 @@ from __future__ import annotations
 import csv
 import io
 
-import numpy as np
-
 __all__ = ["branches_csv"]
 
 
@@ -49,19 +47,10 @@ def branches_csv(result, *, label=None, unit="", scale=1.0):
     >>> text.splitlines()[0].split(",")[:5], len(text.splitlines())
     (['branch', 'object', 'node_src', 'node_dst', 'type'], 6)
     """
-    from ..branch_table import BRANCH_COLUMNS, branch_columns
+    from ..geo.rows import branch_measures
 
-    cols = branch_columns(result)
-    from ..geo.rows import MEASURED, measure_names
-
-    values = [
-        (
-            np.asarray(cols[c]) * scale if scale != 1.0 and c in MEASURED else np.asarray(cols[c])
-        ).tolist()
-        for c in BRANCH_COLUMNS
-    ]
-    renamed = dict(zip(MEASURED, measure_names(unit), strict=True))
-    names = [renamed.get(c, c) for c in BRANCH_COLUMNS]
+    columns = branch_measures(result, unit=unit, scale=scale)
+    names, values = list(columns), list(columns.values())
     if label is not None:
         names.insert(0, "label")
         values.insert(0, [label] * len(values[0]))
