@@ -11,7 +11,7 @@ from __future__ import annotations
 import contextlib
 import warnings
 
-__all__ = ["recorded_warnings", "warning_texts"]
+__all__ = ["one_line", "recorded_warnings", "warning_texts"]
 
 
 @contextlib.contextmanager
@@ -54,12 +54,23 @@ def warning_texts(caught):
     """
     texts = []
     for w in caught:
-        text = " ".join(str(w.message).split()) or w.category.__name__
+        text = one_line(w.message) or w.category.__name__
         if isinstance(w.message, RuntimeWarning) and "invalid value" in text:
             text = f"{text} (in a {w.category.__name__} from {_origin(w.filename)})"
         if text not in texts:
             texts.append(text)
     return texts
+
+
+def one_line(text):
+    r"""`text` (or any object's ``str``) on one line, runs of white space made one space.
+
+    Examples
+    --------
+    >>> one_line("a\n  b ")
+    'a b'
+    """
+    return " ".join(str(text).split())
 
 
 def _origin(filename):

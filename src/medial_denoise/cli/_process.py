@@ -21,6 +21,7 @@ import traceback
 
 import click
 
+from .._recorded import one_line
 from .._shape_run import denoise_and_write
 from ..errors import MedialDenoiseError
 
@@ -46,10 +47,6 @@ LEVELS = {-1: logging.ERROR, 0: logging.WARNING, 1: logging.INFO, 2: logging.DEB
 DATA_ERRORS = (MedialDenoiseError, OSError)
 
 logger = logging.getLogger("medial_denoise.cli")
-
-
-def _one_line(text):
-    return " ".join(str(text).split())
 
 
 def set_verbosity(verbosity):
@@ -195,7 +192,7 @@ class Failures:
         self.warnings += 1
         if self.verbosity < 0:
             return
-        message = _one_line(message)
+        message = one_line(message)
         if not message.startswith(str(label)):
             message = f"{label}: {message}"
         prefix = "\r\x1b[K" if self.clear_line else ""
@@ -205,7 +202,7 @@ class Failures:
         """Report that input `label` failed with the exception `exc` being handled."""
         self.count += 1
         data_error = isinstance(exc, DATA_ERRORS)
-        message = _one_line(exc) or type(exc).__name__
+        message = one_line(exc) or type(exc).__name__
         if not data_error:
             message = f"internal error ({type(exc).__name__}: {message})"
             if self.verbosity < 1:
